@@ -1,0 +1,104 @@
+//! Forward kinematics: a skeleton and one frame of channel values to each
+//! joint's world position and rotation.
+//!
+//! Convention (the BVH one): a joint's local rotation is the product of its
+//! rotation channels in the order listed, `R = R1 * R2 * R3`, and its world
+//! transform is `parent_world * T(translation) * R`. The local translation is
+//! the OFFSET, with any position channels replacing the matching components.
+
+use crate::bvh::{Channel, Skeleton};
+use glam::{DMat3, DVec3};
+
+/// World-space pose of every joint of a skeleton.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pose {
+    /// World position of each joint (file units), indexed like [`Skeleton::joints`].
+    pub positions: Vec<DVec3>,
+    /// World rotation of each joint (local axes to world).
+    pub rotations: Vec<DMat3>,
+    /// World position of each joint's End Site, where it has one.
+    pub end_sites: Vec<Option<DVec3>>,
+}
+
+/// The rotation for one channel and angle (radians).
+pub fn channel_rotation(channel: Channel, angle: f64) -> DMat3 {
+    match channel {
+        Channel::Xrotation => DMat3::from_rotation_x(angle),
+        Channel::Yrotation => DMat3::from_rotation_y(angle),
+        Channel::Zrotation => DMat3::from_rotation_z(angle),
+        _ => DMat3::IDENTITY,
+    }
+}
+
+/// A joint's local rotation and translation from its channel values.
+pub fn local_transform(
+    channels: &[Channel],
+    values: &[f64],
+    offset: DVec3,
+) -> (DMat3, DVec3) {
+    let mut r = DMat3::IDENTITY;
+    let mut t = offset;
+    for (&c, &v) in channels.iter().zip(values) {
+        if c.is_rotation() {
+            r *= channel_rotation(c, v);
+        } else {
+            t[c.axis()] = v;
+        }
+    }
+    (r, t)
+}
+
+/// Computes the pose of `skeleton` for one `frame` of channel values into `pose`,
+/// reusing its buffers.
+///
+/// `frame` must hold [`Skeleton::num_channels`] values (rotations in radians);
+/// missing values count as zero.
+pub fn forward_kinematics_into(skeleton: &Skeleton, frame: &[f64], pose: &mut Pose) {
+    let n = skeleton.joints.len();
+    pose.positions.resize(n, DVec3::ZERO);
+    pose.rotations.resize(n, DMat3::IDENTITY);
+    pose.end_sites.resize(n, None);
+    for (i, j) in skeleton.joints.iter().enumerate() {
+        let start = j.first_channel.min(frame.len());
+        let end = (j.first_channel + j.channels.len()).min(frame.len());
+        let (r, t) = local_transform(&j.channels, &frame[start..end], j.offset);
+        let (pr, pp) = match j.parent {
+            Some(p) => (pose.rotations[p], pose.positions[p]),
+            None => (DMat3::IDENTITY, DVec3::ZERO),
+        };
+        let rot = pr * r;
+        let pos = pp + pr * t;
+        pose.rotations[i] = rot;
+        pose.positions[i] = pos;
+        pose.end_sites[i] = j.end_site.map(|e| pos + rot * e);
+    }
+}
+
+/// Allocating form of [`forward_kinematics_into`].
+pub fn forward_kinematics(skeleton: &Skeleton, frame: &[f64]) -> Pose {
+    let mut pose = Pose::default();
+    forward_kinematics_into(skeleton, frame, &mut pose);
+    pose
+}
+
+/// Height of the figure in its first frame: the vertical (y) extent of all
+/// joints and End Sites, or along z when the skeleton is z-up.
+pub fn figure_height(skeleton: &Skeleton, frame: &[f64]) -> f64 {
+    let pose = forward_kinematics(skeleton, frame);
+    let points: Vec<DVec3> = pose
+        .positions
+        .iter()
+        .copied()
+        .chain(pose.end_sites.iter().flatten().copied())
+        .collect();
+    if points.is_empty() {
+        return 0.0;
+    }
+    let lo = points.iter().fold(DVec3::splat(f64::INFINITY), |a, p| a.min(*p));
+    let hi = points
+        .iter()
+        .fold(DVec3::splat(f64::NEG_INFINITY), |a, p| a.max(*p));
+    let extent = hi - lo;
+    // A standing figure is tallest along its up axis; BVH is usually y-up.
+    extent.y.max(extent.z)
+}

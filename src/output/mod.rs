@@ -1,0 +1,7 @@
+//! Result files shared by the commands: joint positions as JSON lines.
+//!
+//! One format serves `fk`, `synth`'s ground truth and the tracker's frames:
+//! one JSON object per line, `{"frame": i, ..., "joints": {"Hips": [x, y, z], ...}}`,
+//! joints in skeleton order, world coordinates in the BVH's units.
+
+pub mod jsonl;
