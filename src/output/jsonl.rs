@@ -14,7 +14,8 @@ pub fn push_joints_object(out: &mut String, names: &[String], positions: &[DVec3
             out.push_str(", ");
         }
         push_json_string(out, name);
-        let _ = write!(out, ": [{}, {}, {}]", p.x + 0.0, p.y + 0.0, p.z + 0.0);
+        // `{:?}` is the shortest round-trip text and keeps a ".0" on whole numbers.
+        let _ = write!(out, ": [{:?}, {:?}, {:?}]", p.x + 0.0, p.y + 0.0, p.z + 0.0);
     }
     out.push('}');
 }
