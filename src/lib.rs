@@ -9,6 +9,8 @@
 //!   channel values into joint positions; [`angles`] turns frames into the
 //!   joint-angle vectors that primitives are learned from.
 //! - [`output`] holds the shared JSON-lines format for joint positions.
+//! - [`parametric`] makes motion capture of its own (built-in skeleton and
+//!   activities), so everything runs without a data set.
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
@@ -22,6 +24,7 @@ pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
 pub mod output;
+pub mod parametric;
 pub mod rng;
 
 pub use error::{Error, Result};
