@@ -80,7 +80,12 @@ impl Activity {
 }
 
 /// One joint of the built-in skeleton: name, parent name, offset (cm), End Site.
-type JointSpec = (&'static str, Option<&'static str>, [f64; 3], Option<[f64; 3]>);
+type JointSpec = (
+    &'static str,
+    Option<&'static str>,
+    [f64; 3],
+    Option<[f64; 3]>,
+);
 
 const JOINTS: &[JointSpec] = &[
     ("Hips", None, [0.0, 95.0, 0.0], None),

@@ -13,7 +13,7 @@ mod parse;
 mod write;
 
 pub use parse::{parse, read};
-pub use write::{to_string, write};
+pub use write::{BvhStreamWriter, to_string, write};
 
 use glam::DVec3;
 use serde::Serialize;
