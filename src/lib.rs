@@ -8,6 +8,8 @@
 //! - [`bvh`] reads and writes motion capture; [`kinematics`] turns a frame of
 //!   channel values into joint positions; [`angles`] turns frames into the
 //!   joint-angle vectors that primitives are learned from.
+//! - [`primitives`] learns, stores and queries motion primitives (SVD latent
+//!   spaces of joint-angle trajectories); [`math`] holds the rotation helpers.
 //! - [`output`] holds the shared JSON-lines format for joint positions.
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
@@ -21,7 +23,9 @@ pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
+pub mod math;
 pub mod output;
+pub mod primitives;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -3,5 +3,8 @@
 //! One format serves `fk`, `synth`'s ground truth and the tracker's frames:
 //! one JSON object per line, `{"frame": i, ..., "joints": {"Hips": [x, y, z], ...}}`,
 //! joints in skeleton order, world coordinates in the BVH's units.
+//! `plot` (feature `plot`) sets up the font that every plot draws text with.
 
 pub mod jsonl;
+#[cfg(feature = "plot")]
+pub mod plot;

@@ -19,6 +19,10 @@ pub enum Command {
     Info(InfoArgs),
     /// Forward kinematics: write every joint's world position per frame as JSON lines.
     Fk(FkArgs),
+    /// Learn motion primitives (one per activity) from BVH takes into a folder.
+    Learn(LearnArgs),
+    /// Describe a primitive set; optionally plot it or project a take onto it.
+    Primitives(PrimitivesArgs),
 }
 
 /// `primtrack info`.
@@ -39,4 +43,48 @@ pub struct FkArgs {
     /// Output file: one `{"frame": i, "joints": {"Name": [x, y, z], ...}}` per line.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `primtrack learn`.
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// Output folder for the primitive set (replaced as a whole if it holds one).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// BVH takes: `FILE.bvh` (activity = file name up to the first `_`) or
+    /// `NAME=FILE.bvh`.
+    #[arg(required = true)]
+    pub files: Vec<String>,
+    /// How takes are cut into trajectories: `whole`, `auto` (cycles of
+    /// periodic takes) or `window:N` (about N frames each).
+    #[arg(long, default_value = "auto")]
+    pub segment: String,
+    /// Share of variance the latent dimension must keep, in (0, 1].
+    #[arg(long, default_value_t = 0.9)]
+    pub variance: f64,
+    /// Fixed latent dimension (overrides --variance).
+    #[arg(long)]
+    pub dims: Option<usize>,
+    /// Points each trajectory is resampled to.
+    #[arg(long, default_value_t = 100)]
+    pub points: usize,
+    /// Vertical world axis of the takes: x, y or z.
+    #[arg(long, default_value = "y")]
+    pub up: String,
+}
+
+/// `primtrack primitives`.
+#[derive(Debug, Args)]
+pub struct PrimitivesArgs {
+    /// Folder written by `primtrack learn`.
+    pub dir: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the first three latent dimensions of every primitive into this PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Project this BVH take onto every primitive: nearest-point errors per primitive.
+    #[arg(long)]
+    pub project: Option<PathBuf>,
 }

@@ -2,6 +2,8 @@
 
 mod fk;
 mod info;
+mod learn;
+mod primitives;
 
 use crate::args::{Cli, Command};
 
@@ -10,5 +12,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info(a) => info::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Learn(a) => learn::run(a),
+        Command::Primitives(a) => primitives::run(a),
     }
 }

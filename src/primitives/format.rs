@@ -1,0 +1,373 @@
+//! The on-disk format of a [`PrimitiveSet`]: a folder holding one JSON file
+//! of metadata and plain `.npy` arrays (readable with `numpy.load`).
+//!
+//! ```text
+//! DIR/primitives.json             format name, version, skeleton, per-primitive metadata
+//! DIR/{activity}.mean.npy         float64 (D)
+//! DIR/{activity}.basis.npy        float64 (D, k)   V restricted to the kept dims
+//! DIR/{activity}.singular_values.npy  float64 (r)  all singular values, descending
+//! DIR/{activity}.points.npy       float64 (n, k)   latent coordinates
+//! DIR/{activity}.trajectory.npy   uint32 (n)
+//! DIR/{activity}.index.npy        uint32 (n)
+//! DIR/{activity}.directions.npy   float64 (n, k)
+//! ```
+//!
+//! Saving writes a complete folder under a temporary name beside `DIR` and
+//! renames it into place, so `DIR` is always either the old set or the new
+//! one. Loading checks the format name and version, every array's type and
+//! shape, finite values and the trajectory layout, naming the file at fault.
+
+use super::trajectory::Segmentation;
+use super::{Primitive, PrimitiveParts, PrimitiveSet, Provenance, check_activity_name};
+use crate::bvh::{Channel, Joint, Skeleton};
+use crate::error::{Error, Result};
+use crate::math::Axis;
+use glam::DVec3;
+use ndarray::{Array1, Array2};
+use ndarray_npy::{ReadNpyExt, WriteNpyExt};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Name of the metadata file inside a primitive-set folder.
+pub const SET_FILE: &str = "primitives.json";
+/// Value of the metadata's `format` field.
+pub const FORMAT_NAME: &str = "primtrack-primitives";
+/// Version written; loading accepts only this version.
+pub const FORMAT_VERSION: u32 = 1;
+
+const ARRAYS: [&str; 7] = [
+    "mean",
+    "basis",
+    "singular_values",
+    "points",
+    "trajectory",
+    "index",
+    "directions",
+];
+
+#[derive(Serialize, Deserialize)]
+struct SetMeta {
+    format: String,
+    version: u32,
+    skeleton: Vec<JointMeta>,
+    primitives: Vec<PrimMeta>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct JointMeta {
+    name: String,
+    parent: Option<usize>,
+    offset: [f64; 3],
+    channels: Vec<String>,
+    end_site: Option<[f64; 3]>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct PrimMeta {
+    activity: String,
+    angle_dim: usize,
+    dims: usize,
+    points: usize,
+    trajectories: usize,
+    variance_kept: f64,
+    provenance: ProvMeta,
+    arrays: std::collections::BTreeMap<String, String>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ProvMeta {
+    files: Vec<String>,
+    segmentation: String,
+    variance_target: f64,
+    dims_requested: Option<usize>,
+    points_per_trajectory: usize,
+    up: String,
+    heading_joint: String,
+    start_heading: f64,
+}
+
+fn skeleton_meta(s: &Skeleton) -> Vec<JointMeta> {
+    s.joints
+        .iter()
+        .map(|j| JointMeta {
+            name: j.name.clone(),
+            parent: j.parent,
+            offset: j.offset.to_array(),
+            channels: j.channels.iter().map(|c| c.name().to_string()).collect(),
+            end_site: j.end_site.map(|e| e.to_array()),
+        })
+        .collect()
+}
+
+fn skeleton_from_meta(joints: &[JointMeta], path: &Path) -> Result<Skeleton> {
+    let mut out = Vec::with_capacity(joints.len());
+    let mut first_channel = 0;
+    for (i, j) in joints.iter().enumerate() {
+        if let Some(p) = j.parent
+            && p >= i
+        {
+            return Err(Error::format(
+                path,
+                format!(
+                    "skeleton joint {} ({i}): parent {p} must come before it",
+                    j.name
+                ),
+            ));
+        }
+        if (i == 0) != j.parent.is_none() {
+            return Err(Error::format(
+                path,
+                "skeleton: exactly the first joint is the root",
+            ));
+        }
+        let channels = j
+            .channels
+            .iter()
+            .map(|c| {
+                Channel::from_name(c).ok_or_else(|| {
+                    Error::format(
+                        path,
+                        format!("skeleton joint {}: unknown channel {c:?}", j.name),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let n = channels.len();
+        out.push(Joint {
+            name: j.name.clone(),
+            parent: j.parent,
+            offset: DVec3::from_array(j.offset),
+            channels,
+            first_channel,
+            end_site: j.end_site.map(DVec3::from_array),
+        });
+        first_channel += n;
+    }
+    if out.is_empty() {
+        return Err(Error::format(path, "skeleton has no joints"));
+    }
+    Ok(Skeleton { joints: out })
+}
+
+fn npy_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::format(path, format!("npy: {e}"))
+}
+
+fn write_1<T: ndarray_npy::WritableElement + Clone>(dir: &Path, name: &str, v: &[T]) -> Result<()> {
+    let path = dir.join(name);
+    let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+    Array1::from(v.to_vec())
+        .write_npy(std::io::BufWriter::new(f))
+        .map_err(|e| npy_err(&path, e))
+}
+
+fn write_f64_2(dir: &Path, name: &str, v: &[f64], cols: usize) -> Result<()> {
+    let path = dir.join(name);
+    let a = Array2::from_shape_vec((v.len() / cols.max(1), cols), v.to_vec())
+        .map_err(|e| npy_err(&path, e))?;
+    let f = std::fs::File::create(&path).map_err(|e| Error::io(&path, e))?;
+    a.write_npy(std::io::BufWriter::new(f))
+        .map_err(|e| npy_err(&path, e))
+}
+
+fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
+    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    Ok(std::io::BufReader::new(f))
+}
+
+fn read_1<T: ndarray_npy::ReadableElement + Clone>(path: &Path, len: usize) -> Result<Vec<T>> {
+    let a = Array1::<T>::read_npy(open(path)?).map_err(|e| npy_err(path, e))?;
+    if a.len() != len {
+        return Err(Error::format(
+            path,
+            format!("shape ({},), expected ({len},)", a.len()),
+        ));
+    }
+    Ok(a.to_vec())
+}
+
+fn read_f64_2(path: &Path, rows: usize, cols: usize) -> Result<Vec<f64>> {
+    let a = Array2::<f64>::read_npy(open(path)?).map_err(|e| npy_err(path, e))?;
+    if a.dim() != (rows, cols) {
+        return Err(Error::format(
+            path,
+            format!("shape {:?}, expected ({rows}, {cols})", a.dim()),
+        ));
+    }
+    Ok(a.iter().copied().collect())
+}
+
+impl PrimitiveSet {
+    /// Writes the set to folder `dir`, atomically: the folder is replaced
+    /// as a whole. An existing `dir` must be empty or hold a primitive set.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        let skeleton = self
+            .skeleton()
+            .ok_or_else(|| Error::invalid("cannot save an empty primitive set"))?;
+        if dir.exists() {
+            let empty = std::fs::read_dir(dir)
+                .map_err(|e| Error::io(dir, e))?
+                .next()
+                .is_none();
+            if !empty && !dir.join(SET_FILE).is_file() {
+                return Err(Error::invalid(format!(
+                    "{}: exists and is not a primitive set; refusing to replace it",
+                    dir.display()
+                )));
+            }
+        }
+        let name = dir
+            .file_name()
+            .ok_or_else(|| Error::invalid(format!("{}: not a folder name", dir.display())))?
+            .to_string_lossy()
+            .into_owned();
+        let sibling = |tag: &str| -> PathBuf {
+            dir.with_file_name(format!(".{name}.{tag}{}", std::process::id()))
+        };
+        let tmp = sibling("tmp");
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        }
+        std::fs::create_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let result = self.write_into(&tmp, skeleton).and_then(|()| {
+            if dir.exists() {
+                let old = sibling("old");
+                std::fs::rename(dir, &old).map_err(|e| Error::io(dir, e))?;
+                std::fs::rename(&tmp, dir).map_err(|e| Error::io(dir, e))?;
+                std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))
+            } else {
+                std::fs::rename(&tmp, dir).map_err(|e| Error::io(dir, e))
+            }
+        });
+        if result.is_err() {
+            let _ = std::fs::remove_dir_all(&tmp);
+        }
+        result
+    }
+
+    fn write_into(&self, dir: &Path, skeleton: &Skeleton) -> Result<()> {
+        let mut prims = Vec::new();
+        for p in &self.primitives {
+            let a = &p.activity;
+            let file = |arr: &str| format!("{a}.{arr}.npy");
+            write_1(dir, &file("mean"), &p.mean)?;
+            write_f64_2(dir, &file("basis"), &p.basis, p.dims)?;
+            write_1(dir, &file("singular_values"), &p.singular_values)?;
+            write_f64_2(dir, &file("points"), &p.points, p.dims)?;
+            write_1(dir, &file("trajectory"), &p.trajectory)?;
+            write_1(dir, &file("index"), &p.index)?;
+            write_f64_2(dir, &file("directions"), &p.directions, p.dims)?;
+            let pr = &p.provenance;
+            prims.push(PrimMeta {
+                activity: a.clone(),
+                angle_dim: p.angle_dim(),
+                dims: p.dims,
+                points: p.num_points(),
+                trajectories: p.num_trajectories(),
+                variance_kept: p.variance_kept(),
+                provenance: ProvMeta {
+                    files: pr.files.clone(),
+                    segmentation: pr.segmentation.to_string(),
+                    variance_target: pr.variance_target,
+                    dims_requested: pr.dims_requested,
+                    points_per_trajectory: pr.points_per_trajectory,
+                    up: pr.up.name().to_string(),
+                    heading_joint: pr.heading_joint.clone(),
+                    start_heading: pr.start_heading,
+                },
+                arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
+            });
+        }
+        let meta = SetMeta {
+            format: FORMAT_NAME.to_string(),
+            version: FORMAT_VERSION,
+            skeleton: skeleton_meta(skeleton),
+            primitives: prims,
+        };
+        let json = serde_json::to_string_pretty(&meta)
+            .map_err(|e| Error::invalid(format!("metadata: {e}")))?;
+        let path = dir.join(SET_FILE);
+        std::fs::write(&path, json + "\n").map_err(|e| Error::io(&path, e))
+    }
+
+    /// Reads a set written by [`PrimitiveSet::save`], checking everything.
+    pub fn load(dir: &Path) -> Result<PrimitiveSet> {
+        let path = dir.join(SET_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        let head: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Error::format(&path, format!("not valid JSON: {e}")))?;
+        if head.get("format").and_then(|v| v.as_str()) != Some(FORMAT_NAME) {
+            return Err(Error::format(&path, format!("not a {FORMAT_NAME} file")));
+        }
+        match head.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == FORMAT_VERSION as u64 => {}
+            v => {
+                return Err(Error::format(
+                    &path,
+                    format!("format version {v:?}, this build reads version {FORMAT_VERSION}"),
+                ));
+            }
+        }
+        let meta: SetMeta = serde_json::from_value(head)
+            .map_err(|e| Error::format(&path, format!("metadata: {e}")))?;
+        let skeleton = skeleton_from_meta(&meta.skeleton, &path)?;
+        let mut prims = Vec::with_capacity(meta.primitives.len());
+        for m in meta.primitives {
+            check_activity_name(&m.activity).map_err(|e| Error::format(&path, e.to_string()))?;
+            let arr = |name: &str| -> Result<PathBuf> {
+                let f = m.arrays.get(name).ok_or_else(|| {
+                    Error::format(&path, format!("primitive {}: no array {name}", m.activity))
+                })?;
+                if f.contains('/') || f.contains('\\') || f.starts_with('.') {
+                    return Err(Error::format(&path, format!("array file name {f:?}")));
+                }
+                Ok(dir.join(f))
+            };
+            let (d, k, n) = (m.angle_dim, m.dims, m.points);
+            let r = d.min(n);
+            let pv = &m.provenance;
+            let provenance = Provenance {
+                files: pv.files.clone(),
+                segmentation: pv
+                    .segmentation
+                    .parse::<Segmentation>()
+                    .map_err(|e| Error::format(&path, e.to_string()))?,
+                variance_target: pv.variance_target,
+                dims_requested: pv.dims_requested,
+                points_per_trajectory: pv.points_per_trajectory,
+                up: Axis::from_name(&pv.up)
+                    .ok_or_else(|| Error::format(&path, format!("up axis {:?}", pv.up)))?,
+                heading_joint: pv.heading_joint.clone(),
+                start_heading: pv.start_heading,
+            };
+            let parts = PrimitiveParts {
+                activity: m.activity.clone(),
+                skeleton: skeleton.clone(),
+                mean: read_1(&arr("mean")?, d)?,
+                basis: read_f64_2(&arr("basis")?, d, k)?,
+                singular_values: read_1(&arr("singular_values")?, r)?,
+                dims: k,
+                points: read_f64_2(&arr("points")?, n, k)?,
+                trajectory: read_1(&arr("trajectory")?, n)?,
+                index: read_1(&arr("index")?, n)?,
+                directions: read_f64_2(&arr("directions")?, n, k)?,
+                provenance,
+            };
+            let p =
+                Primitive::from_parts(parts).map_err(|e| Error::format(&path, e.to_string()))?;
+            if p.num_trajectories() != m.trajectories {
+                return Err(Error::format(
+                    &path,
+                    format!(
+                        "primitive {}: {} trajectories in the arrays, {} in the metadata",
+                        m.activity,
+                        p.num_trajectories(),
+                        m.trajectories
+                    ),
+                ));
+            }
+            prims.push(p);
+        }
+        PrimitiveSet::new(prims).map_err(|e| Error::format(&path, e.to_string()))
+    }
+}

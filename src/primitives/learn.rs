@@ -1,0 +1,299 @@
+//! Learning a primitive: trajectories from takes, stacked into one matrix,
+//! reduced by an economy SVD.
+//!
+//! Each take is cut into trajectories (see [`super::cut`]) on its continuous
+//! joint angles without the root chain (the limbs carry the rhythm; the
+//! root's heading does not repeat). Each trajectory is heading-normalized at
+//! its first frame (see the `trajectory` docs), its Euler angles start on
+//! the solution nearest the first trajectory's start, it is resampled to
+//! [`LearnConfig::points_per_trajectory`] points, and all points are stacked
+//! into an `n x D` matrix. After removing the mean, `faer`'s thin SVD
+//! `X = U S V^T` gives the latent basis: the smallest `k` whose leading
+//! singular values keep [`LearnConfig::variance`] of `sum(S^2)`, or
+//! [`LearnConfig::dims`] when set. Latent points are `(x - mean) V_k`.
+
+use super::trajectory::{AngleExtractor, Segmentation, cut, resample};
+use super::{Primitive, PrimitiveParts, PrimitiveSet, Provenance, directions_of};
+use crate::bvh::{Bvh, Skeleton};
+use crate::error::{Error, Result};
+use crate::math::Axis;
+
+/// Settings for learning primitives. Defaults are what the project's
+/// measurements use.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnConfig {
+    /// How takes are cut into trajectories. Default: `auto`.
+    pub segmentation: Segmentation,
+    /// Share of variance to keep, in (0, 1]. Default: 0.9.
+    pub variance: f64,
+    /// Fixed latent dimension; overrides `variance` when set. Default: none.
+    pub dims: Option<usize>,
+    /// Points each trajectory is resampled to. Default: 100.
+    pub points_per_trajectory: usize,
+    /// Vertical world axis. Default: y.
+    pub up: Axis,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        LearnConfig {
+            segmentation: Segmentation::Auto,
+            variance: 0.9,
+            dims: None,
+            points_per_trajectory: 100,
+            up: Axis::Y,
+        }
+    }
+}
+
+impl LearnConfig {
+    fn check(&self) -> Result<()> {
+        if !(self.variance > 0.0 && self.variance <= 1.0) {
+            return Err(Error::invalid(format!(
+                "variance {} must be in (0, 1]",
+                self.variance
+            )));
+        }
+        if self.dims == Some(0) {
+            return Err(Error::invalid("dims must be at least 1"));
+        }
+        if self.points_per_trajectory < 2 {
+            return Err(Error::invalid("points per trajectory must be at least 2"));
+        }
+        Ok(())
+    }
+}
+
+/// One BVH take and the activity it shows.
+#[derive(Debug, Clone)]
+pub struct Take {
+    /// Activity name.
+    pub activity: String,
+    /// Where it came from (a path, shown in errors and provenance).
+    pub source: String,
+    /// The motion capture.
+    pub bvh: Bvh,
+}
+
+/// Learns one primitive per activity in `takes`, in order of first
+/// appearance. All takes must share one skeleton (same joints, channels and
+/// offsets).
+pub fn learn_set(takes: &[Take], config: &LearnConfig) -> Result<PrimitiveSet> {
+    let first = takes
+        .first()
+        .ok_or_else(|| Error::invalid("no takes to learn from"))?;
+    for t in takes {
+        check_same_skeleton(
+            &first.bvh.skeleton,
+            &first.source,
+            &t.bvh.skeleton,
+            &t.source,
+        )?;
+    }
+    let mut activities: Vec<&str> = Vec::new();
+    for t in takes {
+        if !activities.contains(&t.activity.as_str()) {
+            activities.push(&t.activity);
+        }
+    }
+    let groups: Vec<Vec<&Take>> = activities
+        .iter()
+        .map(|a| takes.iter().filter(|t| t.activity == *a).collect())
+        .collect();
+    #[cfg(feature = "rayon")]
+    let learned: Vec<Result<Primitive>> = {
+        use rayon::prelude::*;
+        groups
+            .par_iter()
+            .map(|g| learn_primitive(g, config))
+            .collect()
+    };
+    #[cfg(not(feature = "rayon"))]
+    let learned: Vec<Result<Primitive>> =
+        groups.iter().map(|g| learn_primitive(g, config)).collect();
+    PrimitiveSet::new(learned.into_iter().collect::<Result<Vec<_>>>()?)
+}
+
+/// Errors unless `b` is the same skeleton as `a`.
+pub(crate) fn check_same_skeleton(
+    a: &Skeleton,
+    a_name: &str,
+    b: &Skeleton,
+    b_name: &str,
+) -> Result<()> {
+    if a == b {
+        return Ok(());
+    }
+    let what = if !a.same_topology(b) {
+        "joints or channels differ"
+    } else {
+        "joint offsets differ"
+    };
+    Err(Error::invalid(format!(
+        "{b_name}: skeleton differs from {a_name} ({what}); a primitive set needs one skeleton"
+    )))
+}
+
+/// Learns the primitive of one activity from its takes (same activity and
+/// skeleton).
+pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitive> {
+    config.check()?;
+    let first = takes
+        .first()
+        .ok_or_else(|| Error::invalid("no takes to learn from"))?;
+    let skeleton = &first.bvh.skeleton;
+    let activity = first.activity.clone();
+    for t in takes {
+        check_same_skeleton(skeleton, &first.source, &t.bvh.skeleton, &t.source)?;
+        if t.activity != activity {
+            return Err(Error::invalid(format!(
+                "{}: activity {} among takes of {activity}",
+                t.source, t.activity
+            )));
+        }
+    }
+    let ex = AngleExtractor::new(skeleton, config.up)?;
+    let d = ex.layout().dim();
+    let chain = ex.chain_components();
+    let limbs: Vec<usize> = (0..d).filter(|c| !chain.contains(c)).collect();
+
+    // Cut every take.
+    let mut parts = Vec::new();
+    for t in takes {
+        let m = &t.bvh.motion;
+        let frames = m.num_frames();
+        if frames < 2 {
+            return Err(Error::invalid(format!(
+                "{}: {frames} frame(s); a trajectory needs at least 2",
+                t.source
+            )));
+        }
+        let all = ex.vectors(skeleton, m, 0, frames - 1, 0.0, None);
+        let signal: Vec<f64> = all
+            .chunks_exact(d)
+            .flat_map(|row| limbs.iter().map(|&c| row[c]))
+            .collect();
+        for range in cut(
+            &signal,
+            limbs.len(),
+            frames,
+            m.frame_rate(),
+            config.segmentation,
+        ) {
+            parts.push((m, range));
+        }
+    }
+    if parts.is_empty() {
+        return Err(Error::invalid(format!("{activity}: no trajectories")));
+    }
+    let start_heading = ex.choose_start_heading(skeleton, &parts);
+
+    // Resample and stack.
+    let np = config.points_per_trajectory;
+    let n = parts.len() * np;
+    let mut data = Vec::with_capacity(n * d);
+    let mut trajectory = Vec::with_capacity(n);
+    let mut index = Vec::with_capacity(n);
+    // The first trajectory's start fixes the Euler representation (which of
+    // the two solutions, which multiple of 2*pi) for all the others.
+    let mut reference: Option<Vec<f64>> = None;
+    for (ti, (m, (s, e))) in parts.iter().enumerate() {
+        let v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
+        if reference.is_none() {
+            reference = Some(v[..d].to_vec());
+        }
+        data.extend(resample(&v, d, np));
+        trajectory.extend(std::iter::repeat_n(ti as u32, np));
+        index.extend(0..np as u32);
+    }
+    let mut mean = vec![0.0; d];
+    for row in data.chunks_exact(d) {
+        for (m, v) in mean.iter_mut().zip(row) {
+            *m += v;
+        }
+    }
+    for m in &mut mean {
+        *m /= n as f64;
+    }
+    let centred = faer::Mat::<f64>::from_fn(n, d, |i, j| data[i * d + j] - mean[j]);
+    let svd = centred
+        .thin_svd()
+        .map_err(|_| Error::NoConvergence { rows: n, cols: d })?;
+    let r = n.min(d);
+    let s_diag = svd.S().column_vector();
+    let singular_values: Vec<f64> = (0..r).map(|i| s_diag[i]).collect();
+    let k = match config.dims {
+        Some(k) => k.min(r),
+        None => dims_for_variance(&singular_values, config.variance),
+    };
+    let v = svd.V();
+    let basis: Vec<f64> = (0..d)
+        .flat_map(|i| (0..k).map(move |j| (i, j)))
+        .map(|(i, j)| v[(i, j)])
+        .collect();
+    let mut points = vec![0.0; n * k];
+    for (row, z) in data.chunks_exact(d).zip(points.chunks_exact_mut(k)) {
+        for (i, (x, m)) in row.iter().zip(&mean).enumerate() {
+            let c = x - m;
+            for (j, zj) in z.iter_mut().enumerate() {
+                *zj += basis[i * k + j] * c;
+            }
+        }
+    }
+    let directions = directions_of(&points, k, &trajectory);
+    Primitive::from_parts(PrimitiveParts {
+        activity,
+        skeleton: skeleton.clone(),
+        mean,
+        basis,
+        singular_values,
+        dims: k,
+        points,
+        trajectory,
+        index,
+        directions,
+        provenance: Provenance {
+            files: takes.iter().map(|t| t.source.clone()).collect(),
+            segmentation: config.segmentation,
+            variance_target: config.variance,
+            dims_requested: config.dims,
+            points_per_trajectory: np,
+            up: config.up,
+            heading_joint: skeleton.joints[ex.heading_joint()].name.clone(),
+            start_heading,
+        },
+    })
+}
+
+/// Smallest `k >= 1` whose leading singular values keep `share` of
+/// `sum(s^2)`.
+pub fn dims_for_variance(s: &[f64], share: f64) -> usize {
+    let total: f64 = s.iter().map(|x| x * x).sum();
+    if total <= 0.0 {
+        return 1;
+    }
+    let mut acc = 0.0;
+    for (i, x) in s.iter().enumerate() {
+        acc += x * x;
+        // A relative tolerance so that share = 1 is reached despite rounding.
+        if acc >= share * total * (1.0 - 1e-12) {
+            return i + 1;
+        }
+    }
+    s.len().max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dims_for_variance_picks_the_smallest() {
+        let s = [3.0, 2.0, 1.0, 0.5];
+        // Squares 9, 4, 1, 0.25 of 14.25.
+        assert_eq!(dims_for_variance(&s, 0.5), 1);
+        assert_eq!(dims_for_variance(&s, 0.9), 2);
+        assert_eq!(dims_for_variance(&s, 0.95), 3);
+        assert_eq!(dims_for_variance(&s, 1.0), 4);
+    }
+}

@@ -1,0 +1,469 @@
+//! Motion primitives: what the tracker knows about one activity.
+//!
+//! A [`Primitive`] is a set of joint-angle trajectories of one activity
+//! (performances, each resampled to the same number of points) reduced by an
+//! economy SVD to a small latent space. Decoding a latent point to joint
+//! angles is `angles = mean + V z` and encoding is `z = V^T (angles - mean)`,
+//! where `V` (`D x k`) holds the first `k` right singular vectors: both are
+//! one small matrix-vector product.
+//!
+//! The split:
+//! - `trajectory.rs`: from BVH frames to continuous, heading-normalized
+//!   joint-angle vectors; cutting takes into trajectories; resampling.
+//! - `learn.rs`: stacking trajectories, the SVD and the choice of dimension.
+//! - `index.rs`: the k-d tree behind [`Primitive::nearest`].
+//! - `format.rs`: saving and loading a [`PrimitiveSet`] (JSON + `.npy`).
+//! - `project.rs`: projecting held-out motion onto primitives, and the
+//!   reconstruction statistics of a primitive on its own data.
+//! - `plot.rs` (feature `plot`): the latent-space picture.
+
+mod format;
+mod index;
+mod learn;
+#[cfg(feature = "plot")]
+mod plot;
+mod project;
+mod trajectory;
+
+pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
+pub use index::{MAX_TREE_DIMS, nearest_brute_force};
+pub use learn::{LearnConfig, Take, learn_primitive, learn_set};
+#[cfg(feature = "plot")]
+pub use plot::plot_latent;
+pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
+pub use trajectory::{AngleExtractor, Segmentation, cut, period, resample};
+
+use crate::angles::AngleLayout;
+use crate::bvh::Skeleton;
+use crate::error::{Error, Result};
+use crate::math::Axis;
+use index::LatentIndex;
+
+/// How a primitive was made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Provenance {
+    /// The BVH files it was learned from, as given.
+    pub files: Vec<String>,
+    /// How takes were cut into trajectories.
+    pub segmentation: Segmentation,
+    /// Share of variance the dimension was chosen to keep (when not fixed).
+    pub variance_target: f64,
+    /// Dimension requested explicitly, if any (overrides the variance target).
+    pub dims_requested: Option<usize>,
+    /// Points per trajectory after resampling.
+    pub points_per_trajectory: usize,
+    /// Vertical world axis used for heading normalization.
+    pub up: Axis,
+    /// Name of the heading joint (see the `trajectory` docs).
+    pub heading_joint: String,
+    /// Heading (radians, about `up`) at which every trajectory starts.
+    pub start_heading: f64,
+}
+
+/// One activity's motion primitive. Points are stored trajectory by
+/// trajectory, each trajectory's points in order.
+///
+/// Build with [`Primitive::from_parts`] (which checks shapes and builds the
+/// search index); after changing `points` directly, call
+/// [`Primitive::rebuild_index`].
+pub struct Primitive {
+    /// Activity name.
+    pub activity: String,
+    /// The skeleton the angles refer to.
+    pub skeleton: Skeleton,
+    /// Which frame channels the `D` joint angles are.
+    pub layout: AngleLayout,
+    /// Mean joint-angle vector (`D`, radians).
+    pub mean: Vec<f64>,
+    /// `V` restricted to the kept dimensions: `D x k`, row-major.
+    pub basis: Vec<f64>,
+    /// All singular values of the centred data, descending (`min(n, D)`).
+    pub singular_values: Vec<f64>,
+    /// Latent dimension `k`.
+    pub dims: usize,
+    /// Latent coordinates of every point: `n x k`, row-major.
+    pub points: Vec<f64>,
+    /// Trajectory of each point (`n`), from 0, non-decreasing.
+    pub trajectory: Vec<u32>,
+    /// Index of each point within its trajectory (`n`), from 0.
+    pub index: Vec<u32>,
+    /// Unit vector from each point to the next on its trajectory (`n x k`).
+    /// A trajectory's last point repeats the direction of the step into it;
+    /// where two consecutive points coincide the previous direction is kept
+    /// (zero if there is none).
+    pub directions: Vec<f64>,
+    /// How it was made.
+    pub provenance: Provenance,
+    traj_len: Vec<u32>,
+    rest: Vec<f64>,
+    tree: LatentIndex,
+}
+
+impl std::fmt::Debug for Primitive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Primitive")
+            .field("activity", &self.activity)
+            .field("dims", &self.dims)
+            .field("points", &self.num_points())
+            .field("trajectories", &self.num_trajectories())
+            .field("index", &self.tree)
+            .finish()
+    }
+}
+
+impl Clone for Primitive {
+    fn clone(&self) -> Self {
+        Primitive {
+            activity: self.activity.clone(),
+            skeleton: self.skeleton.clone(),
+            layout: self.layout.clone(),
+            mean: self.mean.clone(),
+            basis: self.basis.clone(),
+            singular_values: self.singular_values.clone(),
+            dims: self.dims,
+            points: self.points.clone(),
+            trajectory: self.trajectory.clone(),
+            index: self.index.clone(),
+            directions: self.directions.clone(),
+            provenance: self.provenance.clone(),
+            traj_len: self.traj_len.clone(),
+            rest: self.rest.clone(),
+            tree: LatentIndex::build(&self.points, self.dims),
+        }
+    }
+}
+
+/// The arrays of a primitive, as learned or loaded.
+#[derive(Debug, Clone)]
+pub struct PrimitiveParts {
+    /// See [`Primitive::activity`].
+    pub activity: String,
+    /// See [`Primitive::skeleton`].
+    pub skeleton: Skeleton,
+    /// See [`Primitive::mean`].
+    pub mean: Vec<f64>,
+    /// See [`Primitive::basis`].
+    pub basis: Vec<f64>,
+    /// See [`Primitive::singular_values`].
+    pub singular_values: Vec<f64>,
+    /// See [`Primitive::dims`].
+    pub dims: usize,
+    /// See [`Primitive::points`].
+    pub points: Vec<f64>,
+    /// See [`Primitive::trajectory`].
+    pub trajectory: Vec<u32>,
+    /// See [`Primitive::index`].
+    pub index: Vec<u32>,
+    /// See [`Primitive::directions`].
+    pub directions: Vec<f64>,
+    /// See [`Primitive::provenance`].
+    pub provenance: Provenance,
+}
+
+impl Primitive {
+    /// Checks the parts (shapes, finite values, trajectory layout) and builds
+    /// the primitive with its search index.
+    pub fn from_parts(p: PrimitiveParts) -> Result<Primitive> {
+        let bad = |m: String| Error::invalid(format!("primitive {}: {m}", p.activity));
+        let layout = AngleLayout::new(&p.skeleton);
+        let d = layout.dim();
+        let k = p.dims;
+        let n = p.trajectory.len();
+        if d == 0 {
+            return Err(bad("skeleton has no rotation channels".into()));
+        }
+        if k == 0 || k > d {
+            return Err(bad(format!("latent dimension {k} not in 1..={d}")));
+        }
+        let check = |name: &str, got: usize, want: usize| {
+            if got == want {
+                Ok(())
+            } else {
+                Err(bad(format!("{name} has {got} values, expected {want}")))
+            }
+        };
+        check("mean", p.mean.len(), d)?;
+        check("basis", p.basis.len(), d * k)?;
+        check("points", p.points.len(), n * k)?;
+        check("index", p.index.len(), n)?;
+        check("directions", p.directions.len(), n * k)?;
+        if p.singular_values.len() < k || p.singular_values.len() > d {
+            return Err(bad(format!(
+                "{} singular values for {k} dims of {d}",
+                p.singular_values.len()
+            )));
+        }
+        if n == 0 {
+            return Err(bad("no points".into()));
+        }
+        for (name, v) in [
+            ("mean", &p.mean),
+            ("basis", &p.basis),
+            ("singular_values", &p.singular_values),
+            ("points", &p.points),
+            ("directions", &p.directions),
+        ] {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(bad(format!("{name}[{i}] is not finite")));
+            }
+        }
+        let mut traj_len: Vec<u32> = Vec::new();
+        for i in 0..n {
+            let (t, ix) = (p.trajectory[i], p.index[i]);
+            let fresh = i == 0 || t != p.trajectory[i - 1];
+            let ok = if fresh {
+                t as usize == traj_len.len() && ix == 0
+            } else {
+                ix == p.index[i - 1] + 1
+            };
+            if !ok {
+                return Err(bad(format!(
+                    "point {i}: trajectory {t} index {ix} breaks the order (trajectories from 0, indices from 0, consecutive)"
+                )));
+            }
+            if fresh {
+                traj_len.push(0);
+            }
+            if let Some(l) = traj_len.last_mut() {
+                *l += 1;
+            }
+        }
+        let tree = LatentIndex::build(&p.points, k);
+        Ok(Primitive {
+            rest: AngleLayout::rest_frame(&p.skeleton),
+            activity: p.activity,
+            skeleton: p.skeleton,
+            layout,
+            mean: p.mean,
+            basis: p.basis,
+            singular_values: p.singular_values,
+            dims: k,
+            points: p.points,
+            trajectory: p.trajectory,
+            index: p.index,
+            directions: p.directions,
+            provenance: p.provenance,
+            traj_len,
+            tree,
+        })
+    }
+
+    /// Rebuilds the nearest-point index after `points` changed.
+    pub fn rebuild_index(&mut self) {
+        self.tree = LatentIndex::build(&self.points, self.dims);
+    }
+
+    /// Length `D` of the joint-angle vector.
+    pub fn angle_dim(&self) -> usize {
+        self.mean.len()
+    }
+
+    /// Number of stored points `n`.
+    pub fn num_points(&self) -> usize {
+        self.trajectory.len()
+    }
+
+    /// Number of trajectories.
+    pub fn num_trajectories(&self) -> usize {
+        self.traj_len.len()
+    }
+
+    /// Number of points of trajectory `t`.
+    pub fn trajectory_len(&self, t: usize) -> usize {
+        self.traj_len[t] as usize
+    }
+
+    /// Latent coordinates of point `i` (`k` values).
+    pub fn point(&self, i: usize) -> &[f64] {
+        &self.points[i * self.dims..(i + 1) * self.dims]
+    }
+
+    /// Unit direction of motion at point `i` (`k` values).
+    pub fn direction(&self, i: usize) -> &[f64] {
+        &self.directions[i * self.dims..(i + 1) * self.dims]
+    }
+
+    /// Share of the data's variance the kept dimensions explain.
+    pub fn variance_kept(&self) -> f64 {
+        let total: f64 = self.singular_values.iter().map(|s| s * s).sum();
+        let kept: f64 = self.singular_values[..self.dims]
+            .iter()
+            .map(|s| s * s)
+            .sum();
+        if total > 0.0 { kept / total } else { 1.0 }
+    }
+
+    /// Latent point `z` (`k`) to a joint-angle vector (`D`, radians):
+    /// `mean + V z`.
+    pub fn decode_into(&self, z: &[f64], angles: &mut [f64]) {
+        let k = self.dims;
+        for ((a, m), row) in angles
+            .iter_mut()
+            .zip(&self.mean)
+            .zip(self.basis.chunks_exact(k))
+        {
+            *a = m + row.iter().zip(z).map(|(v, x)| v * x).sum::<f64>();
+        }
+    }
+
+    /// Joint-angle vector (`D`) to its latent point (`k`): `V^T (angles - mean)`,
+    /// the orthogonal projection onto the primitive's subspace.
+    pub fn encode_into(&self, angles: &[f64], z: &mut [f64]) {
+        let k = self.dims;
+        z[..k].fill(0.0);
+        for ((a, m), row) in angles
+            .iter()
+            .zip(&self.mean)
+            .zip(self.basis.chunks_exact(k))
+        {
+            let c = a - m;
+            for (zj, v) in z.iter_mut().zip(row) {
+                *zj += v * c;
+            }
+        }
+    }
+
+    /// A full BVH frame (every channel of [`Primitive::skeleton`]) for latent
+    /// point `z`: the rest frame (positions = OFFSETs, rotations 0) with the
+    /// decoded angles in the rotation channels. Does not allocate.
+    pub fn frame_from_latent(&self, z: &[f64], frame: &mut [f64]) {
+        frame.copy_from_slice(&self.rest);
+        let k = self.dims;
+        for ((&c, m), row) in self
+            .layout
+            .channel_of
+            .iter()
+            .zip(&self.mean)
+            .zip(self.basis.chunks_exact(k))
+        {
+            frame[c] = m + row.iter().zip(z).map(|(v, x)| v * x).sum::<f64>();
+        }
+    }
+
+    /// The stored point nearest `z` (`k` values) and its squared distance.
+    /// A k-d tree query (no allocation) for `k <= MAX_TREE_DIMS`, else an
+    /// exact scan.
+    #[inline]
+    pub fn nearest(&self, z: &[f64]) -> (usize, f64) {
+        match self.tree.nearest(z) {
+            Some(r) => r,
+            None => nearest_brute_force(&self.points, self.dims, z),
+        }
+    }
+
+    /// The point `steps` points further along point `point`'s own trajectory
+    /// (backwards when negative), clamped to the trajectory's ends.
+    pub fn step_along(&self, point: usize, steps: i64) -> usize {
+        let ix = self.index[point] as i64;
+        let len = self.traj_len[self.trajectory[point] as usize] as i64;
+        let target = (ix + steps).clamp(0, len - 1);
+        (point as i64 - ix + target) as usize
+    }
+
+    /// Relative position of `point` along its trajectory: index / (len - 1),
+    /// 0 at the start, 1 at the end (0 for a one-point trajectory).
+    pub fn progress(&self, point: usize) -> f64 {
+        let len = self.traj_len[self.trajectory[point] as usize];
+        if len <= 1 {
+            0.0
+        } else {
+            self.index[point] as f64 / (len - 1) as f64
+        }
+    }
+}
+
+/// Primitives of several activities, all on one skeleton.
+#[derive(Debug, Clone)]
+pub struct PrimitiveSet {
+    /// The primitives, one per activity, in a fixed order.
+    pub primitives: Vec<Primitive>,
+}
+
+impl PrimitiveSet {
+    /// Checks that the primitives share one skeleton and have distinct,
+    /// file-safe activity names.
+    pub fn new(primitives: Vec<Primitive>) -> Result<PrimitiveSet> {
+        if let Some(first) = primitives.first() {
+            for p in &primitives[1..] {
+                if p.skeleton != first.skeleton {
+                    return Err(Error::invalid(format!(
+                        "primitive {} is on another skeleton than {}",
+                        p.activity, first.activity
+                    )));
+                }
+            }
+        }
+        for (i, p) in primitives.iter().enumerate() {
+            check_activity_name(&p.activity)?;
+            if primitives[..i].iter().any(|q| q.activity == p.activity) {
+                return Err(Error::invalid(format!(
+                    "activity {} appears twice",
+                    p.activity
+                )));
+            }
+        }
+        Ok(PrimitiveSet { primitives })
+    }
+
+    /// The shared skeleton, if the set is not empty.
+    pub fn skeleton(&self) -> Option<&Skeleton> {
+        self.primitives.first().map(|p| &p.skeleton)
+    }
+
+    /// The primitive of `activity`.
+    pub fn get(&self, activity: &str) -> Option<&Primitive> {
+        self.primitives.iter().find(|p| p.activity == activity)
+    }
+}
+
+/// Activity names become file names: letters, digits, `-`, `_` and `.`,
+/// not starting with `.`.
+pub fn check_activity_name(name: &str) -> Result<()> {
+    let ok = !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!(
+            "activity name {name:?}: use letters, digits, '-', '_' or '.', not starting with '.'"
+        )))
+    }
+}
+
+/// Computes the unit directions of motion (see [`Primitive::directions`])
+/// for points `n x k` grouped by `trajectory`.
+pub fn directions_of(points: &[f64], k: usize, trajectory: &[u32]) -> Vec<f64> {
+    let n = trajectory.len();
+    let mut out = vec![0.0; n * k];
+    for i in 0..n {
+        let last = i + 1 == n || trajectory[i + 1] != trajectory[i];
+        let first = i == 0 || trajectory[i - 1] != trajectory[i];
+        let (a, b) = if last {
+            (i.wrapping_sub(1), i)
+        } else {
+            (i, i + 1)
+        };
+        let mut norm = 0.0;
+        if !(last && first) {
+            for j in 0..k {
+                let d = points[b * k + j] - points[a * k + j];
+                out[i * k + j] = d;
+                norm += d * d;
+            }
+        }
+        let norm = norm.sqrt();
+        if norm > 1e-12 {
+            for v in &mut out[i * k..(i + 1) * k] {
+                *v /= norm;
+            }
+        } else if !first {
+            out.copy_within((i - 1) * k..i * k, i * k);
+        } else {
+            out[i * k..(i + 1) * k].fill(0.0);
+        }
+    }
+    out
+}
