@@ -8,6 +8,8 @@
 //! - [`bvh`] reads and writes motion capture; [`kinematics`] turns a frame of
 //!   channel values into joint positions; [`angles`] turns frames into the
 //!   joint-angle vectors that primitives are learned from.
+//! - [`primitives`] learns, stores and queries motion primitives (SVD latent
+//!   spaces of joint-angle trajectories); [`math`] holds the rotation helpers.
 //! - [`output`] holds the shared JSON-lines format for joint positions.
 //! - [`parametric`] makes motion capture of its own (built-in skeleton and
 //!   activities), so everything runs without a data set.
@@ -23,8 +25,10 @@ pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
+pub mod math;
 pub mod output;
 pub mod parametric;
+pub mod primitives;
 pub mod rng;
 
 pub use error::{Error, Result};
