@@ -12,16 +12,21 @@
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
+//! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
+//!   [`render`] draws the silhouette a pose would cast.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod angles;
+pub mod body;
 pub mod bvh;
+pub mod camera;
 pub mod datasets;
 pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
 pub mod output;
+pub mod render;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -1,0 +1,390 @@
+//! A pinhole camera: intrinsics in pixels, pose as position, look-at point
+//! and up vector in world units (those of the BVH).
+//!
+//! Image coordinates: x to the right, y down, pixel `(i, j)` covering
+//! `[i, i+1) x [j, j+1)`. Camera coordinates: x right, y down, z forward
+//! (towards `look_at`), so a point is in front of the camera when z > 0.
+//!
+//! The JSON form is exactly
+//! `{"width": 320, "height": 240, "fx": 312.0, "fy": 312.0, "cx": 160.0,
+//! "cy": 120.0, "position": [x, y, z], "look_at": [x, y, z], "up": [0, 1, 0]}`.
+
+use crate::error::{Error, Result};
+use crate::imgproc::check_size;
+use glam::{DVec2, DVec3};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The JSON fields of a camera, as written on disk.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Image width (pixels).
+    pub width: usize,
+    /// Image height (pixels).
+    pub height: usize,
+    /// Focal length along x (pixels).
+    pub fx: f64,
+    /// Focal length along y (pixels).
+    pub fy: f64,
+    /// Principal point x (pixels).
+    pub cx: f64,
+    /// Principal point y (pixels).
+    pub cy: f64,
+    /// Camera centre (world units).
+    pub position: [f64; 3],
+    /// A point the optical axis passes through (world units).
+    pub look_at: [f64; 3],
+    /// World direction that appears upwards in the image.
+    pub up: [f64; 3],
+}
+
+/// A validated pinhole camera with its world-to-camera rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    spec: CameraSpec,
+    position: DVec3,
+    /// Rows of the world-to-camera rotation: camera x, y, z axes in world.
+    right: DVec3,
+    down: DVec3,
+    forward: DVec3,
+}
+
+fn v3(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+impl Camera {
+    /// A camera from its fields; fails on an out-of-range size, non-positive
+    /// or non-finite focal lengths, `look_at == position`, or `up` parallel
+    /// to the viewing direction.
+    pub fn new(spec: CameraSpec) -> Result<Camera> {
+        check_size(spec.width, spec.height)?;
+        let finite = [spec.fx, spec.fy, spec.cx, spec.cy]
+            .iter()
+            .chain(&spec.position)
+            .chain(&spec.look_at)
+            .chain(&spec.up)
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::invalid("camera values must be finite numbers"));
+        }
+        if spec.fx <= 0.0 || spec.fy <= 0.0 {
+            return Err(Error::invalid(format!(
+                "camera focal lengths must be positive, got fx={} fy={}",
+                spec.fx, spec.fy
+            )));
+        }
+        let position = v3(spec.position);
+        let view = v3(spec.look_at) - position;
+        if view.length() <= 1e-12 {
+            return Err(Error::invalid("camera look_at equals its position"));
+        }
+        let forward = view.normalize();
+        let right = forward.cross(v3(spec.up).normalize_or_zero());
+        if right.length() <= 1e-9 {
+            return Err(Error::invalid(
+                "camera up vector is zero or parallel to the viewing direction",
+            ));
+        }
+        let right = right.normalize();
+        let down = forward.cross(right);
+        Ok(Camera {
+            spec,
+            position,
+            right,
+            down,
+            forward,
+        })
+    }
+
+    /// The JSON fields.
+    pub fn spec(&self) -> &CameraSpec {
+        &self.spec
+    }
+
+    /// Image width (pixels).
+    pub fn width(&self) -> usize {
+        self.spec.width
+    }
+
+    /// Image height (pixels).
+    pub fn height(&self) -> usize {
+        self.spec.height
+    }
+
+    /// Focal lengths (pixels).
+    pub fn focal(&self) -> DVec2 {
+        DVec2::new(self.spec.fx, self.spec.fy)
+    }
+
+    /// Principal point (pixels).
+    pub fn principal(&self) -> DVec2 {
+        DVec2::new(self.spec.cx, self.spec.cy)
+    }
+
+    /// Camera centre (world units).
+    pub fn position(&self) -> DVec3 {
+        self.position
+    }
+
+    /// Unit viewing direction (world).
+    pub fn forward(&self) -> DVec3 {
+        self.forward
+    }
+
+    /// A world point in camera coordinates (x right, y down, z forward).
+    pub fn to_camera(&self, p: DVec3) -> DVec3 {
+        let d = p - self.position;
+        DVec3::new(d.dot(self.right), d.dot(self.down), d.dot(self.forward))
+    }
+
+    /// A camera-coordinates point back in world coordinates.
+    pub fn to_world(&self, c: DVec3) -> DVec3 {
+        self.position + self.right * c.x + self.down * c.y + self.forward * c.z
+    }
+
+    /// Pixel coordinates of a camera-coordinates point; `None` unless it is in
+    /// front of the camera (z > 0) and finite.
+    pub fn project_camera(&self, c: DVec3) -> Option<DVec2> {
+        if c.z.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !c.is_finite() {
+            return None;
+        }
+        Some(DVec2::new(
+            self.spec.fx * c.x / c.z + self.spec.cx,
+            self.spec.fy * c.y / c.z + self.spec.cy,
+        ))
+    }
+
+    /// Pixel coordinates of a world point; `None` when it is behind the camera
+    /// (or on its plane), whether or not it falls inside the image.
+    pub fn project(&self, p: DVec3) -> Option<DVec2> {
+        self.project_camera(self.to_camera(p))
+    }
+
+    /// The world-space unit direction of the ray through pixel position `px`.
+    pub fn ray(&self, px: DVec2) -> DVec3 {
+        let c = DVec3::new(
+            (px.x - self.spec.cx) / self.spec.fx,
+            (px.y - self.spec.cy) / self.spec.fy,
+            1.0,
+        );
+        (self.right * c.x + self.down * c.y + self.forward * c.z).normalize()
+    }
+
+    /// Parses the JSON form; `name` labels errors.
+    pub fn from_json(text: &str, name: &str) -> Result<Camera> {
+        let spec: CameraSpec = serde_json::from_str(text)
+            .map_err(|e| Error::format(name, format!("camera JSON: {e}")))?;
+        Camera::new(spec).map_err(|e| Error::format(name, e.to_string()))
+    }
+
+    /// Reads a camera JSON file.
+    pub fn read(path: &Path) -> Result<Camera> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Camera::from_json(&text, &path.display().to_string())
+    }
+
+    /// The JSON form (one object, fields in schema order).
+    pub fn to_json(&self) -> String {
+        // The spec is plain numbers: serialising cannot fail.
+        serde_json::to_string_pretty(&self.spec).unwrap_or_default()
+    }
+
+    /// Writes the JSON form atomically.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let mut s = self.to_json();
+        s.push('\n');
+        crate::fsio::write_atomic(path, s.as_bytes())
+    }
+
+    /// A camera placed relative to a subject by a preset.
+    pub fn preset(
+        preset: Preset,
+        subject: &Subject,
+        width: usize,
+        height: usize,
+    ) -> Result<Camera> {
+        check_size(width, height)?;
+        let up = subject.up.normalize_or_zero();
+        let fwd = (subject.forward - up * subject.forward.dot(up)).normalize_or_zero();
+        if up == DVec3::ZERO || fwd == DVec3::ZERO || !subject.centre.is_finite() {
+            return Err(Error::invalid(
+                "subject for a camera preset needs a finite centre and non-parallel up and forward",
+            ));
+        }
+        if !(subject.height.is_finite() && subject.height > 0.0) {
+            return Err(Error::invalid(format!(
+                "subject height must be positive, got {}",
+                subject.height
+            )));
+        }
+        let f = PRESET_FOCAL * height as f64;
+        // Distance at which the figure spans PRESET_FILL of the image height.
+        let dist = subject.height * f / (PRESET_FILL * height as f64);
+        let left = up.cross(fwd);
+        let dir = match preset {
+            Preset::Front => fwd,
+            Preset::Side => left,
+            Preset::Diag => (fwd + left).normalize(),
+            Preset::Top => {
+                let e = TOP_ELEVATION_DEG.to_radians();
+                fwd * e.cos() + up * e.sin()
+            }
+        };
+        let position = subject.centre + dir * dist;
+        Camera::new(CameraSpec {
+            width,
+            height,
+            fx: f,
+            fy: f,
+            cx: width as f64 / 2.0,
+            cy: height as f64 / 2.0,
+            position: position.to_array(),
+            look_at: subject.centre.to_array(),
+            up: up.to_array(),
+        })
+    }
+}
+
+/// Focal length of preset cameras, in image heights (a 23 degree vertical field of view).
+pub const PRESET_FOCAL: f64 = 2.5;
+/// Fraction of the image height the subject fills in the `front` and `side` presets.
+pub const PRESET_FILL: f64 = 0.7;
+/// Elevation of the `top` preset above the horizontal (degrees).
+pub const TOP_ELEVATION_DEG: f64 = 60.0;
+
+/// Where a person stands, for placing preset cameras.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Subject {
+    /// Centre of the figure (world units).
+    pub centre: DVec3,
+    /// Height of the figure (world units).
+    pub height: f64,
+    /// Direction the person faces (need not be unit or horizontal).
+    pub forward: DVec3,
+    /// World up direction.
+    pub up: DVec3,
+}
+
+/// Camera placements relative to the subject.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// In front, at mid-body height, looking at the person.
+    Front,
+    /// On the person's left, looking at them.
+    Side,
+    /// Above and in front, looking down 60 degrees, like a ceiling camera.
+    Top,
+    /// Halfway between front and side (45 degrees).
+    Diag,
+}
+
+impl Preset {
+    /// Every preset name.
+    pub const NAMES: [&'static str; 4] = ["front", "side", "top", "diag"];
+
+    /// The preset of a name (`front`, `side`, `top`, `diag`).
+    pub fn from_name(name: &str) -> Result<Preset> {
+        Ok(match name {
+            "front" => Preset::Front,
+            "side" => Preset::Side,
+            "top" => Preset::Top,
+            "diag" => Preset::Diag,
+            _ => {
+                return Err(Error::invalid(format!(
+                    "unknown camera preset {name:?} (expected one of {})",
+                    Preset::NAMES.join(", ")
+                )));
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    pub(crate) fn example() -> Camera {
+        Camera::from_json(
+            r#"{"width": 320, "height": 240, "fx": 312.0, "fy": 312.0, "cx": 160.0, "cy": 120.0,
+                "position": [0, 100, 400], "look_at": [0, 100, 0], "up": [0, 1, 0]}"#,
+            "<test>",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn axes_follow_the_image_convention() {
+        let c = example();
+        // Looking along -z with y up: world +x is image right, world +y image up.
+        let centre = c.project(DVec3::new(0.0, 100.0, 0.0)).unwrap();
+        assert!((centre - DVec2::new(160.0, 120.0)).length() < 1e-9);
+        let right = c.project(DVec3::new(10.0, 100.0, 0.0)).unwrap();
+        assert!(right.x > 160.0 && (right.y - 120.0).abs() < 1e-9);
+        let up = c.project(DVec3::new(0.0, 110.0, 0.0)).unwrap();
+        assert!(up.y < 120.0);
+        assert!((right.x - 160.0 - 312.0 * 10.0 / 400.0).abs() < 1e-9);
+        assert_eq!(c.project(DVec3::new(0.0, 100.0, 500.0)), None);
+        assert_eq!(c.project(DVec3::new(0.0, 100.0, 400.0)), None);
+        assert_eq!(c.project(DVec3::new(f64::NAN, 0.0, 0.0)), None);
+    }
+
+    #[test]
+    fn json_round_trips_and_bad_json_is_an_error() {
+        let c = example();
+        let back = Camera::from_json(&c.to_json(), "<x>").unwrap();
+        assert_eq!(back, c);
+        for bad in [
+            "{",
+            r#"{"width": 320}"#,
+            r#"{"width": 0, "height": 240, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "position": [0,0,1], "look_at": [0,0,0], "up": [0,1,0]}"#,
+            r#"{"width": 32, "height": 24, "fx": -1, "fy": 1, "cx": 0, "cy": 0, "position": [0,0,1], "look_at": [0,0,0], "up": [0,1,0]}"#,
+            r#"{"width": 32, "height": 24, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "position": [0,0,0], "look_at": [0,0,0], "up": [0,1,0]}"#,
+            r#"{"width": 32, "height": 24, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "position": [0,1,0], "look_at": [0,0,0], "up": [0,1,0]}"#,
+            r#"{"width": 32, "height": 24, "fx": 1, "fy": 1, "cx": 0, "cy": 0, "position": [0,0,1], "look_at": [0,0,0], "up": [0,1,0], "zoom": 2}"#,
+        ] {
+            let e = Camera::from_json(bad, "cam.json").unwrap_err().to_string();
+            assert!(e.starts_with("cam.json"), "{e}");
+        }
+    }
+
+    #[test]
+    fn presets_frame_the_subject() {
+        let s = Subject {
+            centre: DVec3::new(0.0, 90.0, 0.0),
+            height: 170.0,
+            forward: DVec3::Z,
+            up: DVec3::Y,
+        };
+        for name in Preset::NAMES {
+            let c = Camera::preset(Preset::from_name(name).unwrap(), &s, 320, 240).unwrap();
+            let top = c.project(s.centre + DVec3::Y * 85.0).unwrap();
+            let bottom = c.project(s.centre - DVec3::Y * 85.0).unwrap();
+            let centre = c.project(s.centre).unwrap();
+            assert!((centre - DVec2::new(160.0, 120.0)).length() < 1e-6);
+            let span = (bottom.y - top.y) / 240.0;
+            let want = if name == "top" { 0.3..0.7 } else { 0.65..0.75 };
+            assert!(want.contains(&span), "{name}: {span}");
+        }
+        let front = Camera::preset(Preset::Front, &s, 320, 240).unwrap();
+        assert!(front.position().z > 500.0);
+        let side = Camera::preset(Preset::Side, &s, 320, 240).unwrap();
+        assert!(side.position().x > 500.0);
+        assert!(Preset::from_name("back").is_err());
+        assert!(Camera::preset(Preset::Front, &s, 0, 240).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn projection_round_trips(x in -100.0..100.0f64, y in -100.0..100.0f64, z in 1.0..1000.0f64) {
+            let c = example();
+            let world = c.to_world(DVec3::new(x, y, z));
+            let px = c.project(world).unwrap();
+            let ray = c.ray(px);
+            let back = c.position() + ray * ((world - c.position()).length());
+            prop_assert!((back - world).length() < 1e-6 * (1.0 + z));
+        }
+    }
+}

@@ -1,0 +1,422 @@
+//! Silhouette rendering: body + pose + camera -> binary mask.
+//!
+//! Each capsule's two axis end points are projected; around each projected
+//! point goes a disc of radius `r * f / z`, and the convex hull of the two
+//! discs (the discs joined by their outer tangents) is the capsule's 2-D
+//! outline, a tapered capsule. That hull is convex, so it meets every image
+//! row in one interval: the renderer computes, per row, one span per capsule
+//! and fills them. The test module keeps the exact reference, a per-pixel
+//! ray-capsule intersection at 4x4 samples per pixel, and checks the two
+//! agree on all but a small fraction of the silhouette's pixels.
+//!
+//! Defined behaviour at the edges: capsule parts behind the camera's near
+//! plane are cut away; a camera inside a capsule sees a full mask; a pose
+//! with a non-finite position is an error.
+
+use crate::body::{BodyModel, Capsule};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::kinematics::Pose;
+use glam::{DVec2, DVec3};
+
+/// Nearest camera-space depth that is drawn (world units).
+pub const NEAR: f64 = 1e-3;
+
+/// A capsule in the image: the convex hull of two discs (pixel units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capsule2 {
+    /// Centre of the first disc.
+    pub c0: DVec2,
+    /// Radius of the first disc.
+    pub r0: f64,
+    /// Centre of the second disc.
+    pub c1: DVec2,
+    /// Radius of the second disc.
+    pub r1: f64,
+}
+
+impl Capsule2 {
+    /// Signed distance from `p` to the outline: negative inside, the
+    /// Euclidean distance to the shape outside.
+    pub fn signed_distance(&self, p: DVec2) -> f64 {
+        // Exact distance to a 2-D uneven capsule (Quilez, "sdUnevenCapsule").
+        let ba = self.c1 - self.c0;
+        let l = ba.length();
+        if l <= (self.r0 - self.r1).abs() {
+            // One disc contains the other.
+            return if self.r0 >= self.r1 {
+                (p - self.c0).length() - self.r0
+            } else {
+                (p - self.c1).length() - self.r1
+            };
+        }
+        let u = ba / l;
+        let q = p - self.c0;
+        let y = q.dot(u);
+        let x = (q.x * u.y - q.y * u.x).abs();
+        let a = (self.r0 - self.r1) / l;
+        let b = (1.0 - a * a).max(0.0).sqrt();
+        let k = DVec2::new(-a, b).dot(DVec2::new(x, y));
+        if k < 0.0 {
+            return (x * x + y * y).sqrt() - self.r0;
+        }
+        if k > b * l {
+            return (x * x + (y - l) * (y - l)).sqrt() - self.r1;
+        }
+        x * b + y * a - self.r0
+    }
+}
+
+/// One horizontal run of pixels `[x0, x1)` in a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Span {
+    /// First pixel.
+    pub x0: u32,
+    /// One past the last pixel.
+    pub x1: u32,
+}
+
+/// A capsule outline prepared for row queries.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowShape {
+    c0: DVec2,
+    r0: f64,
+    c1: DVec2,
+    r1: f64,
+    /// The tangent quadrilateral's edges as `x = a + b * y` for y in [y0, y1].
+    edges: [(f64, f64, f64, f64); 4],
+    has_quad: bool,
+    ymin: f64,
+    ymax: f64,
+}
+
+impl RowShape {
+    fn new(c: &Capsule2) -> RowShape {
+        let mut s = RowShape {
+            c0: c.c0,
+            r0: c.r0,
+            c1: c.c1,
+            r1: c.r1,
+            ymin: (c.c0.y - c.r0).min(c.c1.y - c.r1),
+            ymax: (c.c0.y + c.r0).max(c.c1.y + c.r1),
+            ..Default::default()
+        };
+        let d = c.c1 - c.c0;
+        let l = d.length();
+        if l > (c.r0 - c.r1).abs() && l > 0.0 {
+            let u = d / l;
+            let n = DVec2::new(-u.y, u.x);
+            let sa = (c.r0 - c.r1) / l;
+            let ca = (1.0 - sa * sa).max(0.0).sqrt();
+            let t_plus = n * ca + u * sa;
+            let t_minus = -n * ca + u * sa;
+            let q = [
+                c.c0 + t_plus * c.r0,
+                c.c1 + t_plus * c.r1,
+                c.c1 + t_minus * c.r1,
+                c.c0 + t_minus * c.r0,
+            ];
+            for i in 0..4 {
+                let (p, r) = (q[i], q[(i + 1) % 4]);
+                let dy = r.y - p.y;
+                let b = if dy.abs() > 1e-12 {
+                    (r.x - p.x) / dy
+                } else {
+                    0.0
+                };
+                s.edges[i] = (p.x - b * p.y, b, p.y.min(r.y), p.y.max(r.y));
+            }
+            s.has_quad = true;
+        }
+        s
+    }
+
+    /// The x interval of the shape on the line `y`, if it meets it.
+    #[inline]
+    fn interval(&self, y: f64) -> Option<(f64, f64)> {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for (c, r) in [(self.c0, self.r0), (self.c1, self.r1)] {
+            let dy = y - c.y;
+            let h2 = r * r - dy * dy;
+            if h2 >= 0.0 {
+                let h = h2.sqrt();
+                lo = lo.min(c.x - h);
+                hi = hi.max(c.x + h);
+            }
+        }
+        if self.has_quad {
+            for &(a, b, y0, y1) in &self.edges {
+                if y >= y0 && y <= y1 {
+                    let x = a + b * y;
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+            }
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+}
+
+/// Renders silhouettes, keeping its scratch buffers between calls.
+///
+/// After [`Renderer::rasterize`], the projected capsules
+/// ([`Renderer::projected`]) and the per-row spans of the silhouette
+/// ([`Renderer::row_spans`], sorted and disjoint) stay available until the
+/// next call, so a likelihood can score them without a mask.
+#[derive(Debug, Clone, Default)]
+pub struct Renderer {
+    width: usize,
+    height: usize,
+    capsules: Vec<Capsule>,
+    projected: Vec<Capsule2>,
+    shapes: Vec<RowShape>,
+    /// `height * stride` spans, row-major; `counts[y]` of row y in use.
+    spans: Vec<Span>,
+    counts: Vec<u32>,
+    stride: usize,
+    /// Rows that may hold spans: `[row_lo, row_hi)`.
+    row_lo: usize,
+    row_hi: usize,
+    full: bool,
+}
+
+impl Renderer {
+    /// A renderer with empty buffers (they grow on first use).
+    pub fn new() -> Renderer {
+        Renderer::default()
+    }
+
+    /// Projects the body in `pose` through `camera` and computes the
+    /// silhouette's row spans. Allocates only when the image size or the
+    /// number of capsules grows.
+    pub fn rasterize(&mut self, body: &BodyModel, pose: &Pose, camera: &Camera) -> Result<()> {
+        body.capsules_into(pose, &mut self.capsules)?;
+        if let Some(i) = self
+            .capsules
+            .iter()
+            .position(|c| !(c.a.is_finite() && c.b.is_finite() && c.radius.is_finite()))
+        {
+            return Err(Error::invalid(format!(
+                "pose gives capsule {i} a non-finite position"
+            )));
+        }
+        let (w, h) = (camera.width(), camera.height());
+        let n = self.capsules.len();
+        if self.width != w || self.height != h || self.stride < n {
+            self.width = w;
+            self.height = h;
+            self.stride = self.stride.max(n);
+            self.spans.clear();
+            self.spans.resize(h * self.stride, Span::default());
+            self.counts.clear();
+            self.counts.resize(h, 0);
+            self.row_lo = 0;
+            self.row_hi = h;
+        }
+        for c in &mut self.counts[self.row_lo..self.row_hi.max(self.row_lo)] {
+            *c = 0;
+        }
+        self.row_lo = h;
+        self.row_hi = 0;
+        self.full = false;
+        self.projected.clear();
+        self.shapes.clear();
+        let f = (camera.focal().x * camera.focal().y).sqrt();
+        for cap in &self.capsules {
+            let a = camera.to_camera(cap.a);
+            let b = camera.to_camera(cap.b);
+            let inside = Capsule {
+                a,
+                b,
+                radius: cap.radius,
+            }
+            .contains(DVec3::ZERO);
+            if inside {
+                self.full = true;
+                break;
+            }
+            let Some((a, b)) = clip_near(a, b) else {
+                continue;
+            };
+            let project = |p: DVec3| {
+                let px = camera.project_camera(p).unwrap_or_default();
+                (px, cap.radius * f / p.z)
+            };
+            let (c0, r0) = project(a);
+            let (c1, r1) = project(b);
+            let c2 = Capsule2 { c0, r0, c1, r1 };
+            self.projected.push(c2);
+            self.shapes.push(RowShape::new(&c2));
+        }
+        if self.full {
+            self.projected.clear();
+            self.shapes.clear();
+            let full = Span {
+                x0: 0,
+                x1: w as u32,
+            };
+            for y in 0..h {
+                self.spans[y * self.stride] = full;
+                self.counts[y] = 1;
+            }
+            self.row_lo = 0;
+            self.row_hi = h;
+            return Ok(());
+        }
+        for shape in &self.shapes {
+            // Rows whose centre line y + 0.5 meets the shape.
+            let j0 = (shape.ymin - 0.5).ceil().max(0.0);
+            let j1 = (shape.ymax - 0.5).floor().min(h as f64 - 1.0);
+            if j0.is_nan() || j1.is_nan() || j0 > j1 {
+                continue;
+            }
+            let (j0, j1) = (j0 as usize, j1 as usize);
+            for j in j0..=j1 {
+                let Some((lo, hi)) = shape.interval(j as f64 + 0.5) else {
+                    continue;
+                };
+                let x0 = (lo - 0.5).ceil().max(0.0);
+                let x1 = ((hi - 0.5).floor() + 1.0).min(w as f64);
+                if x0 < x1 {
+                    let k = self.counts[j] as usize;
+                    self.spans[j * self.stride + k] = Span {
+                        x0: x0 as u32,
+                        x1: x1 as u32,
+                    };
+                    self.counts[j] += 1;
+                    self.row_lo = self.row_lo.min(j);
+                    self.row_hi = self.row_hi.max(j + 1);
+                }
+            }
+        }
+        self.merge_rows();
+        Ok(())
+    }
+
+    /// Sorts each row's spans and merges overlapping or touching ones.
+    fn merge_rows(&mut self) {
+        for j in self.row_lo..self.row_hi {
+            let n = self.counts[j] as usize;
+            if n < 2 {
+                continue;
+            }
+            let row = &mut self.spans[j * self.stride..j * self.stride + n];
+            // Rows hold a handful of spans: insertion sort beats the general sorts.
+            for i in 1..n {
+                let mut k = i;
+                while k > 0 && row[k - 1].x0 > row[k].x0 {
+                    row.swap(k - 1, k);
+                    k -= 1;
+                }
+            }
+            let mut m = 0;
+            for i in 1..n {
+                if row[i].x0 <= row[m].x1 {
+                    row[m].x1 = row[m].x1.max(row[i].x1);
+                } else {
+                    m += 1;
+                    row[m] = row[i];
+                }
+            }
+            self.counts[j] = (m + 1) as u32;
+        }
+    }
+
+    /// Renders the silhouette into `mask`, which must have the camera's size.
+    pub fn render_into(
+        &mut self,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        mask: &mut Mask,
+    ) -> Result<()> {
+        if mask.width != camera.width()
+            || mask.height != camera.height()
+            || mask.data.len() != mask.width * mask.height
+        {
+            return Err(Error::invalid(format!(
+                "mask is {}x{}, the camera's image is {}x{}",
+                mask.width,
+                mask.height,
+                camera.width(),
+                camera.height()
+            )));
+        }
+        self.rasterize(body, pose, camera)?;
+        mask.data.fill(0);
+        let w = self.width;
+        for j in self.row_lo..self.row_hi {
+            for s in self.row_spans(j) {
+                mask.data[j * w + s.x0 as usize..j * w + s.x1 as usize].fill(1);
+            }
+        }
+        Ok(())
+    }
+
+    /// Allocating form of [`Renderer::render_into`].
+    pub fn render(&mut self, body: &BodyModel, pose: &Pose, camera: &Camera) -> Result<Mask> {
+        let mut m = Mask::new(camera.width(), camera.height());
+        self.render_into(body, pose, camera, &mut m)?;
+        Ok(m)
+    }
+
+    /// The projected capsules of the last rasterization (empty when the
+    /// camera was inside the body).
+    pub fn projected(&self) -> &[Capsule2] {
+        &self.projected
+    }
+
+    /// The world capsules of the last rasterization.
+    pub fn capsules(&self) -> &[Capsule] {
+        &self.capsules
+    }
+
+    /// True when the last rasterization had the camera inside the body (full mask).
+    pub fn is_full(&self) -> bool {
+        self.full
+    }
+
+    /// Rows `[lo, hi)` outside which the last silhouette has no pixel.
+    pub fn row_range(&self) -> (usize, usize) {
+        (self.row_lo, self.row_hi.max(self.row_lo))
+    }
+
+    /// The sorted, disjoint spans of row `y` of the last silhouette.
+    pub fn row_spans(&self, y: usize) -> &[Span] {
+        if y >= self.height {
+            return &[];
+        }
+        let n = self.counts[y] as usize;
+        &self.spans[y * self.stride..y * self.stride + n]
+    }
+
+    /// Number of silhouette pixels of the last rasterization.
+    pub fn area(&self) -> usize {
+        (self.row_lo..self.row_hi)
+            .flat_map(|j| self.row_spans(j))
+            .map(|s| (s.x1 - s.x0) as usize)
+            .sum()
+    }
+}
+
+/// Cuts the part of segment `a`-`b` (camera coordinates) in front of the
+/// near plane; `None` when none is.
+fn clip_near(a: DVec3, b: DVec3) -> Option<(DVec3, DVec3)> {
+    match (a.z >= NEAR, b.z >= NEAR) {
+        (true, true) => Some((a, b)),
+        (false, false) => None,
+        (ain, _) => {
+            let t = (NEAR - a.z) / (b.z - a.z);
+            let p = a + (b - a) * t;
+            let p = DVec3::new(p.x, p.y, NEAR);
+            Some(if ain { (a, p) } else { (p, b) })
+        }
+    }
+}
+
+/// The exact reference renderer and the comparison with it.
+#[cfg(test)]
+#[path = "render_tests.rs"]
+pub(crate) mod tests;
