@@ -12,6 +12,8 @@
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
+//! - [`likelihood`] scores a rendered silhouette against the observed one
+//!   (chamfer distance-transform likelihood and xor overlap).
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod angles;
@@ -21,6 +23,7 @@ pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
+pub mod likelihood;
 pub mod output;
 pub mod rng;
 
