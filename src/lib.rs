@@ -14,6 +14,8 @@
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
 //!   [`render`] draws the silhouette a pose would cast.
+//! - [`likelihood`] scores a rendered silhouette against the observed one
+//!   (chamfer distance-transform likelihood and xor overlap).
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod angles;
@@ -25,6 +27,7 @@ pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
+pub mod likelihood;
 pub mod output;
 pub mod render;
 pub mod rng;
