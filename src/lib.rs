@@ -13,7 +13,9 @@
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
-//!   [`render`] draws the silhouette a pose would cast.
+//!   [`render`] draws the silhouette a pose would cast; [`likelihood::fast`]
+//!   scores it in the tracker's inner loop; [`scene`] sets up benchmarks;
+//!   [`synth`] builds synthetic sequences with ground truth.
 //! - [`likelihood`] scores a rendered silhouette against the observed one
 //!   (chamfer distance-transform likelihood and xor overlap).
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
@@ -31,5 +33,7 @@ pub mod likelihood;
 pub mod output;
 pub mod render;
 pub mod rng;
+pub mod scene;
+pub mod synth;
 
 pub use error::{Error, Result};

@@ -277,14 +277,12 @@ impl Renderer {
                 let Some((lo, hi)) = shape.interval(j as f64 + 0.5) else {
                     continue;
                 };
-                let x0 = (lo - 0.5).ceil().max(0.0);
-                let x1 = ((hi - 0.5).floor() + 1.0).min(w as f64);
+                // Pixels i with lo <= i + 0.5 <= hi.
+                let x0 = ceil_clamped(lo - 0.5, w);
+                let x1 = floor_clamped(hi - 0.5, w);
                 if x0 < x1 {
                     let k = self.counts[j] as usize;
-                    self.spans[j * self.stride + k] = Span {
-                        x0: x0 as u32,
-                        x1: x1 as u32,
-                    };
+                    self.spans[j * self.stride + k] = Span { x0, x1 };
                     self.counts[j] += 1;
                     self.row_lo = self.row_lo.min(j);
                     self.row_hi = self.row_hi.max(j + 1);
@@ -399,6 +397,32 @@ impl Renderer {
             .map(|s| (s.x1 - s.x0) as usize)
             .sum()
     }
+}
+
+/// `ceil(v)` clamped to `0..=w`, without a libm call (baseline x86-64 has no
+/// rounding instruction, and this runs per row and capsule).
+#[inline]
+fn ceil_clamped(v: f64, w: usize) -> u32 {
+    if v.is_nan() || v <= 0.0 {
+        return 0;
+    }
+    if v >= w as f64 {
+        return w as u32;
+    }
+    let t = v as u32;
+    t + u32::from((t as f64) < v)
+}
+
+/// `floor(v) + 1` clamped to `0..=w`: one past the last pixel at or left of `v`.
+#[inline]
+fn floor_clamped(v: f64, w: usize) -> u32 {
+    if v.is_nan() || v < 0.0 {
+        return 0;
+    }
+    if v >= w as f64 {
+        return w as u32;
+    }
+    v as u32 + 1
 }
 
 /// Cuts the part of segment `a`-`b` (camera coordinates) in front of the

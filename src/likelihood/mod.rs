@@ -16,5 +16,6 @@
 //! for DT(S), so scoring allocates nothing after the first call.
 
 pub mod exact;
+pub mod fast;
 
 pub use exact::{DEFAULT_EPS, Observation, Workspace};

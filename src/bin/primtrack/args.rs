@@ -19,6 +19,10 @@ pub enum Command {
     Info(InfoArgs),
     /// Forward kinematics: write every joint's world position per frame as JSON lines.
     Fk(FkArgs),
+    /// Render BVH takes to silhouettes with ground truth (camera presets, noise, overlays).
+    Synth(SynthArgs),
+    /// Measure this machine's throughput (likelihood evaluations per second).
+    Bench(BenchArgs),
 }
 
 /// `primtrack info`.
@@ -39,4 +43,47 @@ pub struct FkArgs {
     /// Output file: one `{"frame": i, "joints": {"Name": [x, y, z], ...}}` per line.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `primtrack synth`.
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// BVH files, played one after another as one sequence.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Camera: a preset (front, side, top, diag) or a camera JSON file.
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// Image size WxH for a preset (default 320x240); a camera file has its own.
+    #[arg(long)]
+    pub size: Option<String>,
+    /// Output folder (must not exist yet, or be empty).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Keep every Nth frame.
+    #[arg(long, default_value_t = 1)]
+    pub every: usize,
+    /// Corrupt the silhouettes: salt-and-pepper, random blobs, erosion/dilation.
+    #[arg(long)]
+    pub noise: bool,
+    /// Seed for --noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Body radii file (JSON, see primtrack::body::BodyConfig).
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Also write DIR/overlays/NNNNNN.png: the skeleton drawn over the silhouette.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Frames of cross-fade between consecutive files.
+    #[arg(long, default_value_t = 10)]
+    pub blend: usize,
+}
+
+/// `primtrack bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
 }

@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
+mod bench;
 mod fk;
 mod info;
+mod synth;
 
 use crate::args::{Cli, Command};
 
@@ -10,5 +12,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info(a) => info::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

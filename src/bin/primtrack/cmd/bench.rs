@@ -1,0 +1,78 @@
+//! `primtrack bench [--json]`: this machine's throughput figures in one run.
+
+use crate::args::BenchArgs;
+use primtrack::likelihood::fast::{FastObservation, FastScorer};
+use primtrack::scene::Scene;
+use serde_json::json;
+use std::time::{Duration, Instant};
+
+/// How long each figure is measured.
+const MEASURE: Duration = Duration::from_millis(1500);
+/// Hypotheses cycled through while measuring.
+const HYPOTHESES: usize = 1000;
+
+/// Evaluations per second of `batch` run repeatedly for about [`MEASURE`].
+fn rate(mut batch: impl FnMut() -> anyhow::Result<usize>) -> anyhow::Result<f64> {
+    batch()?; // warm-up: buffers grow, caches fill
+    let start = Instant::now();
+    let mut n = 0usize;
+    while start.elapsed() < MEASURE {
+        n += batch()?;
+    }
+    Ok(n as f64 / start.elapsed().as_secs_f64())
+}
+
+pub fn run(a: BenchArgs) -> anyhow::Result<()> {
+    let scene = Scene::bandai(320, 240, HYPOTHESES, 1)?;
+    let obs = FastObservation::new(&scene.observed)?;
+    let score_all = |scorer: &mut FastScorer, poses: &[primtrack::kinematics::Pose]| {
+        let mut sum = 0.0;
+        for p in poses {
+            sum += scorer
+                .score(&obs, &scene.body, p, &scene.camera)?
+                .likelihood;
+        }
+        anyhow::Ok(sum)
+    };
+    let mut scorer = FastScorer::new();
+    let one = rate(|| {
+        std::hint::black_box(score_all(&mut scorer, &scene.hypotheses)?);
+        Ok(scene.hypotheses.len())
+    })?;
+    #[cfg(feature = "rayon")]
+    let (all, threads) = {
+        use rayon::prelude::*;
+        let r = rate(|| {
+            let sums: anyhow::Result<Vec<f64>> = scene
+                .hypotheses
+                .par_chunks(50)
+                .map_init(FastScorer::new, |s, chunk| score_all(s, chunk))
+                .collect();
+            std::hint::black_box(sums?);
+            Ok(scene.hypotheses.len())
+        })?;
+        (r, rayon::current_num_threads())
+    };
+    #[cfg(not(feature = "rayon"))]
+    let (all, threads) = (one, 1);
+    if a.json {
+        let v = json!({
+            "likelihood_evals_per_s": all.round(),
+            "likelihood_evals_per_s_1thread": one.round(),
+            "threads": threads,
+            "image": "320x240",
+            "body_capsules": scene.body.len(),
+            "pose_source": scene.source,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "pose: {} ({} capsules), 320x240",
+            scene.source,
+            scene.body.len()
+        );
+        println!("likelihood evaluations/s, {threads} threads: {all:.0}");
+        println!("likelihood evaluations/s, 1 thread: {one:.0}");
+    }
+    Ok(())
+}

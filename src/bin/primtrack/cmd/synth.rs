@@ -1,0 +1,123 @@
+//! `primtrack synth FILE.bvh... --camera PRESET|camera.json --size WxH --out DIR`.
+
+use crate::args::SynthArgs;
+use anyhow::{Context, bail};
+use primtrack::body::{BodyConfig, BodyModel};
+use primtrack::camera::{Camera, Preset};
+use primtrack::imgproc::{Mask, check_size};
+use primtrack::kinematics::{Pose, forward_kinematics_into};
+use primtrack::output::jsonl;
+use primtrack::render::Renderer;
+use primtrack::{bvh, fsio::AtomicFile, scene::subject_of, synth};
+use std::fmt::Write as _;
+use std::io::Write as _;
+
+/// Parses `WxH`.
+fn parse_size(s: &str) -> anyhow::Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {s:?}: expected WIDTHxHEIGHT, e.g. 320x240"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s:?}: bad width"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s:?}: bad height"))?;
+    check_size(w, h).with_context(|| format!("--size {s:?}"))?;
+    Ok((w, h))
+}
+
+pub fn run(a: SynthArgs) -> anyhow::Result<()> {
+    let mut takes = Vec::new();
+    for f in &a.files {
+        takes.push((f.clone(), bvh::read(f)?));
+    }
+    let seq = synth::build_sequence(&takes, a.blend, a.every)?;
+    let sk = &seq.skeleton;
+    let cfg = match &a.body {
+        Some(p) => BodyConfig::read(p)?,
+        None => BodyConfig::default(),
+    };
+    let body = BodyModel::with_config(sk, &cfg)?;
+    let mut pose = Pose::default();
+    let camera = if Preset::NAMES.contains(&a.camera.as_str()) {
+        let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
+        forward_kinematics_into(sk, &seq.frames[0], &mut pose);
+        let subject = subject_of(sk, &body, &pose)
+            .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
+        Camera::preset(Preset::from_name(&a.camera)?, &subject, w, h)?
+    } else if a.camera.ends_with(".json") || std::path::Path::new(&a.camera).is_file() {
+        let c = Camera::read(std::path::Path::new(&a.camera))?;
+        if let Some(s) = &a.size {
+            let (w, h) = parse_size(s)?;
+            if (w, h) != (c.width(), c.height()) {
+                bail!(
+                    "--size {s} conflicts with {} ({}x{})",
+                    a.camera,
+                    c.width(),
+                    c.height()
+                );
+            }
+        }
+        c
+    } else {
+        bail!(
+            "--camera {:?}: not a preset ({}) nor a camera JSON file",
+            a.camera,
+            Preset::NAMES.join(", ")
+        );
+    };
+    let noise = synth::NoiseConfig::default();
+    let out = synth::StagedDir::create(&a.out)?;
+    let dir = out.path();
+    let sil_dir = dir.join("silhouettes");
+    std::fs::create_dir_all(&sil_dir).with_context(|| sil_dir.display().to_string())?;
+    let ov_dir = dir.join("overlays");
+    if a.overlay {
+        std::fs::create_dir_all(&ov_dir).with_context(|| ov_dir.display().to_string())?;
+    }
+    camera.write(&dir.join("camera.json"))?;
+    let truth_path = dir.join("truth.jsonl");
+    let mut truth = AtomicFile::create(&truth_path)?;
+    let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();
+    let mut renderer = Renderer::new();
+    let mut mask = Mask::new(camera.width(), camera.height());
+    let mut line = String::new();
+    for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
+        forward_kinematics_into(sk, frame, &mut pose);
+        renderer
+            .render_into(&body, &pose, &camera, &mut mask)
+            .with_context(|| format!("sequence frame {i} ({activity})"))?;
+        if a.noise {
+            synth::add_noise(
+                &mut mask,
+                &noise,
+                &mut primtrack::rng::stream(a.seed, &[i as u64]),
+            );
+        }
+        let name = format!("{i:06}.png");
+        mask.write_png(&sil_dir.join(&name))?;
+        if a.overlay {
+            synth::overlay(&mask, sk, &pose, &camera).write_png(&ov_dir.join(&name))?;
+        }
+        line.clear();
+        let _ = write!(line, "{{\"frame\": {i}, \"activity\": ");
+        jsonl::push_json_string(&mut line, activity);
+        line.push_str(", \"joints\": ");
+        jsonl::push_joints_object(&mut line, &names, &pose.positions);
+        line.push('}');
+        writeln!(truth, "{line}").map_err(|e| primtrack::Error::io(&truth_path, e))?;
+    }
+    truth.commit()?;
+    out.commit()?;
+    eprintln!(
+        "wrote {} frames of {}x{} silhouettes to {}",
+        seq.frames.len(),
+        camera.width(),
+        camera.height(),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,505 @@
+//! A fast approximation of the chamfer likelihood for the tracker's inner
+//! loop: render and score one hypothesis in a few microseconds.
+//!
+//! The exact cost ([`super::exact`]) is dot(I, DT(S)) + dot(DT(I), S), which
+//! needs a distance transform of every rendered mask S. Here:
+//!
+//! - **dot(DT(I), S)** is exact up to rasterization: DT(I) is computed once
+//!   per frame (Euclidean, [`crate::imgproc::distance`]) and stored as
+//!   per-row prefix sums, so the sum over S is one subtraction per span of
+//!   the renderer's row spans ([`Renderer::row_spans`]).
+//! - **dot(I, DT(S))** is estimated from a fixed, evenly spread sample of at
+//!   most [`FastConfig::max_samples`] observed foreground pixels, each paying
+//!   its analytic image-space distance to the nearest projected capsule
+//!   ([`Renderer::projected`]) instead of a DT of S, scaled by
+//!   `|I| / samples`. Samples inside S (found from the spans) cost nothing.
+//!
+//! The test module checks that it ranks perturbed poses like the exact
+//! likelihood (Spearman correlation over 1000 perturbations).
+
+use super::exact::DEFAULT_EPS;
+use crate::body::BodyModel;
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::imgproc::distance::{Metric, distance_transform, empty_distance};
+use crate::kinematics::Pose;
+use crate::render::{Renderer, Span};
+
+/// Settings of the fast likelihood.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastConfig {
+    /// Most observed foreground pixels sampled for dot(I, DT(S)). Default 128.
+    pub max_samples: usize,
+    /// Added to the cost (pixels), as in the exact likelihood. Default [`DEFAULT_EPS`].
+    pub eps: f64,
+}
+
+impl Default for FastConfig {
+    fn default() -> Self {
+        FastConfig {
+            max_samples: 128,
+            eps: DEFAULT_EPS,
+        }
+    }
+}
+
+/// Pixel centres lie half a pixel inside; the nearest rendered pixel centre of an
+/// outside point is on average about this much farther than the outline.
+const OUTSIDE_OFFSET: f32 = 0.5;
+
+/// The observed silhouette of one frame, prepared for fast scoring. Build it
+/// once per frame and share it (it is `Sync`) between the threads' scorers.
+#[derive(Debug, Clone)]
+pub struct FastObservation {
+    width: usize,
+    height: usize,
+    /// Per row, `width + 1` running sums of DT(I) (pixels).
+    prefix: Vec<f64>,
+    /// Sampled observed foreground pixel centres (x, y).
+    samples_x: Vec<f32>,
+    samples_y: Vec<f32>,
+    /// Foreground pixels represented by each sample.
+    weight: f64,
+    foreground: usize,
+    eps: f64,
+}
+
+impl FastObservation {
+    /// Prepares `observed` with the default [`FastConfig`].
+    pub fn new(observed: &Mask) -> Result<Self> {
+        Self::with_config(observed, &FastConfig::default())
+    }
+
+    /// Prepares `observed` with `config`.
+    pub fn with_config(observed: &Mask, config: &FastConfig) -> Result<Self> {
+        if !(config.eps.is_finite() && config.eps > 0.0) {
+            return Err(Error::invalid(format!(
+                "likelihood eps must be finite and > 0, got {}",
+                config.eps
+            )));
+        }
+        if config.max_samples == 0 {
+            return Err(Error::invalid("fast likelihood needs max_samples >= 1"));
+        }
+        let (w, h) = (observed.width, observed.height);
+        let dt = distance_transform(observed, Metric::Euclidean)?;
+        let mut prefix = Vec::with_capacity((w + 1) * h);
+        for row in dt.chunks(w.max(1)).take(h) {
+            let mut acc = 0.0f64;
+            prefix.push(0.0);
+            for &d in row {
+                acc += f64::from(d);
+                prefix.push(acc);
+            }
+        }
+        let foreground = observed.count();
+        // Every k-th foreground pixel in raster order, k chosen for at most
+        // max_samples samples: an even spread over the figure, no randomness.
+        let step = foreground.div_ceil(config.max_samples).max(1);
+        let (mut sx, mut sy) = (Vec::new(), Vec::new());
+        let mut seen = 0usize;
+        for (i, &v) in observed.data.iter().enumerate() {
+            if v != 0 {
+                if seen % step == step / 2 {
+                    sx.push((i % w) as f32 + 0.5);
+                    sy.push((i / w) as f32 + 0.5);
+                }
+                seen += 1;
+            }
+        }
+        let weight = if sx.is_empty() {
+            0.0
+        } else {
+            foreground as f64 / sx.len() as f64
+        };
+        Ok(FastObservation {
+            width: w,
+            height: h,
+            prefix,
+            samples_x: sx,
+            samples_y: sy,
+            weight,
+            foreground,
+            eps: config.eps,
+        })
+    }
+
+    /// Image width (pixels).
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Image height (pixels).
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of sampled observed pixels.
+    pub fn num_samples(&self) -> usize {
+        self.samples_x.len()
+    }
+
+    /// Sum of DT(I) over pixels `[x0, x1)` of row `y`.
+    #[inline]
+    fn row_sum(&self, y: usize, s: Span) -> f64 {
+        let base = y * (self.width + 1);
+        self.prefix[base + s.x1 as usize] - self.prefix[base + s.x0 as usize]
+    }
+
+    /// The approximate chamfer cost (pixels) of the silhouette last rasterized
+    /// by `renderer`, using `scratch` for the capsule table.
+    fn cost(&self, renderer: &Renderer, scratch: &mut CapsuleTable) -> f64 {
+        let (lo, hi) = renderer.row_range();
+        let mut dt_i_on_s = 0.0;
+        for y in lo..hi {
+            for &s in renderer.row_spans(y) {
+                dt_i_on_s += self.row_sum(y, s);
+            }
+        }
+        if renderer.is_full() || self.foreground == 0 {
+            return dt_i_on_s;
+        }
+        if renderer.area() == 0 {
+            // The exact transform of an empty mask is this constant everywhere.
+            return self.foreground as f64 * f64::from(empty_distance(self.width, self.height));
+        }
+        scratch.load(renderer);
+        let mut sum = 0.0f32;
+        for (&x, &y) in self.samples_x.iter().zip(&self.samples_y) {
+            let row = y as usize;
+            let xi = x as u32;
+            if renderer
+                .row_spans(row)
+                .iter()
+                .any(|s| s.x0 <= xi && xi < s.x1)
+            {
+                continue;
+            }
+            sum += scratch.distance(x, y).max(0.0) + OUTSIDE_OFFSET;
+        }
+        dt_i_on_s + self.weight * f64::from(sum)
+    }
+}
+
+/// Position of the padding capsules (pixels): farther than any real distance.
+const FAR: f32 = 1e9;
+
+/// Projected capsules as arrays of f32, laid out for a vectorizable loop.
+#[derive(Debug, Clone, Default)]
+struct CapsuleTable {
+    x0: Vec<f32>,
+    y0: Vec<f32>,
+    dx: Vec<f32>,
+    dy: Vec<f32>,
+    inv_len2: Vec<f32>,
+    r0: Vec<f32>,
+    dr: Vec<f32>,
+}
+
+impl CapsuleTable {
+    fn load(&mut self, renderer: &Renderer) {
+        for v in [
+            &mut self.x0,
+            &mut self.y0,
+            &mut self.dx,
+            &mut self.dy,
+            &mut self.inv_len2,
+            &mut self.r0,
+            &mut self.dr,
+        ] {
+            v.clear();
+        }
+        for c in renderer.projected() {
+            let d = c.c1 - c.c0;
+            let l2 = d.length_squared();
+            self.x0.push(c.c0.x as f32);
+            self.y0.push(c.c0.y as f32);
+            self.dx.push(d.x as f32);
+            self.dy.push(d.y as f32);
+            self.inv_len2
+                .push(if l2 > 1e-12 { (1.0 / l2) as f32 } else { 0.0 });
+            self.r0.push(c.r0 as f32);
+            self.dr.push((c.r1 - c.r0) as f32);
+        }
+        while !self.x0.len().is_multiple_of(LANES) {
+            self.x0.push(FAR);
+            self.y0.push(FAR);
+            self.dx.push(0.0);
+            self.dy.push(0.0);
+            self.inv_len2.push(0.0);
+            self.r0.push(0.0);
+            self.dr.push(0.0);
+        }
+    }
+
+    /// Approximate signed distance from (x, y) to the union of the capsules:
+    /// distance to the axis minus the radius interpolated at the nearest
+    /// axis point (exact for equal end radii; the perspective taper is small).
+    #[inline]
+    fn distance(&self, x: f32, y: f32) -> f32 {
+        // Lanes of LANES capsules so the compiler keeps LANES minima in one
+        // vector register; the table is padded with far-away capsules.
+        let mut best = [f32::INFINITY; LANES];
+        for c in 0..self.x0.len() / LANES {
+            let r = c * LANES..(c + 1) * LANES;
+            let (x0, y0) = (&self.x0[r.clone()], &self.y0[r.clone()]);
+            let (dx, dy) = (&self.dx[r.clone()], &self.dy[r.clone()]);
+            let (il, r0, dr) = (&self.inv_len2[r.clone()], &self.r0[r.clone()], &self.dr[r]);
+            for l in 0..LANES {
+                let qx = x - x0[l];
+                let qy = y - y0[l];
+                let t = ((qx * dx[l] + qy * dy[l]) * il[l]).clamp(0.0, 1.0);
+                let ex = qx - t * dx[l];
+                let ey = qy - t * dy[l];
+                let d = (ex * ex + ey * ey).sqrt() - (r0[l] + t * dr[l]);
+                best[l] = if d < best[l] { d } else { best[l] };
+            }
+        }
+        best.iter().fold(f32::INFINITY, |a, &b| a.min(b))
+    }
+}
+
+/// Capsules processed together in [`CapsuleTable::distance`].
+const LANES: usize = 8;
+
+/// One hypothesis' score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Score {
+    /// The approximate chamfer cost dot(I, DT(S)) + dot(DT(I), S) (pixels).
+    pub cost: f64,
+    /// L = 1 / (cost + eps).
+    pub likelihood: f64,
+    /// ln L = -ln(cost + eps).
+    pub log_likelihood: f64,
+}
+
+/// Per-thread worker that renders and scores hypotheses against a
+/// [`FastObservation`]; it keeps its scratch, so scoring allocates nothing
+/// after the first call.
+///
+/// ```
+/// use primtrack::{body, camera, kinematics, render::Renderer};
+/// use primtrack::likelihood::fast::{FastObservation, FastScorer};
+/// let fig = body::standard_figure()?;
+/// let model = body::BodyModel::new(&fig.skeleton);
+/// let pose = kinematics::forward_kinematics(&fig.skeleton, fig.motion.frame(0));
+/// let subject = camera::Subject {
+///     centre: glam::DVec3::new(0.0, 88.0, 0.0),
+///     height: 175.0,
+///     forward: glam::DVec3::Z,
+///     up: glam::DVec3::Y,
+/// };
+/// let cam = camera::Camera::preset(camera::Preset::Front, &subject, 160, 120)?;
+/// let observed = Renderer::new().render(&model, &pose, &cam)?;
+/// let obs = FastObservation::new(&observed)?;
+/// let mut scorer = FastScorer::new();
+/// let s = scorer.score(&obs, &model, &pose, &cam)?;
+/// assert!(s.cost < 1.0 && s.log_likelihood == s.likelihood.ln());
+/// # Ok::<(), primtrack::Error>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct FastScorer {
+    renderer: Renderer,
+    table: CapsuleTable,
+}
+
+impl FastScorer {
+    /// A scorer with empty scratch.
+    pub fn new() -> FastScorer {
+        FastScorer::default()
+    }
+
+    /// Renders `pose` of `body` through `camera` and scores it against `obs`.
+    ///
+    /// Fails when the camera's image size differs from the observation's or
+    /// the pose has non-finite positions.
+    pub fn score(
+        &mut self,
+        obs: &FastObservation,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+    ) -> Result<Score> {
+        if camera.width() != obs.width || camera.height() != obs.height {
+            return Err(Error::invalid(format!(
+                "camera image is {}x{} but the observation is {}x{}",
+                camera.width(),
+                camera.height(),
+                obs.width,
+                obs.height
+            )));
+        }
+        self.renderer.rasterize(body, pose, camera)?;
+        let cost = obs.cost(&self.renderer, &mut self.table);
+        let total = cost + obs.eps;
+        Ok(Score {
+            cost,
+            likelihood: 1.0 / total,
+            log_likelihood: -total.ln(),
+        })
+    }
+
+    /// The renderer, holding the last hypothesis' projected capsules and spans.
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::standard_figure;
+    use crate::likelihood::exact::{Observation, Workspace};
+    use crate::render::tests::{random_camera, random_pose};
+
+    /// Ranks with ties averaged (1-based).
+    fn ranks(v: &[f64]) -> Vec<f64> {
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+        let mut r = vec![0.0; v.len()];
+        let mut i = 0;
+        while i < idx.len() {
+            let mut j = i;
+            while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+                j += 1;
+            }
+            let avg = (i + j) as f64 / 2.0 + 1.0;
+            for &k in &idx[i..=j] {
+                r[k] = avg;
+            }
+            i = j + 1;
+        }
+        r
+    }
+
+    pub(crate) fn spearman(a: &[f64], b: &[f64]) -> f64 {
+        let (ra, rb) = (ranks(a), ranks(b));
+        let n = a.len() as f64;
+        let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
+        let cov: f64 = ra.iter().zip(&rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
+        let va: f64 = ra.iter().map(|x| (x - ma).powi(2)).sum();
+        let vb: f64 = rb.iter().map(|y| (y - mb).powi(2)).sum();
+        cov / (va * vb).sqrt()
+    }
+
+    #[test]
+    fn spearman_of_known_orders() {
+        assert!((spearman(&[1.0, 2.0, 3.0], &[10.0, 20.0, 30.0]) - 1.0).abs() < 1e-12);
+        assert!((spearman(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+    }
+
+    /// Scores `n` perturbations of a true pose with both likelihoods.
+    pub(crate) fn fast_and_exact(n: usize, seed: u64, w: usize, h: usize) -> (Vec<f64>, Vec<f64>) {
+        let fig = standard_figure().unwrap();
+        let body = BodyModel::new(&fig.skeleton);
+        let truth = random_pose(&fig, seed, 0.6);
+        let cam = random_camera(seed, w, h);
+        let mut renderer = Renderer::new();
+        let observed = renderer.render(&body, &truth, &cam).unwrap();
+        let fast_obs = FastObservation::new(&observed).unwrap();
+        let exact_obs = Observation::new(&observed, Metric::Euclidean).unwrap();
+        let mut ws = Workspace::new();
+        let mut scorer = FastScorer::new();
+        let (mut fast, mut exact) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let hyp = perturb(&fig, &truth, seed.wrapping_mul(7919) + k as u64);
+            let s = scorer.score(&fast_obs, &body, &hyp, &cam).unwrap();
+            let m = renderer.render(&body, &hyp, &cam).unwrap();
+            fast.push(s.likelihood);
+            exact.push(exact_obs.likelihood(&m, &mut ws).unwrap());
+        }
+        (fast, exact)
+    }
+
+    /// A hypothesis near `truth`: each joint's world position moved with its
+    /// subtree by a rotation about its parent, of random size.
+    fn perturb(fig: &crate::bvh::Bvh, truth: &Pose, seed: u64) -> Pose {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::rng::Rng::seed_from_u64(seed);
+        let scale = rng.random_range(0.0..0.5);
+        let mut pose = truth.clone();
+        // FK again from perturbed local rotations recovered from the world ones.
+        let sk = &fig.skeleton;
+        let mut local: Vec<glam::DMat3> = (0..sk.joints.len())
+            .map(|i| match sk.joints[i].parent {
+                Some(p) => truth.rotations[p].transpose() * truth.rotations[i],
+                None => truth.rotations[i],
+            })
+            .collect();
+        for l in local.iter_mut().skip(1) {
+            let axis = glam::DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalize_or(glam::DVec3::X);
+            let angle = rng.random_range(-1.0..1.0) * scale;
+            *l *= glam::DMat3::from_axis_angle(axis, angle);
+        }
+        let shift = glam::DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ) * (scale * 30.0);
+        for (i, j) in sk.joints.iter().enumerate() {
+            let (pr, pp) = match j.parent {
+                Some(p) => (pose.rotations[p], pose.positions[p]),
+                None => (glam::DMat3::IDENTITY, shift),
+            };
+            let t = match j.parent {
+                Some(p) => {
+                    truth.rotations[p].transpose() * (truth.positions[i] - truth.positions[p])
+                }
+                None => truth.positions[i],
+            };
+            pose.rotations[i] = pr * local[i];
+            pose.positions[i] = pp + pr * t;
+            pose.end_sites[i] = j
+                .end_site
+                .map(|e| pose.positions[i] + pose.rotations[i] * e);
+        }
+        pose
+    }
+
+    #[test]
+    fn fast_likelihood_ranks_perturbed_poses_like_the_exact_one() {
+        let (fast, exact) = fast_and_exact(1000, 11, 320, 240);
+        let rho = spearman(&fast, &exact);
+        assert!(rho > 0.95, "Spearman rho {rho}");
+    }
+
+    /// Prints rho per truth pose and image size:
+    /// `cargo test --release --lib print_spearman -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn print_spearman() {
+        for (w, h) in [(160, 120), (320, 240)] {
+            for seed in 11..16 {
+                let (fast, exact) = fast_and_exact(1000, seed, w, h);
+                eprintln!("{w}x{h} truth {seed}: rho = {:.4}", spearman(&fast, &exact));
+            }
+        }
+    }
+
+    #[test]
+    fn exact_match_scores_best_and_sizes_are_checked() {
+        let fig = standard_figure().unwrap();
+        let body = BodyModel::new(&fig.skeleton);
+        let pose = random_pose(&fig, 5, 0.5);
+        let cam = random_camera(5, 160, 120);
+        let observed = Renderer::new().render(&body, &pose, &cam).unwrap();
+        let obs = FastObservation::new(&observed).unwrap();
+        let mut sc = FastScorer::new();
+        let s = sc.score(&obs, &body, &pose, &cam).unwrap();
+        assert_eq!(s.cost, 0.0);
+        let other = random_pose(&fig, 6, 0.5);
+        assert!(sc.score(&obs, &body, &other, &cam).unwrap().cost > 10.0);
+        let small = random_camera(5, 80, 60);
+        assert!(sc.score(&obs, &body, &pose, &small).is_err());
+        // Empty observation: every rendered pixel pays DT of an empty mask.
+        let empty = FastObservation::new(&Mask::new(160, 120)).unwrap();
+        let s = sc.score(&empty, &body, &pose, &cam).unwrap();
+        assert!(s.cost.is_finite() && s.cost > 0.0);
+    }
+}
