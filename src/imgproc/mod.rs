@@ -4,6 +4,8 @@
 //! Masks hold one byte per pixel, 0 (background) or 1 (person), row-major;
 //! on disk they are 8-bit grey PNGs, white = person.
 
+pub mod distance;
+
 use crate::error::{Error, Result};
 use std::path::Path;
 

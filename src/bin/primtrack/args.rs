@@ -25,6 +25,12 @@ pub enum Command {
     Primitives(PrimitivesArgs),
 }
 
+    /// Render BVH takes to silhouettes with ground truth (camera presets, noise, overlays).
+    Synth(SynthArgs),
+    /// Measure this machine's throughput (likelihood evaluations per second).
+    Bench(BenchArgs),
+}
+
 /// `primtrack info`.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
@@ -87,4 +93,47 @@ pub struct PrimitivesArgs {
     /// Project this BVH take onto every primitive: nearest-point errors per primitive.
     #[arg(long)]
     pub project: Option<PathBuf>,
+}
+
+/// `primtrack synth`.
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// BVH files, played one after another as one sequence.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Camera: a preset (front, side, top, diag) or a camera JSON file.
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// Image size WxH for a preset (default 320x240); a camera file has its own.
+    #[arg(long)]
+    pub size: Option<String>,
+    /// Output folder (must not exist yet, or be empty).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Keep every Nth frame.
+    #[arg(long, default_value_t = 1)]
+    pub every: usize,
+    /// Corrupt the silhouettes: salt-and-pepper, random blobs, erosion/dilation.
+    #[arg(long)]
+    pub noise: bool,
+    /// Seed for --noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Body radii file (JSON, see primtrack::body::BodyConfig).
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Also write DIR/overlays/NNNNNN.png: the skeleton drawn over the silhouette.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Frames of cross-fade between consecutive files.
+    #[arg(long, default_value_t = 10)]
+    pub blend: usize,
+}
+
+/// `primtrack bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
 }

@@ -1,9 +1,11 @@
 //! One module per subcommand.
 
+mod bench;
 mod fk;
 mod info;
 mod learn;
 mod primitives;
+mod synth;
 
 use crate::args::{Cli, Command};
 
@@ -14,5 +16,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fk(a) => fk::run(a),
         Command::Learn(a) => learn::run(a),
         Command::Primitives(a) => primitives::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
