@@ -11,6 +11,9 @@
 //! - [`output`] holds the shared JSON-lines format for joint positions.
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
+//! - [`video`] streams frames from video files (via `ffmpeg`) and image
+//!   sequences; [`imgproc::foreground::Extractor`] turns them into
+//!   silhouettes against an [`imgproc::background`] model.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
 //! - [`likelihood`] scores a rendered silhouette against the observed one
 //!   (chamfer distance-transform likelihood and xor overlap).
@@ -26,5 +29,6 @@ pub mod kinematics;
 pub mod likelihood;
 pub mod output;
 pub mod rng;
+pub mod video;
 
 pub use error::{Error, Result};

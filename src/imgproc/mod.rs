@@ -4,7 +4,13 @@
 //! Masks hold one byte per pixel, 0 (background) or 1 (person), row-major;
 //! on disk they are 8-bit grey PNGs, white = person.
 
+pub mod background;
 pub mod distance;
+pub mod foreground;
+pub mod median;
+pub mod morphology;
+pub mod synthetic;
+pub mod threshold;
 
 use crate::error::{Error, Result};
 use std::path::Path;

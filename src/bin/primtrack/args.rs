@@ -19,6 +19,8 @@ pub enum Command {
     Info(InfoArgs),
     /// Forward kinematics: write every joint's world position per frame as JSON lines.
     Fk(FkArgs),
+    /// Extract silhouettes (white person on black PNGs) from a video or image sequence.
+    Silhouette(Box<SilhouetteArgs>),
 }
 
 /// `primtrack info`.
@@ -39,4 +41,82 @@ pub struct FkArgs {
     /// Output file: one `{"frame": i, "joints": {"Name": [x, y, z], ...}}` per line.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `primtrack silhouette`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["video", "frames"])))]
+pub struct SilhouetteArgs {
+    /// Input video (AVI, MP4, MOV, ... anything ffmpeg decodes).
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Input image sequence: a folder, or a glob such as 'frames/*.png' (PNG, JPEG, BMP, PPM).
+    #[arg(long)]
+    pub frames: Option<PathBuf>,
+    /// Background: an image, a background-only video, or a folder/glob of images.
+    /// Without it the background is estimated from the clip itself (see --estimate).
+    #[arg(long)]
+    pub background: Option<PathBuf>,
+    /// How background frames are combined: mean (as in the original) or median.
+    /// Default: mean for --background, median when estimating from the clip.
+    #[arg(long, value_parser = ["mean", "median"])]
+    pub background_stat: Option<String>,
+    /// Without --background: estimate from the clip's frames ("clip", per-pixel
+    /// median) or from each row's left and right border columns ("border").
+    #[arg(long, default_value = "clip", value_parser = ["clip", "border"])]
+    pub estimate: String,
+    /// Border width in pixels for --estimate border.
+    #[arg(long, default_value_t = 4)]
+    pub border_cols: usize,
+    /// Let the background adapt to lighting change at this rate per frame (0..1).
+    #[arg(long)]
+    pub adapt: Option<f32>,
+    /// Output folder: 000000.png, ... and summary.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Output size WxH (masks resized for the tracker); default the input size.
+    #[arg(long)]
+    pub size: Option<String>,
+    /// First frame (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub start: usize,
+    /// One past the last frame.
+    #[arg(long)]
+    pub end: Option<usize>,
+    /// Keep every Nth frame.
+    #[arg(long, default_value_t = 1)]
+    pub step: usize,
+    /// Colour-distance threshold (RGB units, 0..441); default chosen per clip (Otsu).
+    #[arg(long)]
+    pub threshold: Option<f32>,
+    /// Lower bound of the automatic threshold (RGB units).
+    #[arg(long, default_value_t = 25.0)]
+    pub min_threshold: f32,
+    /// Frames sampled evenly from the clip to choose the automatic threshold.
+    #[arg(long, default_value_t = 30)]
+    pub calibration_frames: usize,
+    /// Tolerate shadows and lighting change (compare colour and brightness separately).
+    #[arg(long)]
+    pub shadows: bool,
+    /// Median filter size (odd; 1 = off).
+    #[arg(long, default_value_t = 5)]
+    pub median: usize,
+    /// Morphological opening size (odd; 0 = off).
+    #[arg(long, default_value_t = 0)]
+    pub open: usize,
+    /// Morphological closing size (odd; 0 = off).
+    #[arg(long, default_value_t = 0)]
+    pub close: usize,
+    /// Do not fill holes in the silhouette.
+    #[arg(long)]
+    pub no_fill_holes: bool,
+    /// Keep every connected component, not only the largest.
+    #[arg(long)]
+    pub all_components: bool,
+    /// Also write overlay/000000.png, ...: the mask outline over the input frame.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Replace the output folder if it exists and is not empty.
+    #[arg(long)]
+    pub force: bool,
 }

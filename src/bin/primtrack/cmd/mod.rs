@@ -2,6 +2,7 @@
 
 mod fk;
 mod info;
+mod silhouette;
 
 use crate::args::{Cli, Command};
 
@@ -10,5 +11,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info(a) => info::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Silhouette(a) => silhouette::run(*a),
     }
 }

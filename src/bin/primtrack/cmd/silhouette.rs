@@ -1,0 +1,300 @@
+//! `primtrack silhouette (--video FILE | --frames DIR|GLOB) [--background ...] --out DIR`.
+//!
+//! Pass 1 (only when needed) reads the clip to estimate the background and to
+//! sample frames for the automatic threshold; pass 2 extracts every kept
+//! frame. Output goes to a hidden folder beside DIR, renamed into place at the
+//! end, so a failed run leaves no half-written DIR.
+
+use crate::args::SilhouetteArgs;
+use anyhow::{Context, bail};
+use primtrack::imgproc::background::{self, BackgroundBuilder, BackgroundStat};
+use primtrack::imgproc::foreground::{ColorDistance, Extractor, ExtractorConfig, Threshold};
+use primtrack::imgproc::morphology::{draw_outline, resize_nearest};
+use primtrack::imgproc::{Mask, RgbFrame};
+use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
+use std::path::{Path, PathBuf};
+
+fn parse_size(s: &str) -> anyhow::Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {s:?}: expected WxH, e.g. 320x240"))?;
+    let (w, h): (usize, usize) = (
+        w.trim()
+            .parse()
+            .with_context(|| format!("--size {s:?}: bad width"))?,
+        h.trim()
+            .parse()
+            .with_context(|| format!("--size {s:?}: bad height"))?,
+    );
+    primtrack::imgproc::check_size(w, h)?;
+    Ok((w, h))
+}
+
+fn stat(name: Option<&str>, default: BackgroundStat) -> BackgroundStat {
+    match name {
+        Some("mean") => BackgroundStat::Mean,
+        Some("median") => BackgroundStat::Median,
+        _ => default,
+    }
+}
+
+/// A hidden staging folder beside the output, removed unless committed.
+struct Staging {
+    temp: PathBuf,
+    target: PathBuf,
+    done: bool,
+}
+
+impl Staging {
+    fn new(target: &Path, force: bool) -> anyhow::Result<Self> {
+        if target.exists() {
+            let empty = target.is_dir()
+                && std::fs::read_dir(target)
+                    .with_context(|| target.display().to_string())?
+                    .next()
+                    .is_none();
+            if !empty && !force {
+                bail!(
+                    "{}: exists and is not empty (use --force to replace it)",
+                    target.display()
+                );
+            }
+        }
+        let name = target
+            .file_name()
+            .with_context(|| format!("{}: not a folder name", target.display()))?;
+        let mut temp_name = std::ffi::OsString::from(".");
+        temp_name.push(name);
+        temp_name.push(format!(".tmp{}", std::process::id()));
+        let temp = target.with_file_name(temp_name);
+        if temp.exists() {
+            std::fs::remove_dir_all(&temp).with_context(|| temp.display().to_string())?;
+        }
+        std::fs::create_dir_all(&temp).with_context(|| temp.display().to_string())?;
+        Ok(Staging {
+            temp,
+            target: target.to_path_buf(),
+            done: false,
+        })
+    }
+
+    fn commit(mut self) -> anyhow::Result<()> {
+        if self.target.is_dir() {
+            std::fs::remove_dir_all(&self.target)
+                .with_context(|| self.target.display().to_string())?;
+        } else if self.target.exists() {
+            std::fs::remove_file(&self.target)
+                .with_context(|| self.target.display().to_string())?;
+        }
+        std::fs::rename(&self.temp, &self.target)
+            .with_context(|| self.target.display().to_string())?;
+        self.done = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_dir_all(&self.temp);
+        }
+    }
+}
+
+fn is_black(f: &RgbFrame) -> bool {
+    f.data.iter().all(|&v| v == 0)
+}
+
+pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
+    let input = a
+        .video
+        .clone()
+        .or_else(|| a.frames.clone())
+        .context("give --video or --frames")?;
+    let range = FrameRange {
+        start: a.start,
+        end: a.end,
+        step: a.step,
+    };
+    range.validate()?;
+    let out_size = a.size.as_deref().map(parse_size).transpose()?;
+    let open = || -> anyhow::Result<Box<dyn FrameSource>> {
+        Ok(match (&a.video, &a.frames) {
+            (Some(v), _) => Box::new(video::VideoReader::open(v, range)?),
+            (None, Some(f)) => Box::new(video::ImageSequence::open(f, range)?),
+            (None, None) => bail!("give --video or --frames"),
+        })
+    };
+    let staging = Staging::new(&a.out, a.force)?;
+    let mut src = open()?;
+    let (w, h) = src.size();
+
+    let config = ExtractorConfig {
+        distance: if a.shadows {
+            ColorDistance::SHADOW_DEFAULT
+        } else {
+            ColorDistance::Rgb
+        },
+        threshold: a.threshold.map_or(Threshold::Auto, Threshold::Fixed),
+        min_auto_threshold: a.min_threshold,
+        median: a.median,
+        open: a.open,
+        close: a.close,
+        fill_holes: !a.no_fill_holes,
+        largest_component: !a.all_components,
+        adapt_rate: a.adapt,
+    };
+
+    let given_bg = match &a.background {
+        Some(p) => {
+            let bg = video::load_background(
+                p,
+                stat(a.background_stat.as_deref(), BackgroundStat::Mean),
+            )?;
+            if (bg.width, bg.height) != (w, h) {
+                bail!(
+                    "{}: background is {}x{} but the frames of {} are {w}x{h}",
+                    p.display(),
+                    bg.width,
+                    bg.height,
+                    input.display()
+                );
+            }
+            Some(bg)
+        }
+        None => None,
+    };
+
+    // Pass 1: estimate the background and/or sample calibration frames.
+    let mut all_black = None;
+    let mut calib: EvenSampler<RgbFrame> = EvenSampler::new(a.calibration_frames.max(1));
+    let bg_frame = if given_bg.is_none() || a.threshold.is_none() {
+        let mut builder =
+            BackgroundBuilder::new(stat(a.background_stat.as_deref(), BackgroundStat::Median));
+        let mut border: EvenSampler<RgbFrame> = EvenSampler::new(64);
+        let mut f = RgbFrame::new(1, 1);
+        let mut black = true;
+        while src.next_frame(&mut f)?.is_some() {
+            black &= is_black(&f);
+            if given_bg.is_none() {
+                if a.estimate == "border" {
+                    border.push_with(|| f.clone());
+                } else {
+                    builder.add(&f)?;
+                }
+            }
+            calib.push_with(|| f.clone());
+        }
+        if calib.seen() == 0 {
+            bail!("{}: no frames in the selected range", input.display());
+        }
+        all_black = Some(black);
+        src = open()?;
+        match given_bg {
+            Some(bg) => bg,
+            None if a.estimate == "border" => {
+                let frames: Vec<RgbFrame> = border.items().iter().map(|(_, f)| f.clone()).collect();
+                background::from_border_columns(&frames, a.border_cols)?
+            }
+            None => builder.finish()?,
+        }
+    } else {
+        given_bg.context("background")?
+    };
+    if all_black == Some(true) {
+        eprintln!(
+            "warning: {}: every frame is black; the masks will be empty",
+            input.display()
+        );
+    }
+
+    let mut ex = Extractor::new(bg_frame, config)?;
+    let threshold = ex.calibrate(calib.items().iter().map(|(_, f)| f))?;
+
+    if a.overlay {
+        std::fs::create_dir_all(staging.temp.join("overlay"))?;
+    }
+    let bar = match src.len_hint() {
+        Some(n) => indicatif::ProgressBar::new(n as u64),
+        None => indicatif::ProgressBar::new_spinner(),
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let (mut frame, mut mask, mut resized) =
+        (RgbFrame::new(1, 1), Mask::new(w, h), Mask::new(1, 1));
+    let mut shares = Vec::new();
+    let mut source_frames = Vec::new();
+    let mut black_frames = 0usize;
+    while let Some(i) = src.next_frame(&mut frame)? {
+        black_frames += usize::from(is_black(&frame));
+        ex.process(&frame, &mut mask)
+            .with_context(|| format!("{}: frame {i}", input.display()))?;
+        let k = shares.len();
+        shares.push(mask.count() as f64 / (w * h) as f64);
+        source_frames.push(i);
+        let name = format!("{k:06}.png");
+        match out_size {
+            Some((ow, oh)) => {
+                resize_nearest(&mask, ow, oh, &mut resized)?;
+                resized.write_png(&staging.temp.join(&name))?;
+            }
+            None => mask.write_png(&staging.temp.join(&name))?,
+        }
+        if a.overlay {
+            draw_outline(&frame, &mask, [255, 0, 0])?
+                .write_png(&staging.temp.join("overlay").join(&name))?;
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if shares.is_empty() {
+        bail!("{}: no frames in the selected range", input.display());
+    }
+    if all_black.is_none() && black_frames == shares.len() {
+        eprintln!(
+            "warning: {}: every frame is black; the masks are empty",
+            input.display()
+        );
+    }
+    let (ow, oh) = out_size.unwrap_or((w, h));
+    let mean = shares.iter().sum::<f64>() / shares.len() as f64;
+    let summary = serde_json::json!({
+        "input": input.display().to_string(),
+        "frames": shares.len(),
+        "input_size": [w, h],
+        "size": [ow, oh],
+        "threshold": threshold,
+        "threshold_auto": a.threshold.is_none(),
+        "background": match &a.background {
+            Some(p) => p.display().to_string(),
+            None => format!("estimated ({})", a.estimate),
+        },
+        "foreground_share_mean": mean,
+        "source_frames": source_frames,
+        "foreground_share": shares,
+    });
+    primtrack::fsio::write_atomic(
+        &staging.temp.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let (min, max) = shares
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    staging.commit()?;
+    println!(
+        "{} frames {w}x{h} -> {} ({ow}x{oh}); threshold {threshold:.1} ({}); foreground share mean {:.2}%, min {:.2}%, max {:.2}%",
+        shares.len(),
+        a.out.display(),
+        if a.threshold.is_none() {
+            "automatic"
+        } else {
+            "fixed"
+        },
+        100.0 * mean,
+        100.0 * min,
+        100.0 * max
+    );
+    Ok(())
+}
