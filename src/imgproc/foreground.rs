@@ -65,6 +65,10 @@ pub struct ExtractorConfig {
     /// with little or no foreground is not split inside its camera noise.
     /// Default 25.
     pub min_auto_threshold: f32,
+    /// The automatic threshold is at least this many times the median
+    /// distance (most pixels are background, so the median measures the
+    /// camera noise and background-model error). Default 4.
+    pub noise_factor: f32,
     /// Median filter window side (odd pixels; 1 = off). Default 5.
     pub median: usize,
     /// Opening square side (odd pixels; 0 or 1 = off). Default 0.
@@ -80,12 +84,16 @@ pub struct ExtractorConfig {
     pub adapt_rate: Option<f32>,
 }
 
+/// Default [`ExtractorConfig::noise_factor`].
+pub const NOISE_FACTOR: f32 = 4.0;
+
 impl Default for ExtractorConfig {
     fn default() -> Self {
         ExtractorConfig {
             distance: ColorDistance::Rgb,
             threshold: Threshold::Auto,
             min_auto_threshold: 25.0,
+            noise_factor: NOISE_FACTOR,
             median: 5,
             open: 0,
             close: 0,
@@ -94,6 +102,19 @@ impl Default for ExtractorConfig {
             adapt_rate: None,
         }
     }
+}
+
+/// The bin holding the median sample (0 for an empty histogram).
+fn median_bin(hist: &[u64]) -> usize {
+    let total: u64 = hist.iter().sum();
+    let mut acc = 0;
+    for (v, &n) in hist.iter().enumerate() {
+        acc += n;
+        if 2 * acc >= total && total > 0 {
+            return v;
+        }
+    }
+    0
 }
 
 /// Number of histogram bins: one per unit of RGB distance (max sqrt(3)*255).
@@ -238,7 +259,8 @@ impl Extractor {
     /// a narrow mode of small distances, the person in a broad one.
     pub fn threshold_from_histogram(&self, hist: &[u64]) -> f32 {
         let t = otsu_by(hist, |v| (v as f64).ln_1p()).map_or(0.0, |t| t as f32);
-        t.max(self.config.min_auto_threshold)
+        let noise = self.config.noise_factor * median_bin(hist) as f32;
+        t.max(noise).max(self.config.min_auto_threshold)
     }
 
     /// Chooses the threshold from sample frames of the clip (Otsu on their

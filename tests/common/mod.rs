@@ -37,3 +37,46 @@ pub fn files_with_ext(dir: &std::path::Path, ext: &str) -> Vec<PathBuf> {
     v.sort();
     v
 }
+
+/// Compares a mask with the golden file `tests/data/truth/NAME`: passes when
+/// their IoU is at least `min_iou` (so a few changed pixels are not a
+/// failure). With `REGENERATE=1` it rewrites the golden file instead.
+pub fn compare_mask_with_golden(mask: &primtrack::imgproc::Mask, name: &str, min_iou: f64) {
+    let path = PathBuf::from("tests/data/truth").join(name);
+    if std::env::var("REGENERATE").is_ok_and(|v| v == "1") {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        mask.write_png(&path).unwrap();
+        eprintln!("regenerated {}", path.display());
+        return;
+    }
+    let want = primtrack::imgproc::Mask::read(&path)
+        .unwrap_or_else(|e| panic!("{e} (run with REGENERATE=1 to create it)"));
+    assert_eq!(
+        (mask.width, mask.height),
+        (want.width, want.height),
+        "{name}: size"
+    );
+    let iou = mask.iou(&want);
+    assert!(
+        iou >= min_iou,
+        "{name}: IoU {iou} with the golden mask, want >= {min_iou}"
+    );
+}
+
+/// Whether the `ffmpeg` and `ffprobe` programs run. Absent, tests that need
+/// them skip with a message, except under CI (`CI=true`), where they fail.
+pub fn ffmpeg_available() -> bool {
+    let ok = ["ffmpeg", "ffprobe"].iter().all(|p| {
+        std::process::Command::new(p)
+            .arg("-version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
+    if !ok {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("ffmpeg/ffprobe not found (apt-get install ffmpeg)");
+        }
+        eprintln!("skipping: ffmpeg/ffprobe not found");
+    }
+    ok
+}

@@ -92,6 +92,9 @@ pub struct SilhouetteArgs {
     /// Lower bound of the automatic threshold (RGB units).
     #[arg(long, default_value_t = 25.0)]
     pub min_threshold: f32,
+    /// The automatic threshold is at least this many times the median colour distance.
+    #[arg(long, default_value_t = 4.0)]
+    pub noise_factor: f32,
     /// Frames sampled evenly from the clip to choose the automatic threshold.
     #[arg(long, default_value_t = 30)]
     pub calibration_frames: usize,

@@ -137,6 +137,7 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         },
         threshold: a.threshold.map_or(Threshold::Auto, Threshold::Fixed),
         min_auto_threshold: a.min_threshold,
+        noise_factor: a.noise_factor,
         median: a.median,
         open: a.open,
         close: a.close,
