@@ -231,6 +231,9 @@ impl Extractor {
             return Err(Error::invalid("distance buffer has the wrong length"));
         }
         color_distance(self.config.distance, frame, self.background(), dst);
+        for d in dst.iter_mut() {
+            *d = d.sqrt();
+        }
         Ok(())
     }
 
@@ -246,8 +249,8 @@ impl Extractor {
             current(&self.running, &self.background),
             &mut self.dist,
         );
-        for &d in &self.dist {
-            hist[(d as usize).min(HIST_BINS - 1)] += 1;
+        for &d2 in &self.dist {
+            hist[(d2.sqrt() as usize).min(HIST_BINS - 1)] += 1;
         }
         Ok(())
     }
@@ -303,8 +306,9 @@ impl Extractor {
         } else {
             &mut *out
         };
-        for (m, &d) in target.data.iter_mut().zip(&self.dist) {
-            *m = u8::from(d >= t);
+        let t2 = t * t;
+        for (m, &d2) in target.data.iter_mut().zip(&self.dist) {
+            *m = u8::from(d2 >= t2);
         }
         if c.median > 1 {
             self.counter.median(&self.raw, c.median, out)?;
@@ -335,7 +339,9 @@ fn current<'a>(running: &'a Option<RunningBackground>, still: &'a RgbFrame) -> &
     }
 }
 
-/// Per-pixel colour distance (RGB units) of `frame` to `bg`.
+/// Per-pixel squared colour distance (RGB units squared) of `frame` to `bg`;
+/// squared, so the hot path compares with the squared threshold and takes no
+/// square roots.
 fn color_distance(kind: ColorDistance, frame: &RgbFrame, bg: &RgbFrame, dst: &mut [f32]) {
     let pixels = frame.data.chunks_exact(3).zip(bg.data.chunks_exact(3));
     match kind {
@@ -347,7 +353,7 @@ fn color_distance(kind: ColorDistance, frame: &RgbFrame, bg: &RgbFrame, dst: &mu
                         e * e
                     })
                     .sum();
-                *d = (s as f32).sqrt();
+                *d = s as f32;
             }
         }
         ColorDistance::ShadowTolerant {
@@ -368,7 +374,7 @@ fn color_distance(kind: ColorDistance, frame: &RgbFrame, bg: &RgbFrame, dst: &mu
                 } else {
                     (0..3).map(|c| (p[c] - b[c]).powi(2)).sum::<f32>()
                 };
-                *d = s.sqrt();
+                *d = s;
             }
         }
     }

@@ -65,20 +65,29 @@ impl Morphology {
     /// foreground (fills the holes in the silhouette).
     pub fn fill_holes(&mut self, mask: &mut Mask) -> Result<()> {
         let (w, h) = (mask.width, mask.height);
+        // Everything outside the foreground's bounding box reaches the border
+        // along its row or column, so the flood runs only inside the box grown
+        // by one pixel (clipped to the image), seeded from that box's edge.
+        let Some((x0, x1, y0, y1)) = bounding_box(mask) else {
+            return Ok(());
+        };
+        let (x0, y0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+        let (x1, y1) = ((x1 + 1).min(w - 1), (y1 + 1).min(h - 1));
         // 0 = background not yet reached, 1 = foreground, 2 = outside reached.
         self.tmp_for(mask);
-        self.tmp.data.copy_from_slice(&mask.data);
-        for v in self.tmp.data.iter_mut() {
-            *v = u8::from(*v != 0);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                self.tmp.data[y * w + x] = u8::from(mask.data[y * w + x] != 0);
+            }
         }
         self.stack.clear();
-        for x in 0..w {
-            self.stack.push(x);
-            self.stack.push((h - 1) * w + x);
+        for x in x0..=x1 {
+            self.stack.push(y0 * w + x);
+            self.stack.push(y1 * w + x);
         }
-        for y in 0..h {
-            self.stack.push(y * w);
-            self.stack.push(y * w + w - 1);
+        for y in y0..=y1 {
+            self.stack.push(y * w + x0);
+            self.stack.push(y * w + x1);
         }
         while let Some(i) = self.stack.pop() {
             if self.tmp.data[i] != 0 {
@@ -86,21 +95,24 @@ impl Morphology {
             }
             self.tmp.data[i] = 2;
             let (x, y) = (i % w, i / w);
-            if x > 0 {
+            if x > x0 {
                 self.stack.push(i - 1);
             }
-            if x + 1 < w {
+            if x < x1 {
                 self.stack.push(i + 1);
             }
-            if y > 0 {
+            if y > y0 {
                 self.stack.push(i - w);
             }
-            if y + 1 < h {
+            if y < y1 {
                 self.stack.push(i + w);
             }
         }
-        for (m, &t) in mask.data.iter_mut().zip(&self.tmp.data) {
-            *m = u8::from(t != 2);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let i = y * w + x;
+                mask.data[i] = u8::from(self.tmp.data[i] != 2);
+            }
         }
         Ok(())
     }
@@ -147,6 +159,26 @@ impl Morphology {
         }
         Ok(best_size)
     }
+}
+
+/// The smallest rectangle (x0, x1, y0, y1), inclusive, holding every
+/// foreground pixel; None for an empty mask.
+pub fn bounding_box(mask: &Mask) -> Option<(usize, usize, usize, usize)> {
+    let w = mask.width;
+    let mut bb: Option<(usize, usize, usize, usize)> = None;
+    for (y, row) in mask.data.chunks_exact(w.max(1)).enumerate() {
+        let (Some(first), Some(last)) = (
+            row.iter().position(|&v| v != 0),
+            row.iter().rposition(|&v| v != 0),
+        ) else {
+            continue;
+        };
+        bb = Some(match bb {
+            None => (first, last, y, y),
+            Some((x0, x1, y0, _)) => (x0.min(first), x1.max(last), y0, y),
+        });
+    }
+    bb
 }
 
 /// Nearest-neighbour resize of `src` into `dst` (given its new size): each
@@ -246,6 +278,38 @@ mod tests {
         comps
     }
 
+    /// Hole filling by a flood from every border pixel of the whole image.
+    fn fill_holes_reference(mask: &Mask) -> Mask {
+        let (w, h) = (mask.width, mask.height);
+        let mut reached = vec![false; w * h];
+        let mut stack: Vec<usize> = (0..w).flat_map(|x| [x, (h - 1) * w + x]).collect();
+        stack.extend((0..h).flat_map(|y| [y * w, y * w + w - 1]));
+        while let Some(i) = stack.pop() {
+            if mask.data[i] != 0 || reached[i] {
+                continue;
+            }
+            reached[i] = true;
+            let (x, y) = (i % w, i / w);
+            if x > 0 {
+                stack.push(i - 1);
+            }
+            if x + 1 < w {
+                stack.push(i + 1);
+            }
+            if y > 0 {
+                stack.push(i - w);
+            }
+            if y + 1 < h {
+                stack.push(i + w);
+            }
+        }
+        Mask {
+            width: w,
+            height: h,
+            data: reached.iter().map(|&r| u8::from(!r)).collect(),
+        }
+    }
+
     proptest! {
         #[test]
         fn largest_component_matches_brute_force(m in arbitrary_mask(20, 16)) {
@@ -273,6 +337,7 @@ mod tests {
             let mut f = m.clone();
             let mut morph = Morphology::new();
             morph.fill_holes(&mut f).unwrap();
+            prop_assert_eq!(&f, &fill_holes_reference(&m));
             for i in 0..m.data.len() {
                 prop_assert!(f.data[i] >= m.data[i]);
             }
