@@ -294,21 +294,24 @@ impl Extractor {
         out.width = w;
         out.height = h;
         out.data.resize(w * h, 0);
-        color_distance(
-            self.config.distance,
-            frame,
-            current(&self.running, &self.background),
-            &mut self.dist,
-        );
         let c = &self.config;
+        let bg = current(&self.running, &self.background);
         let target = if c.median > 1 {
             &mut self.raw
         } else {
             &mut *out
         };
         let t2 = t * t;
-        for (m, &d2) in target.data.iter_mut().zip(&self.dist) {
-            *m = u8::from(d2 >= t2);
+        match c.distance {
+            // Fused integer path: squared distance against the squared
+            // threshold, straight into the mask.
+            ColorDistance::Rgb => threshold_rgb(frame, bg, t2, &mut target.data),
+            kind => {
+                color_distance(kind, frame, bg, &mut self.dist);
+                for (m, &d2) in target.data.iter_mut().zip(&self.dist) {
+                    *m = u8::from(d2 >= t2);
+                }
+            }
         }
         if c.median > 1 {
             self.counter.median(&self.raw, c.median, out)?;
@@ -336,6 +339,24 @@ fn current<'a>(running: &'a Option<RunningBackground>, still: &'a RgbFrame) -> &
     match running {
         Some(r) => r.image(),
         None => still,
+    }
+}
+
+/// 1 where the squared RGB distance of `frame` to `bg` is at least `t2`.
+/// Agrees with [`color_distance`] followed by the comparison (squared
+/// distances are integers below 2^18, exact in f32).
+fn threshold_rgb(frame: &RgbFrame, bg: &RgbFrame, t2: f32, out: &mut [u8]) {
+    // The smallest integer squared distance that passes.
+    let t2 = t2.ceil().min(i32::MAX as f32) as i32;
+    for ((m, p), b) in out
+        .iter_mut()
+        .zip(frame.data.chunks_exact(3))
+        .zip(bg.data.chunks_exact(3))
+    {
+        let dr = i32::from(p[0]) - i32::from(b[0]);
+        let dg = i32::from(p[1]) - i32::from(b[1]);
+        let db = i32::from(p[2]) - i32::from(b[2]);
+        *m = u8::from(dr * dr + dg * dg + db * db >= t2);
     }
 }
 
@@ -465,6 +486,19 @@ mod tests {
             },
         ] {
             assert!(Extractor::new(bg.clone(), cfg).is_err());
+        }
+    }
+
+    #[test]
+    fn fused_threshold_matches_distance_then_compare() {
+        let (bg, seq) = synthetic::scene(40, 30, 2, 5).unwrap();
+        for t in [0.0f32, 10.5, 25.0, 100.0, 500.0] {
+            let mut fused = vec![0u8; 40 * 30];
+            threshold_rgb(&seq[1].0, &bg, t * t, &mut fused);
+            let mut d = vec![0.0; 40 * 30];
+            color_distance(ColorDistance::Rgb, &seq[1].0, &bg, &mut d);
+            let want: Vec<u8> = d.iter().map(|&d2| u8::from(d2 >= t * t)).collect();
+            assert_eq!(fused, want, "t {t}");
         }
     }
 
