@@ -15,6 +15,9 @@
 //!   activities), so everything runs without a data set.
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
+//! - [`video`] streams frames from video files (via `ffmpeg`) and image
+//!   sequences; [`imgproc::foreground::Extractor`] turns them into
+//!   silhouettes against an [`imgproc::background`] model.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
 //!   [`render`] draws the silhouette a pose would cast; [`likelihood::fast`]
@@ -33,15 +36,15 @@ pub mod error;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
+pub mod likelihood;
 pub mod math;
 pub mod output;
 pub mod parametric;
 pub mod primitives;
-pub mod likelihood;
-pub mod output;
 pub mod render;
 pub mod rng;
 pub mod scene;
 pub mod synth;
+pub mod video;
 
 pub use error::{Error, Result};

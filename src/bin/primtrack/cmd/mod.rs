@@ -6,6 +6,7 @@ mod info;
 mod learn;
 mod primitives;
 mod synth;
+mod silhouette;
 
 use crate::args::{Cli, Command};
 
@@ -18,5 +19,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Primitives(a) => primitives::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Silhouette(a) => silhouette::run(*a),
     }
 }
