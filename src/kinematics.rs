@@ -31,11 +31,7 @@ pub fn channel_rotation(channel: Channel, angle: f64) -> DMat3 {
 }
 
 /// A joint's local rotation and translation from its channel values.
-pub fn local_transform(
-    channels: &[Channel],
-    values: &[f64],
-    offset: DVec3,
-) -> (DMat3, DVec3) {
+pub fn local_transform(channels: &[Channel], values: &[f64], offset: DVec3) -> (DMat3, DVec3) {
     let mut r = DMat3::IDENTITY;
     let mut t = offset;
     for (&c, &v) in channels.iter().zip(values) {
@@ -94,7 +90,9 @@ pub fn figure_height(skeleton: &Skeleton, frame: &[f64]) -> f64 {
     if points.is_empty() {
         return 0.0;
     }
-    let lo = points.iter().fold(DVec3::splat(f64::INFINITY), |a, p| a.min(*p));
+    let lo = points
+        .iter()
+        .fold(DVec3::splat(f64::INFINITY), |a, p| a.min(*p));
     let hi = points
         .iter()
         .fold(DVec3::splat(f64::NEG_INFINITY), |a, p| a.max(*p));

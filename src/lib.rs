@@ -12,6 +12,8 @@
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
+//! - [`particle`] runs a bank of particle filters, one per motion primitive,
+//!   in each primitive's latent space (bending-cone motion, resampling).
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod angles;
@@ -22,6 +24,7 @@ pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
 pub mod output;
+pub mod particle;
 pub mod rng;
 
 pub use error::{Error, Result};

@@ -82,8 +82,9 @@ fn fk_preserves_bone_lengths_on_real_files() {
             .map(|j| {
                 j.channels.iter().enumerate().any(|(k, c)| {
                     !c.is_rotation()
-                        && m.frames()
-                            .any(|f| (f[j.first_channel + k] - m.frame(0)[j.first_channel + k]).abs() > 1e-6)
+                        && m.frames().any(|f| {
+                            (f[j.first_channel + k] - m.frame(0)[j.first_channel + k]).abs() > 1e-6
+                        })
                 })
             })
             .collect();
@@ -106,7 +107,13 @@ fn fk_preserves_bone_lengths_on_real_files() {
                 checked += 1;
             }
         }
-        let names: Vec<_> = sk.joints.iter().zip(&moving).filter(|(_, m)| **m).map(|(j, _)| j.name.clone()).collect();
+        let names: Vec<_> = sk
+            .joints
+            .iter()
+            .zip(&moving)
+            .filter(|(_, m)| **m)
+            .map(|(j, _)| j.name.clone())
+            .collect();
         assert!(names.len() <= 2, "{} {names:?}", path.display());
     }
     assert!(checked > 1_000_000, "checked only {checked} bones");

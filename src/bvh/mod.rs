@@ -153,7 +153,10 @@ pub struct Motion {
 impl Motion {
     /// Number of frames.
     pub fn num_frames(&self) -> usize {
-        self.values.len().checked_div(self.num_channels).unwrap_or(0)
+        self.values
+            .len()
+            .checked_div(self.num_channels)
+            .unwrap_or(0)
     }
 
     /// The channel values of frame `index`.

@@ -290,7 +290,10 @@ impl<'a> Parser<'a, '_> {
     fn channels(&mut self) -> Result<Vec<Channel>> {
         let t = self.next_or_eof("a channel count")?;
         let count = parse_count(t.text).ok_or_else(|| {
-            self.error_token(t, format!("expected a channel count, found {}", show(t.text)))
+            self.error_token(
+                t,
+                format!("expected a channel count, found {}", show(t.text)),
+            )
         })?;
         if count > MAX_CHANNELS_PER_JOINT {
             return Err(self.error_token(
@@ -335,7 +338,10 @@ impl<'a> Parser<'a, '_> {
         if count_token.text.first() == Some(&b'-') {
             return Err(self.error_token(
                 count_token,
-                format!("frame count must not be negative, found {}", show(count_token.text)),
+                format!(
+                    "frame count must not be negative, found {}",
+                    show(count_token.text)
+                ),
             ));
         }
         let frames = parse_count(count_token.text).ok_or_else(|| {
@@ -350,18 +356,18 @@ impl<'a> Parser<'a, '_> {
             if t.text.eq_ignore_ascii_case(b"Time") {
                 self.expect_word(":")?;
             } else {
-                return Err(self.error_token(t, format!("expected 'Time:', found {}", show(t.text))));
+                return Err(
+                    self.error_token(t, format!("expected 'Time:', found {}", show(t.text)))
+                );
             }
         }
         let ft = self.next_or_eof("a frame time")?;
-        let frame_time = parse_f64(ft.text)
-            .filter(|v| *v >= 0.0)
-            .ok_or_else(|| {
-                self.error_token(
-                    ft,
-                    format!("expected a frame time in seconds, found {}", show(ft.text)),
-                )
-            })?;
+        let frame_time = parse_f64(ft.text).filter(|v| *v >= 0.0).ok_or_else(|| {
+            self.error_token(
+                ft,
+                format!("expected a frame time in seconds, found {}", show(ft.text)),
+            )
+        })?;
 
         let total = frames.checked_mul(num_channels).ok_or_else(|| {
             self.error_token(count_token, format!("frame count {frames} is too large"))

@@ -106,7 +106,11 @@ impl Mask {
 
     /// Writes the mask as an 8-bit grey PNG (white = foreground), atomically.
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        let bytes: Vec<u8> = self.data.iter().map(|&v| if v != 0 { 255 } else { 0 }).collect();
+        let bytes: Vec<u8> = self
+            .data
+            .iter()
+            .map(|&v| if v != 0 { 255 } else { 0 })
+            .collect();
         write_png(path, self.width, self.height, image::ColorType::L8, &bytes)
     }
 }
@@ -137,7 +141,13 @@ impl RgbFrame {
 
     /// Writes the frame as an RGB PNG, atomically.
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        write_png(path, self.width, self.height, image::ColorType::Rgb8, &self.data)
+        write_png(
+            path,
+            self.width,
+            self.height,
+            image::ColorType::Rgb8,
+            &self.data,
+        )
     }
 }
 

@@ -55,12 +55,7 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
         for j in &sk.joints {
             let depth = std::iter::successors(j.parent, |&p| sk.joints[p].parent).count();
             let names: Vec<&str> = j.channels.iter().map(|c| c.name()).collect();
-            println!(
-                "{}{} [{}]",
-                "  ".repeat(depth),
-                j.name,
-                names.join(" ")
-            );
+            println!("{}{} [{}]", "  ".repeat(depth), j.name, names.join(" "));
         }
     }
     Ok(())
