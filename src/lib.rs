@@ -14,8 +14,11 @@
 //! - [`fsio`] writes files atomically, so failures never leave half a file.
 //! - [`particle`] runs a bank of particle filters, one per motion primitive,
 //!   in each primitive's latent space (bending-cone motion, resampling).
+//! - [`activity`] turns the filters' likelihoods and progress into a
+//!   recognized activity per frame, by two methods.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod activity;
 pub mod angles;
 pub mod bvh;
 pub mod datasets;
