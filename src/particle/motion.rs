@@ -156,6 +156,12 @@ pub struct Move {
 
 /// The bending-cone motion model: nearest point, step along its trajectory,
 /// uniform spread along the next segment, Gaussian spread across it.
+///
+/// The spread across the segment is isotropic in the `D - 1` directions of
+/// the orthonormal basis that Gram-Schmidt builds from the segment direction
+/// ([`orthonormal_basis`]); it is drawn by projecting a `D`-dimensional
+/// Gaussian onto those directions, which gives the same distribution at
+/// `O(D)` cost instead of `O(D^3)` per particle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BendingCone {
     config: BendingConeConfig,
@@ -208,21 +214,7 @@ impl BendingCone {
         }
         let sd = self.cross_sd_per_step * (steps.unsigned_abs() as f64).sqrt();
         if sd > 0.0 {
-            let basis = &mut scratch[..d * d];
-            // Row 0 is the segment direction; the rest span the directions
-            // across it. Without a direction, spread in all of them.
-            let first = if orthonormal_basis(manifold.direction(to), basis) {
-                1
-            } else {
-                0
-            };
-            for row in basis.chunks_exact(d).skip(first) {
-                let n: f64 = StandardNormal.sample(rng);
-                let n = n * sd;
-                for k in 0..d {
-                    z[k] += n * row[k];
-                }
-            }
+            add_cross_noise(manifold.direction(to), sd, rng, &mut scratch[..d], z);
         }
         Move { from, steps, to }
     }
@@ -230,7 +222,7 @@ impl BendingCone {
 
 impl<M: Manifold + ?Sized> MotionModel<M> for BendingCone {
     fn scratch_len(&self, dims: usize) -> usize {
-        dims * dims
+        dims
     }
     fn propagate<R: Rng + ?Sized>(
         &self,
@@ -240,6 +232,37 @@ impl<M: Manifold + ?Sized> MotionModel<M> for BendingCone {
         scratch: &mut [f64],
     ) {
         self.propagate_traced(manifold, z, rng, scratch);
+    }
+}
+
+/// Adds to `z` isotropic Gaussian noise of standard deviation `sd` in the
+/// `D - 1` directions orthogonal to `dir` (in all `D` when `dir` is zero).
+///
+/// This is the distribution of `sum_k sd n_k b_k` over the rows `b_k` after
+/// the first of [`orthonormal_basis`]`(dir)`, with `n_k` standard normal,
+/// drawn more cheaply: `g - (g . u) u` for `g` standard normal in `R^D` and
+/// `u = dir / |dir|` (`O(D)` instead of the basis's `O(D^3)`). The test
+/// `cross_noise_matches_gram_schmidt_reference` compares the two.
+/// `g` is scratch of `D` values.
+fn add_cross_noise<R: Rng + ?Sized>(
+    dir: &[f64],
+    sd: f64,
+    rng: &mut R,
+    g: &mut [f64],
+    z: &mut [f64],
+) {
+    for x in g.iter_mut() {
+        *x = StandardNormal.sample(rng);
+    }
+    let norm = dir.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.0 && norm.is_finite() {
+        let dot = g.iter().zip(dir).map(|(a, b)| a * b).sum::<f64>() / (norm * norm);
+        for (x, u) in g.iter_mut().zip(dir) {
+            *x -= dot * u;
+        }
+    }
+    for (x, n) in z.iter_mut().zip(g.iter()) {
+        *x += sd * n;
     }
 }
 
@@ -466,6 +489,68 @@ mod tests {
         }
     }
 
+    /// Second moments of `n` samples of a noise generator, as a D x D matrix.
+    fn covariance(d: usize, n: u64, mut draw: impl FnMut(u64, &mut [f64])) -> Vec<f64> {
+        let mut c = vec![0.0; d * d];
+        let mut z = vec![0.0; d];
+        for i in 0..n {
+            z.fill(0.0);
+            draw(i, &mut z);
+            for a in 0..d {
+                for b in 0..d {
+                    c[a * d + b] += z[a] * z[b] / n as f64;
+                }
+            }
+        }
+        c
+    }
+
+    /// The fast across-segment noise and the reference (noise drawn along
+    /// each Gram-Schmidt basis row but the first) have the same covariance,
+    /// `sd^2 (I - u u^T)`, for a zero-mean Gaussian: the same distribution.
+    #[test]
+    fn cross_noise_matches_gram_schmidt_reference() {
+        let (d, n, sd) = (6, 40000, 0.7);
+        let dir = [0.3, -0.5, 0.1, 0.7, 0.2, -0.3];
+        let norm = dir.iter().map(|x: &f64| x * x).sum::<f64>().sqrt();
+        let u: Vec<f64> = dir.iter().map(|x| x / norm).collect();
+        let mut g = vec![0.0; d];
+        let fast = covariance(d, n, |i, z| {
+            add_cross_noise(&dir, sd, &mut stream(6, &[i]), &mut g, z)
+        });
+        let mut basis = vec![0.0; d * d];
+        assert!(orthonormal_basis(&dir, &mut basis));
+        let reference = covariance(d, n, |i, z| {
+            let mut rng = stream(7, &[i]);
+            for row in basis.chunks_exact(d).skip(1) {
+                let k: f64 = StandardNormal.sample(&mut rng);
+                for (x, b) in z.iter_mut().zip(row) {
+                    *x += sd * k * b;
+                }
+            }
+        });
+        // Sampling error of a second moment: about sd^2 * sqrt(2 / n) = 0.0035.
+        for a in 0..d {
+            for b in 0..d {
+                let exact = sd * sd * (f64::from(u8::from(a == b)) - u[a] * u[b]);
+                let (f, r) = (fast[a * d + b], reference[a * d + b]);
+                assert!((f - exact).abs() < 0.02, "fast [{a},{b}] {f} vs {exact}");
+                assert!(
+                    (r - exact).abs() < 0.02,
+                    "reference [{a},{b}] {r} vs {exact}"
+                );
+            }
+        }
+        // Without a direction the noise is isotropic in all D dimensions.
+        let iso = covariance(d, n, |i, z| {
+            add_cross_noise(&[0.0; 6], sd, &mut stream(8, &[i]), &mut g, z)
+        });
+        for a in 0..d {
+            let exact = sd * sd;
+            assert!((iso[a * d + a] - exact).abs() < 0.02);
+        }
+    }
+
     #[test]
     fn zero_direction_gives_identity() {
         let mut b = vec![9.0; 9];
@@ -500,7 +585,7 @@ mod tests {
     fn steps_have_the_configured_distribution() {
         let m = Curves::helices(4, 1, 1000, 0.3);
         let cone = BendingCone::new(BendingConeConfig::default(), &m).unwrap();
-        let mut scratch = vec![0.0; 16];
+        let mut scratch = vec![0.0; 4];
         let n = 20000;
         let (mut s1, mut s2) = (0.0, 0.0);
         for i in 0..n {
@@ -531,7 +616,7 @@ mod tests {
             cross_scale: 0.5,
         };
         let cone = BendingCone::new(config, &m).unwrap();
-        let mut scratch = vec![0.0; 25];
+        let mut scratch = vec![0.0; 5];
         let (d, n) = (5, 20000);
         let to = 204;
         let (p, dir) = (m.point(to).to_vec(), m.direction(to).to_vec());
@@ -562,7 +647,7 @@ mod tests {
             let m = Curves::helices(dims, 4, 100, 0.4);
             let seg = mean_segment_length(&m);
             let cone = BendingCone::new(BendingConeConfig::default(), &m).unwrap();
-            let mut scratch = vec![0.0; dims * dims];
+            let mut scratch = vec![0.0; dims];
             let mut total_progress = 0.0;
             let (reps, frames) = (200u64, 5u64);
             for r in 0..reps {
@@ -601,7 +686,7 @@ mod tests {
             ..Default::default()
         };
         let cone = BendingCone::new(config, &m).unwrap();
-        let mut scratch = vec![0.0; 9];
+        let mut scratch = vec![0.0; 3];
         let sum: i64 = (0..2000)
             .map(|i| {
                 let mut z = m.point(50).to_vec();
