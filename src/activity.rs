@@ -21,7 +21,11 @@
 //!   jump is the filter relocking, not motion); a drop from near the end back
 //!   to near the start that is a small step forward modulo 1 is a cyclic
 //!   restart (waving again) and continues the run, with progress unwrapped
-//!   (1.02 rather than 0.02). The primitive is recognized while its run
+//!   (1.02 rather than 0.02). A frame where the primitive's likelihood is a
+//!   negligible share of all primitives' (`min_share`) also ends its run:
+//!   the motion model pushes every filter's particles forward, so progress
+//!   alone would show activities the image does not support. The primitive
+//!   is recognized while its run
 //!   rose by at least `min_coverage` of the trajectory within the last
 //!   `window` frames; among several, the largest rise wins.
 //!
@@ -87,6 +91,13 @@ pub struct ProgressVoteConfig {
     /// activity takes to cover `min_coverage`. A stalled run stops being
     /// recognized after this many frames. Default 150 (5 s at 30 fps).
     pub window: usize,
+    /// Smallest share of the frame's likelihood (the primitive's best
+    /// likelihood over the sum of all primitives' best, dimensionless) that
+    /// keeps a run going; below it the run ends. The motion model moves
+    /// particles forward whether or not the image supports them, so without
+    /// this a primitive that explains nothing still shows steady progress.
+    /// 0 disables it. Default 0.05.
+    pub min_share: f64,
 }
 
 impl Default for ProgressVoteConfig {
@@ -96,6 +107,7 @@ impl Default for ProgressVoteConfig {
             max_step: 0.2,
             min_coverage: 0.6,
             window: 150,
+            min_share: 0.05,
         }
     }
 }
@@ -138,6 +150,10 @@ impl ActivityConfig {
                 "min_coverage must be finite and > 0",
             ),
             (p.window >= 2, "window must be at least 2 frames"),
+            (
+                (0.0..1.0).contains(&p.min_share),
+                "min_share must be in [0, 1)",
+            ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("activity recognition: {what}"))),
@@ -234,6 +250,24 @@ impl LikelihoodVote {
     }
 }
 
+/// `log_sum_exp` over the finite values only (`-inf` if none).
+fn log_sum_exp_finite(xs: &[f64]) -> f64 {
+    let m = xs
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if m == f64::NEG_INFINITY {
+        return m;
+    }
+    m + xs
+        .iter()
+        .filter(|x| x.is_finite())
+        .map(|&x| (x - m).exp())
+        .sum::<f64>()
+        .ln()
+}
+
 /// The first index of the largest finite value.
 fn argmax(xs: &[f64]) -> Option<usize> {
     let mut best: Option<usize> = None;
@@ -325,12 +359,24 @@ impl ProgressVote {
     }
 
     /// Feeds one frame's best-particle progress (one per primitive, 0..1;
-    /// NaN ends that primitive's run) and returns the recognized primitive,
-    /// if any.
-    pub fn update(&mut self, progress: &[f64]) -> Option<usize> {
+    /// NaN ends that primitive's run) with the same frame's best
+    /// log-likelihoods (for `min_share`), and returns the recognized
+    /// primitive, if any.
+    pub fn update(&mut self, progress: &[f64], log_likelihoods: &[f64]) -> Option<usize> {
         debug_assert_eq!(progress.len(), self.runs.len());
-        for (r, &p) in self.runs.iter_mut().zip(progress) {
-            r.push(p, &self.config);
+        debug_assert_eq!(log_likelihoods.len(), self.runs.len());
+        let total = log_sum_exp_finite(log_likelihoods);
+        for ((r, &p), &l) in self.runs.iter_mut().zip(progress).zip(log_likelihoods) {
+            let share = if l.is_finite() {
+                (l - total).exp()
+            } else {
+                0.0
+            };
+            if share < self.config.min_share {
+                r.restart(f64::NAN);
+            } else {
+                r.push(p, &self.config);
+            }
         }
         self.winner()
     }
@@ -434,7 +480,7 @@ impl ActivityRecognizer {
                     )));
                 }
                 f.activity = self.likelihood.update(o.log_likelihoods);
-                f.progress_activity = self.progress.update(o.progress);
+                f.progress_activity = self.progress.update(o.progress, o.log_likelihoods);
                 f.progress.copy_from_slice(o.progress);
             }
             None => {

@@ -53,6 +53,13 @@ fn config_is_validated() {
             },
             ..Default::default()
         },
+        ActivityConfig {
+            progress: ProgressVoteConfig {
+                min_share: 1.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
     ];
     for c in bad {
         assert!(ActivityRecognizer::new(2, c).is_err(), "{c:?}");
@@ -137,7 +144,7 @@ fn ties_go_to_the_lowest_index() {
     let mut last = None;
     for i in 0..=10 {
         let p = i as f64 * 0.08;
-        last = v.update(&[p, p]);
+        last = v.update(&[p, p], &[0.0, 0.0]);
     }
     assert_eq!(last, Some(0));
 }
@@ -210,7 +217,7 @@ fn steady_progress_is_recognized_once_it_covers_enough() {
         .unwrap();
     let mut v = ProgressVote::new(1, ProgressVoteConfig::default());
     for (t, &p) in seq.iter().enumerate() {
-        let got = v.update(&[p]);
+        let got = v.update(&[p], &[0.0]);
         assert_eq!(got.is_some(), t >= expect, "frame {t}: rise {}", v.rise(0));
     }
 }
@@ -224,7 +231,11 @@ fn backward_random_or_jumping_progress_is_not_recognized() {
         let random: f64 = rng.random();
         // Alternating between two places, each visit a forward jump.
         let jumping = if i % 2 == 0 { 0.1 } else { 0.8 };
-        assert_eq!(v.update(&[back, random, jumping]), None, "frame {i}");
+        assert_eq!(
+            v.update(&[back, random, jumping], &[0.0; 3]),
+            None,
+            "frame {i}"
+        );
     }
 }
 
@@ -237,7 +248,7 @@ fn cyclic_restarts_continue_the_run() {
     let mut first = None;
     for t in 0..5 * period {
         let p = (t % period) as f64 / (period - 1) as f64;
-        if v.update(&[p]).is_some() && first.is_none() {
+        if v.update(&[p], &[0.0]).is_some() && first.is_none() {
             first = Some(t);
         }
         if let Some(f) = first {
@@ -258,10 +269,12 @@ fn stalled_progress_stops_being_recognized() {
     };
     let mut v = ProgressVote::new(1, config);
     for t in 0..30 {
-        v.update(&[t as f64 / 29.0]);
+        v.update(&[t as f64 / 29.0], &[0.0]);
     }
     assert_eq!(v.winner(), Some(0));
-    let lost = (1..100).find(|_| v.update(&[1.0]).is_none()).unwrap();
+    let lost = (1..100)
+        .find(|_| v.update(&[1.0], &[0.0]).is_none())
+        .unwrap();
     // The rise stays 0.6 while the window of 40 frames still holds a ramp
     // value at least 0.6 below the final 1.0: 10 plateau frames fill the
     // window, then each pushes one ramp value out.
@@ -286,8 +299,111 @@ fn the_steady_primitive_wins() {
     let mut v = ProgressVote::new(2, ProgressVoteConfig::default());
     for t in 0..40 {
         let p = t as f64 / 39.0;
-        got = v.update(&[0.7 * p, p]);
+        got = v.update(&[0.7 * p, p], &[0.0, 0.0]);
     }
     assert_eq!(got, Some(1));
     assert!(v.rise(0) >= 0.6 && v.rise(1) > v.rise(0));
+}
+
+/// End to end on a synthetic world: three primitives, each one trajectory in
+/// a shared 5-D space (the latent point is the pose), a closed circle, and a
+/// target that performs
+/// primitive 1 (twice round, cyclically) and then primitive 2, and a
+/// Gaussian likelihood of the distance to the target. Method (a) must follow
+/// the truth within one second (30 frames); method (b) must never name a
+/// wrong primitive once a second has passed since a change, and must name
+/// the right one by the end of each part.
+#[test]
+fn bank_and_recognizer_follow_a_change_of_activity() {
+    use crate::particle::motion::testing::Curves;
+    use crate::particle::{FilterBank, FilterConfig, Manifold, motion::mean_segment_length};
+
+    // Closed circles, so that a cyclic activity's end leads into its start,
+    // as a wave's last pose leads into its first.
+    let prims: Vec<Curves> = (0..3)
+        .map(|t| {
+            let pts: Vec<Vec<f64>> = (0..100)
+                .map(|i| {
+                    let a = i as f64 / 100.0 * std::f64::consts::TAU;
+                    let mut p = vec![0.0; 5];
+                    p[t] += 3.0 * a.cos();
+                    p[t + 1] += 3.0 * a.sin();
+                    p[(t + 3) % 5] += 4.0;
+                    p
+                })
+                .collect();
+            Curves::new(5, &[pts])
+        })
+        .collect();
+    let sd = mean_segment_length(&prims[0]);
+    let mut bank = FilterBank::new(prims.iter().collect(), FilterConfig::default(), 42).unwrap();
+    let mut rec = recognizer(3, ActivityConfig::default());
+    let part = 100;
+    let (mut lls, mut prog) = (vec![0.0; 3], vec![0.0; 3]);
+    let mut decided = vec![];
+    for frame in 0..2 * part {
+        let truth = 1 + frame / part;
+        // Two points per frame, round and round the trajectory.
+        let target = prims[truth].point((2 * (frame % part)) % 100).to_vec();
+        let lik = |z: &[f64]| -> f64 {
+            -z.iter()
+                .zip(&target)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                / (2.0 * sd * sd)
+        };
+        let mut liks = vec![lik; 3];
+        bank.step(frame as u64, &mut liks).unwrap();
+        for (dst, src) in lls.iter_mut().zip(bank.best_log_likelihoods()) {
+            *dst = src;
+        }
+        for (dst, src) in prog.iter_mut().zip(bank.best_progress()) {
+            *dst = src;
+        }
+        let f = rec.update(obs(&lls, &prog)).unwrap();
+        decided.push((truth, f.activity, f.progress_activity));
+    }
+    for (frame, &(truth, a, b)) in decided.iter().enumerate() {
+        let settled = frame % part >= 30;
+        if settled {
+            assert_eq!(a, Some(truth), "method (a) at frame {frame}");
+            assert!(
+                b.is_none() || b == Some(truth),
+                "method (b) at frame {frame}: {b:?}"
+            );
+        }
+        if frame % part == part - 1 {
+            assert_eq!(
+                b,
+                Some(truth),
+                "method (b) at the end of part {}",
+                frame / part
+            );
+        }
+    }
+}
+
+/// Steady progress does not count for a primitive whose likelihood is a
+/// negligible share of the frame's: its run ends on every such frame.
+#[test]
+fn progress_needs_a_share_of_the_likelihood() {
+    let mut v = ProgressVote::new(2, ProgressVoteConfig::default());
+    let mut lenient = ProgressVote::new(
+        2,
+        ProgressVoteConfig {
+            min_share: 0.0,
+            ..Default::default()
+        },
+    );
+    // Primitive 1's share: 1 / (1 + e^5) = 0.0067 < 0.05.
+    let l = [0.0, -5.0];
+    let (mut got, mut got_lenient) = (None, None);
+    for t in 0..40 {
+        let p = t as f64 / 39.0;
+        got = v.update(&[0.5, p], &l);
+        got_lenient = lenient.update(&[0.5, p], &l);
+    }
+    assert_eq!(got, None);
+    assert_eq!(v.rise(1), 0.0);
+    assert_eq!(got_lenient, Some(1));
 }

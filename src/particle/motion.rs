@@ -157,6 +157,11 @@ pub struct Move {
 /// The bending-cone motion model: nearest point, step along its trajectory,
 /// uniform spread along the next segment, Gaussian spread across it.
 ///
+/// At a trajectory's last point, which has no next segment, the uniform
+/// spread covers the last segment continued past the end, so that particles
+/// can leave the end (to the start of a cyclic activity, or to another
+/// trajectory) instead of piling up there.
+///
 /// The spread across the segment is isotropic in the `D - 1` directions of
 /// the orthonormal basis that Gram-Schmidt builds from the segment direction
 /// ([`orthonormal_basis`]); it is drawn by projecting a `D`-dimensional
@@ -208,9 +213,22 @@ impl BendingCone {
         let to = manifold.step_along(from, steps);
         let next = manifold.step_along(to, 1);
         let u: f64 = rng.random();
-        let (p, q) = (manifold.point(to), manifold.point(next));
-        for k in 0..d {
-            z[k] = p[k] + u * (q[k] - p[k]);
+        let p = manifold.point(to);
+        if next != to {
+            let q = manifold.point(next);
+            for k in 0..d {
+                z[k] = p[k] + u * (q[k] - p[k]);
+            }
+        } else {
+            // The last point has no next segment: spread over the last one
+            // continued past the end. Otherwise the spread along the
+            // trajectory vanishes there and particles pile up at the end,
+            // unable to reach the start of a cyclic activity (whose last
+            // point leads into its first) or a neighbouring trajectory.
+            let o = manifold.point(manifold.step_along(to, -1));
+            for k in 0..d {
+                z[k] = p[k] + u * (p[k] - o[k]);
+            }
         }
         let sd = self.cross_sd_per_step * (steps.unsigned_abs() as f64).sqrt();
         if sd > 0.0 {
@@ -676,6 +694,38 @@ mod tests {
                 "dims {dims}: mean progress {mean}, expected about {expect}"
             );
         }
+    }
+
+    /// At a trajectory's last point the spread continues past the end by up
+    /// to one segment, along the last segment's direction.
+    #[test]
+    fn spread_continues_past_the_last_point() {
+        let m = Curves::helices(3, 1, 50, 0.4);
+        let config = BendingConeConfig {
+            step_variance: 0.0,
+            offset: 0.0,
+            ..Default::default()
+        };
+        let cone = BendingCone::new(config, &m).unwrap();
+        let (last, prev) = (m.point(49).to_vec(), m.point(48).to_vec());
+        let seg: Vec<f64> = last.iter().zip(&prev).map(|(a, b)| a - b).collect();
+        let len2: f64 = seg.iter().map(|x| x * x).sum();
+        let mut scratch = vec![0.0; 3];
+        let mut max_t: f64 = 0.0;
+        for i in 0..500 {
+            let mut z = last.clone();
+            let mv = cone.propagate_traced(&m, &mut z, &mut stream(9, &[i]), &mut scratch);
+            assert_eq!((mv.steps, mv.to), (0, 49));
+            let v: Vec<f64> = z.iter().zip(&last).map(|(a, b)| a - b).collect();
+            let t = v.iter().zip(&seg).map(|(a, b)| a * b).sum::<f64>() / len2;
+            // On the continued segment: v = t * seg with t in [0, 1).
+            for (a, b) in v.iter().zip(&seg) {
+                assert!((a - t * b).abs() < 1e-12);
+            }
+            assert!((0.0..1.0).contains(&t));
+            max_t = max_t.max(t);
+        }
+        assert!(max_t > 0.9);
     }
 
     #[test]
