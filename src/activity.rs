@@ -53,8 +53,8 @@ pub enum NoPerson {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LikelihoodVoteConfig {
     /// Time constant of the moving average, in frames: a step change in the
-    /// log-likelihood is 63% through after this many frames, and between two
-    /// primitives whose likelihoods swap the decision follows after
+    /// log-likelihood is 63% through after this many frames, and when two
+    /// primitives' steady likelihoods swap, the decision follows after
     /// `ceil(time_constant * ln 2)` frames. 0 disables smoothing. Default 5
     /// (a decision follows a swap within 4 frames, 0.13 s at 30 fps).
     pub time_constant: f64,

@@ -99,7 +99,7 @@ impl FilterConfig {
     }
 }
 
-/// The best particle of a filter's last weighting.
+/// The best particle (highest log-likelihood) of a filter's last weighing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Best {
     /// Index of the particle (before resampling).
@@ -246,6 +246,10 @@ where
     /// Moves every particle with the motion model, particle `i` drawing from
     /// stream `[id, frame, i]`.
     pub fn predict(&mut self, frame: u64) {
+        debug_assert_ne!(
+            frame, INIT_FRAME,
+            "frame number reserved for initialization"
+        );
         let d = self.dims;
         let (seed, id) = (self.seed, self.id);
         let (manifold, motion) = (&self.manifold, &self.motion);
