@@ -25,8 +25,13 @@
 //!   [`synth`] builds synthetic sequences with ground truth.
 //! - [`likelihood`] scores a rendered silhouette against the observed one
 //!   (chamfer distance-transform likelihood and xor overlap).
+//! - [`particle`] runs a bank of particle filters, one per motion primitive,
+//!   in each primitive's latent space (bending-cone motion, resampling).
+//! - [`activity`] turns the filters' likelihoods and progress into a
+//!   recognized activity per frame, by two methods.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod activity;
 pub mod angles;
 pub mod body;
 pub mod bvh;
@@ -40,6 +45,7 @@ pub mod likelihood;
 pub mod math;
 pub mod output;
 pub mod parametric;
+pub mod particle;
 pub mod primitives;
 pub mod render;
 pub mod rng;
