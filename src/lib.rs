@@ -29,6 +29,7 @@
 //!   in each primitive's latent space (bending-cone motion, resampling).
 //! - [`activity`] turns the filters' likelihoods and progress into a
 //!   recognized activity per frame, by two methods.
+//! - [`tracker`] puts them together: silhouettes in, pose and activity out.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod activity;
@@ -51,6 +52,7 @@ pub mod render;
 pub mod rng;
 pub mod scene;
 pub mod synth;
+pub mod tracker;
 pub mod video;
 
 pub use error::{Error, Result};

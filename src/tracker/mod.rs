@@ -1,0 +1,460 @@
+//! The tracker: silhouettes in, 3-D pose and activity out, frame by frame.
+//!
+//! Per frame:
+//! 1. **Positioning.** On the first frame (and when the person reappears) the
+//!    silhouette's centre of mass and height place a reference pose facing the
+//!    camera, refined by a heading search; on later frames the previous best
+//!    pose is shifted and scaled around the previous placement
+//!    ([`placement::Positioner::search`]).
+//! 2. **Pose.** A bank of particle filters, one per primitive, each in its
+//!    primitive's latent space ([`crate::particle`]), weighs every particle by
+//!    rendering its pose at the placement and scoring it against the frame
+//!    ([`crate::likelihood::fast`]).
+//! 3. Optionally the placement is searched again with the new best pose
+//!    (alternating positioning and pose estimation within the frame).
+//! 4. **Activity.** Both recognition methods of [`crate::activity`].
+//!
+//! The best particle over all filters gives the pose: its joint angles with
+//! the placement written into the root's channels, a plain BVH frame of the
+//! primitives' skeleton.
+
+pub mod placement;
+
+use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
+use crate::body::BodyModel;
+use crate::bvh::Skeleton;
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::likelihood::fast::{FastConfig, FastObservation, FastScorer};
+use crate::particle::motion::Manifold;
+use crate::particle::{FilterBank, FilterConfig, Likelihood};
+use crate::primitives::{Primitive, PrimitiveSet};
+use crate::render::Renderer;
+use glam::DVec3;
+use placement::{Placement, PositioningConfig, Positioner, RootChannels, initial_placement};
+use std::sync::Arc;
+
+impl Manifold for Primitive {
+    fn dims(&self) -> usize {
+        self.dims
+    }
+    fn num_points(&self) -> usize {
+        Primitive::num_points(self)
+    }
+    fn point(&self, i: usize) -> &[f64] {
+        Primitive::point(self, i)
+    }
+    fn direction(&self, i: usize) -> &[f64] {
+        Primitive::direction(self, i)
+    }
+    fn nearest(&self, z: &[f64]) -> usize {
+        Primitive::nearest(self, z).0
+    }
+    fn step_along(&self, i: usize, steps: i64) -> usize {
+        Primitive::step_along(self, i, steps)
+    }
+    fn progress(&self, i: usize) -> f64 {
+        Primitive::progress(self, i)
+    }
+}
+
+/// Every setting of the tracker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerConfig {
+    /// Particle filters (particles per primitive, resampling, motion model).
+    pub filter: FilterConfig,
+    /// Activity recognition (both methods).
+    pub activity: ActivityConfig,
+    /// Translation / scale / heading search.
+    pub positioning: PositioningConfig,
+    /// Fast likelihood settings.
+    pub likelihood: FastConfig,
+    /// Search the placement again after the pose estimate of each frame.
+    /// Default true.
+    pub alternate: bool,
+    /// A frame with fewer foreground pixels counts as "no person". Default 20.
+    pub min_person_pixels: usize,
+    /// Seed of every random draw. Default 0.
+    pub seed: u64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        TrackerConfig {
+            filter: FilterConfig::default(),
+            activity: ActivityConfig::default(),
+            positioning: PositioningConfig::default(),
+            likelihood: FastConfig::default(),
+            alternate: true,
+            min_person_pixels: 20,
+            seed: 0,
+        }
+    }
+}
+
+/// What the tracker made of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackFrame {
+    /// Frame index (from 0).
+    pub frame: usize,
+    /// Both recognition methods' output (indices into the primitives).
+    pub activity: ActivityFrame,
+    /// Whether a person was seen; the fields below are meaningful only then.
+    pub person: bool,
+    /// Primitive whose filter holds the best particle.
+    pub primitive: usize,
+    /// Best particle's latent point.
+    pub latent: Vec<f64>,
+    /// The pose as a BVH frame of the primitives' skeleton (placed).
+    pub channels: Vec<f64>,
+    /// World joint positions (FK of `channels`).
+    pub joints: Vec<DVec3>,
+    /// Likelihood L = 1 / (cost + eps) of the best particle.
+    pub likelihood: f64,
+    /// Best log-likelihood per primitive.
+    pub log_likelihoods: Vec<f64>,
+    /// The placement used.
+    pub placement: Option<Placement>,
+}
+
+/// Scores particles of one primitive at a fixed placement.
+struct ParticleScorer<'a> {
+    primitive: &'a Primitive,
+    root: &'a RootChannels,
+    placement: Placement,
+    body: &'a BodyModel,
+    camera: &'a Camera,
+    observation: &'a FastObservation,
+    work: &'a mut Work,
+}
+
+/// Per-filter scratch kept between frames.
+#[derive(Debug, Default, Clone)]
+struct Work {
+    scorer: FastScorer,
+    frame: Vec<f64>,
+    pose: Pose,
+}
+
+impl Likelihood for ParticleScorer<'_> {
+    fn log_likelihood(&mut self, z: &[f64]) -> f64 {
+        let w = &mut *self.work;
+        w.frame.resize(self.primitive.skeleton.num_channels(), 0.0);
+        self.primitive.frame_from_latent(z, &mut w.frame);
+        self.root.apply(&self.placement, &mut w.frame);
+        forward_kinematics_into(&self.primitive.skeleton, &w.frame, &mut w.pose);
+        match w
+            .scorer
+            .score(self.observation, self.body, &w.pose, self.camera)
+        {
+            Ok(s) => s.log_likelihood,
+            Err(_) => f64::NEG_INFINITY,
+        }
+    }
+}
+
+/// The tracker's state between frames.
+pub struct Tracker {
+    primitives: Vec<Arc<Primitive>>,
+    names: Vec<String>,
+    skeleton: Skeleton,
+    root: RootChannels,
+    body: BodyModel,
+    camera: Camera,
+    config: TrackerConfig,
+    bank: FilterBank<Arc<Primitive>>,
+    recognizer: ActivityRecognizer,
+    work: Vec<Work>,
+    placement: Option<Placement>,
+    /// The previous best pose, unplaced (root channels as decoded).
+    previous: Option<Vec<f64>>,
+    renderer: Renderer,
+    scratch_mask: Mask,
+    frames_seen: usize,
+}
+
+impl Tracker {
+    /// A tracker for `set` seen through `camera`, with `body` covering the
+    /// primitives' skeleton.
+    pub fn new(
+        set: PrimitiveSet,
+        body: BodyModel,
+        camera: Camera,
+        config: TrackerConfig,
+    ) -> Result<Tracker> {
+        let skeleton = set
+            .skeleton()
+            .ok_or_else(|| Error::invalid("the primitive set is empty"))?
+            .clone();
+        let up = set.primitives[0].provenance.up;
+        let root = RootChannels::new(&skeleton, up)?;
+        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
+        let mut bank = FilterBank::new(primitives.clone(), config.filter.clone(), config.seed)?;
+        bank.init_uniform();
+        let recognizer = ActivityRecognizer::new(primitives.len(), config.activity.clone())?;
+        let work = vec![Work::default(); primitives.len()];
+        let scratch_mask = Mask::new(camera.width(), camera.height());
+        Ok(Tracker {
+            primitives,
+            names,
+            skeleton,
+            root,
+            body,
+            camera,
+            config,
+            bank,
+            recognizer,
+            work,
+            placement: None,
+            previous: None,
+            renderer: Renderer::new(),
+            scratch_mask,
+            frames_seen: 0,
+        })
+    }
+
+    /// Activity names, in primitive order.
+    pub fn activities(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The skeleton poses are given on.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The body model.
+    pub fn body(&self) -> &BodyModel {
+        &self.body
+    }
+
+    /// The primitives.
+    pub fn primitives(&self) -> &[Arc<Primitive>] {
+        &self.primitives
+    }
+
+    /// The filter bank (for inspecting particles).
+    pub fn bank(&self) -> &FilterBank<Arc<Primitive>> {
+        &self.bank
+    }
+
+    /// Tracks one silhouette (`None` or an almost empty mask: no person).
+    pub fn process(&mut self, mask: Option<&Mask>) -> Result<TrackFrame> {
+        let index = self.frames_seen;
+        self.frames_seen += 1;
+        if let Some(m) = mask
+            && (m.width != self.camera.width() || m.height != self.camera.height())
+        {
+            return Err(Error::invalid(format!(
+                "frame {index}: silhouette is {}x{} but the camera's image is {}x{}",
+                m.width,
+                m.height,
+                self.camera.width(),
+                self.camera.height()
+            )));
+        }
+        let observed = mask.and_then(|m| {
+            placement::moments(m).filter(|mo| mo.area >= self.config.min_person_pixels)
+        });
+        let (Some(mask), Some(moments)) = (mask, observed) else {
+            // No person: forget the placement, so tracking starts afresh
+            // when they return.
+            self.placement = None;
+            let activity = self.recognizer.update(None)?.clone();
+            return Ok(TrackFrame {
+                frame: index,
+                activity,
+                person: false,
+                primitive: 0,
+                latent: Vec::new(),
+                channels: Vec::new(),
+                joints: Vec::new(),
+                likelihood: 0.0,
+                log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
+                placement: None,
+            });
+        };
+        let obs = FastObservation::with_config(mask, &self.config.likelihood)?;
+
+        // 1. Positioning with the previous best pose (or a reference pose).
+        let reacquire = self.placement.is_none();
+        let reference = match (&self.previous, reacquire) {
+            (Some(p), false) => p.clone(),
+            _ => self.reference_pose(),
+        };
+        let placement = if reacquire {
+            self.bank.init_uniform();
+            self.acquire(&obs, &moments, &reference)?
+        } else {
+            let start = self.placement.unwrap_or(Placement {
+                position: DVec3::ZERO,
+                heading: 0.0,
+            });
+            self.position(&obs, &reference, start).0
+        };
+
+        // 2. Particle filters at that placement.
+        self.step_bank(index as u64, &obs, placement)?;
+        let (best_k, best) = self
+            .bank
+            .best()
+            .map(|(k, b)| (k, b.clone()))
+            .ok_or_else(|| Error::invalid("filter bank has no particles"))?;
+        let latent = self.bank.filters()[best_k]
+            .best_point()
+            .ok_or_else(|| Error::invalid("filter bank has no best particle"))?
+            .to_vec();
+        let mut unplaced = vec![0.0; self.skeleton.num_channels()];
+        self.primitives[best_k].frame_from_latent(&latent, &mut unplaced);
+
+        // 3. Alternate: place the new best pose.
+        let (placement, log_l) = if self.config.alternate {
+            let (p, s) = self.position(&obs, &unplaced, placement);
+            if s > best.log_likelihood {
+                (p, s)
+            } else {
+                (placement, best.log_likelihood)
+            }
+        } else {
+            (placement, best.log_likelihood)
+        };
+        self.placement = Some(placement);
+        self.previous = Some(unplaced.clone());
+
+        let mut channels = unplaced;
+        self.root.apply(&placement, &mut channels);
+        let mut pose = Pose::default();
+        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
+
+        // 4. Activity.
+        let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
+        let progress: Vec<f64> = self.bank.best_progress().collect();
+        let activity = self
+            .recognizer
+            .update(Some(Observation {
+                log_likelihoods: &log_likelihoods,
+                progress: &progress,
+            }))?
+            .clone();
+        Ok(TrackFrame {
+            frame: index,
+            activity,
+            person: true,
+            primitive: best_k,
+            latent,
+            channels,
+            joints: pose.positions,
+            likelihood: log_l.exp(),
+            log_likelihoods,
+            placement: Some(placement),
+        })
+    }
+
+    /// The pose used to place the body when tracking (re)starts: the first
+    /// primitive's mean pose.
+    fn reference_pose(&self) -> Vec<f64> {
+        let p = &self.primitives[0];
+        let mut f = vec![0.0; self.skeleton.num_channels()];
+        p.frame_from_latent(&vec![0.0; p.dims], &mut f);
+        f
+    }
+
+    fn positioner<'a>(
+        &'a self,
+        obs: &'a FastObservation,
+        work: &'a mut Work,
+        frame: &'a mut Vec<f64>,
+    ) -> Positioner<'a> {
+        Positioner {
+            skeleton: &self.skeleton,
+            root: &self.root,
+            body: &self.body,
+            camera: &self.camera,
+            observation: obs,
+            scorer: &mut work.scorer,
+            frame,
+            pose: &mut work.pose,
+        }
+    }
+
+    fn position(
+        &mut self,
+        obs: &FastObservation,
+        unplaced: &[f64],
+        start: Placement,
+    ) -> (Placement, f64) {
+        let mut work = std::mem::take(&mut self.work[0]);
+        let mut frame = Vec::new();
+        let r = self
+            .positioner(obs, &mut work, &mut frame)
+            .search(unplaced, start, &self.config.positioning);
+        self.work[0] = work;
+        r
+    }
+
+    /// Placement from scratch: centre of mass and height for each heading
+    /// around facing the camera, each refined; the best is kept.
+    fn acquire(
+        &mut self,
+        obs: &FastObservation,
+        moments: &placement::Moments,
+        unplaced: &[f64],
+    ) -> Result<Placement> {
+        let cfg = self.config.positioning.clone();
+        let steps = if cfg.heading_step_deg > 0.0 {
+            (cfg.heading_range_deg / cfg.heading_step_deg).floor() as i64
+        } else {
+            0
+        };
+        let mut best: Option<(Placement, f64)> = None;
+        for s in -steps..=steps {
+            let h = (s as f64 * cfg.heading_step_deg).to_radians();
+            let start = initial_placement(
+                &self.skeleton,
+                &self.root,
+                &self.body,
+                &self.camera,
+                unplaced,
+                moments,
+                h,
+                &mut self.renderer,
+                &mut self.scratch_mask,
+            )?;
+            let (p, score) = self.position(obs, unplaced, start);
+            if best.is_none_or(|(_, b)| score > b) {
+                best = Some((p, score));
+            }
+        }
+        best.map(|(p, _)| p)
+            .ok_or_else(|| Error::invalid("no placement found"))
+    }
+
+    fn step_bank(&mut self, frame: u64, obs: &FastObservation, placement: Placement) -> Result<()> {
+        let mut likelihoods: Vec<ParticleScorer<'_>> = self
+            .primitives
+            .iter()
+            .zip(self.work.iter_mut())
+            .map(|(p, work)| ParticleScorer {
+                primitive: p,
+                root: &self.root,
+                placement,
+                body: &self.body,
+                camera: &self.camera,
+                observation: obs,
+                work,
+            })
+            .collect();
+        self.bank.step(frame, &mut likelihoods)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,394 @@
+//! Where the body is: the root joint's world position and the heading (turn
+//! about the vertical), applied to a primitive's root-free, heading-normalized
+//! pose; and the search that finds them in a silhouette.
+//!
+//! The placement is written into the root joint's own channels (its position
+//! channels, and its rotation turned by the heading), so a placed frame is an
+//! ordinary BVH frame: FK of it gives the world joints, and written as BVH it
+//! reads back to the same pose.
+
+use crate::body::BodyModel;
+use crate::bvh::Skeleton;
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::likelihood::fast::{FastObservation, FastScorer};
+use crate::math::{Axis, EulerOrder, euler_to_matrix, matrix_to_euler_near};
+use glam::{DVec2, DVec3};
+
+/// Root position (world units) and heading (radians about the up axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// World position of the root joint.
+    pub position: DVec3,
+    /// Turn about the up axis applied to the whole body (radians).
+    pub heading: f64,
+}
+
+/// How placements are written into a skeleton's root channels.
+#[derive(Debug, Clone)]
+pub struct RootChannels {
+    position: [usize; 3],
+    rotation: [usize; 3],
+    order: EulerOrder,
+    up: Axis,
+}
+
+impl RootChannels {
+    /// The root joint of `skeleton` must have three position and three
+    /// rotation channels.
+    pub fn new(skeleton: &Skeleton, up: Axis) -> Result<Self> {
+        let root = skeleton
+            .joints
+            .first()
+            .ok_or_else(|| Error::invalid("skeleton has no joints"))?;
+        let order = EulerOrder::from_channels(&root.channels).ok_or_else(|| {
+            Error::invalid(format!(
+                "root joint {} needs three rotation channels to carry the heading",
+                root.name
+            ))
+        })?;
+        let mut position = [usize::MAX; 3];
+        let mut rotation = Vec::new();
+        for (k, c) in root.channels.iter().enumerate() {
+            if c.is_rotation() {
+                rotation.push(root.first_channel + k);
+            } else {
+                position[c.axis()] = root.first_channel + k;
+            }
+        }
+        if position.contains(&usize::MAX) {
+            return Err(Error::invalid(format!(
+                "root joint {} needs Xposition, Yposition and Zposition channels to carry the placement",
+                root.name
+            )));
+        }
+        Ok(RootChannels {
+            position,
+            rotation: [rotation[0], rotation[1], rotation[2]],
+            order,
+            up,
+        })
+    }
+
+    /// The root position the frame holds.
+    pub fn position(&self, frame: &[f64]) -> DVec3 {
+        DVec3::new(
+            frame[self.position[0]],
+            frame[self.position[1]],
+            frame[self.position[2]],
+        )
+    }
+
+    /// Writes `placement` into `frame`: the root moves to its position and
+    /// its rotation is turned by its heading about the up axis.
+    pub fn apply(&self, placement: &Placement, frame: &mut [f64]) {
+        let angles = self.rotation.map(|c| frame[c]);
+        let m = self.up.rotation(placement.heading) * euler_to_matrix(self.order, angles);
+        let e = matrix_to_euler_near(self.order, m, angles);
+        for (c, v) in self.rotation.iter().zip(e) {
+            frame[*c] = v;
+        }
+        for (c, v) in self.position.iter().zip(placement.position.to_array()) {
+            frame[*c] = v;
+        }
+    }
+}
+
+/// Settings of the translation/scale search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositioningConfig {
+    /// First step of the image-plane search (pixels). Default 4.
+    pub step_px: f64,
+    /// First relative step of the scale (depth) search. Default 0.04.
+    pub step_scale: f64,
+    /// Halvings of the steps (coarse to fine). Default 3.
+    pub rounds: usize,
+    /// Heading search on (re)acquisition: +- this many degrees around facing
+    /// the camera. Default 45.
+    pub heading_range_deg: f64,
+    /// Heading search step (degrees). Default 15.
+    pub heading_step_deg: f64,
+}
+
+impl Default for PositioningConfig {
+    fn default() -> Self {
+        PositioningConfig {
+            step_px: 4.0,
+            step_scale: 0.04,
+            rounds: 3,
+            heading_range_deg: 45.0,
+            heading_step_deg: 15.0,
+        }
+    }
+}
+
+/// Renders and scores placements of one fixed (unplaced) pose.
+pub struct Positioner<'a> {
+    /// The skeleton of the pose.
+    pub skeleton: &'a Skeleton,
+    /// The root channels.
+    pub root: &'a RootChannels,
+    /// The body.
+    pub body: &'a BodyModel,
+    /// The camera.
+    pub camera: &'a Camera,
+    /// The observed frame.
+    pub observation: &'a FastObservation,
+    /// Scratch.
+    pub scorer: &'a mut FastScorer,
+    /// Scratch.
+    pub frame: &'a mut Vec<f64>,
+    /// Scratch.
+    pub pose: &'a mut Pose,
+}
+
+impl Positioner<'_> {
+    /// Log-likelihood of `unplaced` at `placement` (-inf if it cannot be scored).
+    pub fn score(&mut self, unplaced: &[f64], placement: &Placement) -> f64 {
+        self.frame.clear();
+        self.frame.extend_from_slice(unplaced);
+        self.root.apply(placement, self.frame);
+        forward_kinematics_into(self.skeleton, self.frame, self.pose);
+        match self
+            .scorer
+            .score(self.observation, self.body, self.pose, self.camera)
+        {
+            Ok(s) => s.log_likelihood,
+            Err(_) => f64::NEG_INFINITY,
+        }
+    }
+
+    /// Coarse-to-fine search over image translation and scale around
+    /// `start`: translation moves the root parallel to the image plane,
+    /// scale moves it along the viewing ray (nearer = larger).
+    pub fn search(
+        &mut self,
+        unplaced: &[f64],
+        start: Placement,
+        cfg: &PositioningConfig,
+    ) -> (Placement, f64) {
+        let mut best = start;
+        let mut best_score = self.score(unplaced, &best);
+        let right = self.camera.to_world(DVec3::X) - self.camera.to_world(DVec3::ZERO);
+        let down = self.camera.to_world(DVec3::Y) - self.camera.to_world(DVec3::ZERO);
+        let eye = self.camera.position();
+        let f = self.camera.focal().y;
+        let (mut step_px, mut step_s) = (cfg.step_px, cfg.step_scale);
+        for _ in 0..cfg.rounds {
+            let mut improved = true;
+            let mut guard = 0;
+            while improved && guard < 8 {
+                improved = false;
+                guard += 1;
+                let depth = self.camera.to_camera(best.position).z.max(1e-6);
+                let world_step = step_px * depth / f;
+                let centre = best;
+                for (dx, dy, ds) in NEIGHBOURS {
+                    if dx == 0 && dy == 0 && ds == 0 {
+                        continue;
+                    }
+                    let mut p = centre.position
+                        + right * (dx as f64 * world_step)
+                        + down * (dy as f64 * world_step);
+                    if ds != 0 {
+                        let s = 1.0 + ds as f64 * step_s;
+                        p = eye + (p - eye) / s;
+                    }
+                    let cand = Placement {
+                        position: p,
+                        heading: centre.heading,
+                    };
+                    let sc = self.score(unplaced, &cand);
+                    if sc > best_score {
+                        best_score = sc;
+                        best = cand;
+                        improved = true;
+                    }
+                }
+            }
+            step_px /= 2.0;
+            step_s /= 2.0;
+        }
+        (best, best_score)
+    }
+}
+
+/// 3x3x3 neighbourhood offsets (x, y, scale).
+const NEIGHBOURS: [(i32, i32, i32); 27] = {
+    let mut n = [(0, 0, 0); 27];
+    let mut i = 0;
+    while i < 27 {
+        n[i] = ((i % 3) as i32 - 1, ((i / 3) % 3) as i32 - 1, (i / 9) as i32 - 1);
+        i += 1;
+    }
+    n
+};
+
+/// Centre of mass (pixels) and vertical extent of a mask's foreground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moments {
+    /// Foreground pixels.
+    pub area: usize,
+    /// Centre of mass (pixel centres at +0.5).
+    pub centre: DVec2,
+    /// Rows spanned (top, bottom + 1).
+    pub rows: (usize, usize),
+}
+
+/// The moments of `mask`, or `None` when it is empty.
+pub fn moments(mask: &Mask) -> Option<Moments> {
+    let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
+    let (mut top, mut bottom) = (usize::MAX, 0);
+    for y in 0..mask.height {
+        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+        let mut rn = 0usize;
+        for (x, &v) in row.iter().enumerate() {
+            if v != 0 {
+                rn += 1;
+                sx += x as f64 + 0.5;
+            }
+        }
+        if rn > 0 {
+            n += rn;
+            sy += rn as f64 * (y as f64 + 0.5);
+            top = top.min(y);
+            bottom = y + 1;
+        }
+    }
+    (n > 0).then(|| Moments {
+        area: n,
+        centre: DVec2::new(sx / n as f64, sy / n as f64),
+        rows: (top, bottom),
+    })
+}
+
+/// A first placement of `unplaced` for an observed silhouette with
+/// `observed` moments: facing the camera (plus `heading_offset`), scaled so
+/// its rendered height matches, with its centre of mass on the observed one.
+/// `renderer_mask` is scratch of the camera's size.
+#[allow(clippy::too_many_arguments)]
+pub fn initial_placement(
+    skeleton: &Skeleton,
+    root: &RootChannels,
+    body: &BodyModel,
+    camera: &Camera,
+    unplaced: &[f64],
+    observed: &Moments,
+    heading_offset: f64,
+    renderer: &mut crate::render::Renderer,
+    scratch: &mut Mask,
+) -> Result<Placement> {
+    let up = root.up.unit();
+    let mut pose = Pose::default();
+    forward_kinematics_into(skeleton, unplaced, &mut pose);
+    // Face the camera: turn the model's facing direction onto the
+    // horizontal direction from the subject to the camera.
+    let look = camera.spec().look_at;
+    let target = DVec3::from(look);
+    let to_cam = camera.position() - target;
+    let to_cam = to_cam - up * to_cam.dot(up);
+    let facing = crate::body::facing(skeleton, &pose, up).unwrap_or(DVec3::Z);
+    let heading = signed_angle(facing, to_cam, up) + heading_offset;
+    // Put the model's centre at the camera's look-at point, then move it so
+    // the rendered silhouette matches the observed one in height and centre.
+    let mut placement = Placement {
+        position: root.position(unplaced),
+        heading,
+    };
+    for _ in 0..3 {
+        let mut frame = unplaced.to_vec();
+        root.apply(&placement, &mut frame);
+        forward_kinematics_into(skeleton, &frame, &mut pose);
+        let caps = body.capsules(&pose)?;
+        let (lo, hi) = crate::body::bounds(&caps)
+            .ok_or_else(|| Error::invalid("pose has no finite capsules"))?;
+        let centre = (lo + hi) / 2.0;
+        let rendered = match camera.project(centre) {
+            Some(_) => {
+                renderer.render_into(body, &pose, camera, scratch)?;
+                moments(scratch)
+            }
+            None => None,
+        };
+        let Some(m) = rendered else {
+            // Not in view: start over at the look-at point.
+            placement.position += target - centre;
+            continue;
+        };
+        let depth = camera.to_camera(centre).z;
+        let h_m = (m.rows.1 - m.rows.0) as f64;
+        let h_o = (observed.rows.1 - observed.rows.0) as f64;
+        let scale = if h_o > 0.0 { h_m / h_o } else { 1.0 };
+        let new_depth = depth * scale.clamp(0.2, 5.0);
+        // Pixel offset of the rendered centre of mass from the projected
+        // centre, scaled with the new size.
+        let pc = camera.project(centre).unwrap_or(m.centre);
+        let offset = (m.centre - pc) / scale.clamp(0.2, 5.0);
+        let aim = observed.centre - offset;
+        let ray = camera.ray(aim);
+        let dir_z = camera.to_camera(camera.position() + ray).z;
+        if dir_z <= 0.0 {
+            break;
+        }
+        let new_centre = camera.position() + ray * (new_depth / dir_z);
+        placement.position += new_centre - centre;
+    }
+    Ok(placement)
+}
+
+/// Angle (radians) turning `from` onto `to` about `up`, both projected onto
+/// the plane perpendicular to `up`.
+pub fn signed_angle(from: DVec3, to: DVec3, up: DVec3) -> f64 {
+    let a = from - up * from.dot(up);
+    let b = to - up * to.dot(up);
+    if a.length() < 1e-12 || b.length() < 1e-12 {
+        return 0.0;
+    }
+    let (a, b) = (a.normalize(), b.normalize());
+    a.cross(b).dot(up).atan2(a.dot(b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parametric;
+
+    #[test]
+    fn applied_placement_moves_and_turns_the_whole_body() {
+        let b = parametric::take(parametric::Activity::WaveLeftHand, 0, 0.2, 1).unwrap();
+        let sk = &b.skeleton;
+        let root = RootChannels::new(sk, Axis::Y).unwrap();
+        let base = b.motion.frame(0).to_vec();
+        let p0 = crate::kinematics::forward_kinematics(sk, &base);
+        let pl = Placement {
+            position: DVec3::new(10.0, 90.0, -30.0),
+            heading: 0.7,
+        };
+        let mut f = base.clone();
+        root.apply(&pl, &mut f);
+        let p1 = crate::kinematics::forward_kinematics(sk, &f);
+        let r = Axis::Y.rotation(0.7);
+        let o0 = p0.positions[0];
+        for (a, b) in p0.positions.iter().zip(&p1.positions) {
+            let want = pl.position + r * (*a - o0);
+            assert!((want - *b).length() < 1e-9);
+        }
+        assert!((root.position(&f) - pl.position).length() < 1e-12);
+    }
+
+    #[test]
+    fn signed_angle_and_moments() {
+        let a = signed_angle(DVec3::Z, DVec3::X, DVec3::Y);
+        assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let mut m = Mask::new(10, 10);
+        assert!(moments(&m).is_none());
+        m.set(2, 3, 1);
+        m.set(4, 5, 1);
+        let mo = moments(&m).unwrap();
+        assert_eq!(mo.area, 2);
+        assert_eq!(mo.rows, (3, 6));
+        assert!((mo.centre - DVec2::new(3.5, 4.5)).length() < 1e-12);
+    }
+}

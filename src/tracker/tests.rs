@@ -1,0 +1,175 @@
+//! End-to-end: primitives learned from built-in parametric takes, a
+//! multi-activity sequence of other takes rendered through a front camera,
+//! tracked; checked against the rendering's ground truth.
+
+use super::*;
+use crate::parametric::{Activity, take};
+use crate::primitives::{LearnConfig, Take, learn_set};
+use crate::synth::build_sequence;
+use std::path::PathBuf;
+
+const ACTS: [Activity; 3] = [
+    Activity::WaveLeftHand,
+    Activity::RaiseArms,
+    Activity::WaveRightHand,
+];
+
+fn primitives() -> PrimitiveSet {
+    let takes: Vec<Take> = ACTS
+        .iter()
+        .flat_map(|&a| {
+            (0..4).map(move |t| Take {
+                activity: a.name().to_string(),
+                source: format!("{}_{t}", a.name()),
+                bvh: take(a, t, 5.0, 11).unwrap(),
+            })
+        })
+        .collect();
+    learn_set(&takes, &LearnConfig::default()).unwrap()
+}
+
+struct Scenario {
+    masks: Vec<Option<Mask>>,
+    truth: Vec<Option<(String, Vec<DVec3>)>>,
+    camera: Camera,
+    body: BodyModel,
+}
+
+fn scenario(gap: bool) -> Scenario {
+    let takes: Vec<(PathBuf, crate::bvh::Bvh)> = ACTS
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| {
+            (
+                PathBuf::from(format!("{}_test.bvh", a.name())),
+                take(a, 100 + i as u64, 3.0, 11).unwrap(),
+            )
+        })
+        .collect();
+    let seq = build_sequence(&takes, 5, 1).unwrap();
+    let body = BodyModel::new(&seq.skeleton);
+    let p0 = crate::kinematics::forward_kinematics(&seq.skeleton, &seq.frames[0]);
+    let subject = crate::scene::subject_of(&seq.skeleton, &body, &p0).unwrap();
+    let camera =
+        Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
+    let mut renderer = Renderer::new();
+    let mut masks = Vec::new();
+    let mut truth = Vec::new();
+    for (i, (f, a)) in seq.frames.iter().zip(&seq.activities).enumerate() {
+        if gap && (130..140).contains(&i) {
+            masks.push(None);
+            truth.push(None);
+            continue;
+        }
+        let p = crate::kinematics::forward_kinematics(&seq.skeleton, f);
+        masks.push(Some(renderer.render(&body, &p, &camera).unwrap()));
+        truth.push(Some((a.clone(), p.positions)));
+    }
+    Scenario {
+        masks,
+        truth,
+        camera,
+        body,
+    }
+}
+
+fn config() -> TrackerConfig {
+    let mut c = TrackerConfig::default();
+    c.filter.particles = 40;
+    c.seed = 3;
+    c
+}
+
+fn run(s: &Scenario, cfg: TrackerConfig) -> Vec<TrackFrame> {
+    run_with(s, cfg, primitives())
+}
+
+fn run_with(s: &Scenario, cfg: TrackerConfig, set: PrimitiveSet) -> Vec<TrackFrame> {
+    let mut t = Tracker::new(set, s.body.clone(), s.camera.clone(), cfg).unwrap();
+    s.masks.iter().map(|m| t.process(m.as_ref()).unwrap()).collect()
+}
+
+/// Mean root-relative joint error (world units) over frames with a person.
+fn joint_error(s: &Scenario, out: &[TrackFrame]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (o, t) in out.iter().zip(&s.truth) {
+        let Some((_, truth)) = t else { continue };
+        if !o.person {
+            continue;
+        }
+        let (r0, r1) = (truth[0], o.joints[0]);
+        for (a, b) in truth.iter().zip(&o.joints) {
+            sum += ((*a - r0) - (*b - r1)).length();
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+#[test]
+fn recognizes_activities_and_follows_the_pose() {
+    let s = scenario(false);
+    let out = run(&s, config());
+    let names: Vec<String> = ACTS.iter().map(|a| a.name().to_string()).collect();
+    // Method (a), after the first second (30 frames) of each activity.
+    let mut right = 0;
+    let mut total = 0;
+    for (i, (o, t)) in out.iter().zip(&s.truth).enumerate() {
+        let Some((act, _)) = t else { continue };
+        if i % 90 < 30 {
+            continue;
+        }
+        total += 1;
+        if o.activity.activity.map(|k| &names[k]) == Some(act) {
+            right += 1;
+        }
+    }
+    let acc = right as f64 / total as f64;
+    let err = joint_error(&s, &out);
+    assert!(acc >= 0.9, "method (a) accuracy {acc}");
+    assert!(err < 8.0, "mean root-relative joint error {err} cm");
+}
+
+#[test]
+fn same_seed_same_output_whatever_the_threads() {
+    let s = scenario(false);
+    let s = Scenario {
+        masks: s.masks[..40].to_vec(),
+        truth: s.truth[..40].to_vec(),
+        ..s
+    };
+    // Primitives are learned once: tracking is what must not depend on the
+    // thread count.
+    let set = primitives();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run_with(&s, config(), set.clone()));
+    let four = rayon::ThreadPoolBuilder::new()
+        .num_threads(4)
+        .build()
+        .unwrap()
+        .install(|| run_with(&s, config(), set.clone()));
+    assert_eq!(one, four);
+    let mut other = config();
+    other.seed = 4;
+    assert_ne!(run(&s, other), one);
+}
+
+#[test]
+fn survives_frames_with_nobody() {
+    let s = scenario(true);
+    let out = run(&s, config());
+    for o in &out[130..140] {
+        assert!(!o.person);
+        assert_eq!(o.activity.activity, None);
+    }
+    // Frames 140.. are raise-arms (until 180): recognized again within a second.
+    let names: Vec<String> = ACTS.iter().map(|a| a.name().to_string()).collect();
+    let back = out[150..180]
+        .iter()
+        .filter(|o| o.activity.activity.map(|k| names[k].as_str()) == Some("raise-arms"))
+        .count();
+    assert!(back >= 25, "raise-arms recognized on {back} of 30 frames after the gap");
+}
