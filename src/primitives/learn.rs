@@ -152,7 +152,9 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
             )));
         }
     }
-    let ex = AngleExtractor::new(skeleton, config.up)?;
+    let motions: Vec<&crate::bvh::Motion> = takes.iter().map(|t| &t.bvh.motion).collect();
+    let heading_joint = AngleExtractor::choose_heading_joint(skeleton, &motions)?;
+    let ex = AngleExtractor::new(skeleton, config.up, heading_joint)?;
     let d = ex.layout().dim();
     let chain = ex.chain_components();
     let limbs: Vec<usize> = (0..d).filter(|c| !chain.contains(c)).collect();

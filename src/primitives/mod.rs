@@ -467,3 +467,6 @@ pub fn directions_of(points: &[f64], k: usize, trajectory: &[u32]) -> Vec<f64> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests;

@@ -89,7 +89,15 @@ pub fn project(
 }
 
 fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Projection> {
-    let ex = AngleExtractor::new(skeleton, p.provenance.up)?;
+    let hj = skeleton
+        .joint_index(&p.provenance.heading_joint)
+        .ok_or_else(|| {
+            Error::invalid(format!(
+                "primitive {}: heading joint {} not in the take's skeleton",
+                p.activity, p.provenance.heading_joint
+            ))
+        })?;
+    let ex = AngleExtractor::new(skeleton, p.provenance.up, hj)?;
     let d = p.angle_dim();
     let frames = motion.num_frames();
     let vectors = ex.vectors(

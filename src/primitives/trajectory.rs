@@ -10,8 +10,8 @@
 //! apart in the latent space). Joints with other channel sets are unwrapped
 //! per angle as in [`AngleLayout::vectors`].
 //!
-//! **Heading.** The *heading joint* is the first joint, going down from the
-//! root, with other than one child (the pelvis: `Hips` in Bandai files). Its
+//! **Heading.** The *heading joint* carries the figure's heading (see
+//! [`AngleExtractor::choose_heading_joint`]: `Hips` in Bandai files). Its
 //! world rotation `W_t` is turned about the vertical by `Ry(H - h0)`, where
 //! `h0` is its heading ([`crate::math::heading`]) at the trajectory's first
 //! frame and `H` is the primitive's common start heading, and written back
@@ -107,8 +107,9 @@ pub struct AngleExtractor {
 }
 
 impl AngleExtractor {
-    /// Prepares extraction for `skeleton` with vertical axis `up`.
-    pub fn new(skeleton: &Skeleton, up: Axis) -> Result<Self> {
+    /// Prepares extraction for `skeleton` with vertical axis `up`, turning
+    /// joint `heading_joint` (see [`AngleExtractor::choose_heading_joint`]).
+    pub fn new(skeleton: &Skeleton, up: Axis, heading_joint: usize) -> Result<Self> {
         let layout = AngleLayout::new(skeleton);
         let mut euler = Vec::new();
         let mut comp = 0;
@@ -123,10 +124,40 @@ impl AngleExtractor {
             }
             comp += n;
         }
-        let mut chain = vec![0];
+        let joint = skeleton.joints.get(heading_joint).ok_or_else(|| {
+            Error::invalid(format!("heading joint {heading_joint}: no such joint"))
+        })?;
+        let mut chain: Vec<usize> =
+            std::iter::successors(Some(heading_joint), |&j| skeleton.joints[j].parent).collect();
+        chain.reverse();
+        let head = euler
+            .iter()
+            .position(|e| e.joint == heading_joint)
+            .ok_or_else(|| {
+                Error::invalid(format!(
+                    "heading joint {}: needs three rotation channels about distinct axes",
+                    joint.name
+                ))
+            })?;
+        Ok(AngleExtractor {
+            layout,
+            euler,
+            chain,
+            head,
+            up,
+        })
+    }
+
+    /// The joint whose rotation carries the figure's heading: going down
+    /// from the root to the first joint with other than one child, the first
+    /// with three rotation channels that are not all zero in `motions`
+    /// (Bandai's `joint_Root` never rotates; `Hips` does), else that
+    /// branching joint.
+    pub fn choose_heading_joint(skeleton: &Skeleton, motions: &[&Motion]) -> Result<usize> {
         if skeleton.joints.is_empty() {
             return Err(Error::invalid("skeleton has no joints"));
         }
+        let mut chain = vec![0];
         loop {
             let last = chain[chain.len() - 1];
             let kids: Vec<usize> = skeleton.children(last).collect();
@@ -135,20 +166,23 @@ impl AngleExtractor {
             }
             chain.push(kids[0]);
         }
-        let hj = chain[chain.len() - 1];
-        let head = euler.iter().position(|e| e.joint == hj).ok_or_else(|| {
-            Error::invalid(format!(
-                "heading joint {}: needs three rotation channels about distinct axes",
-                skeleton.joints[hj].name
-            ))
-        })?;
-        Ok(AngleExtractor {
-            layout,
-            euler,
-            chain,
-            head,
-            up,
-        })
+        for &ji in &chain {
+            let j = &skeleton.joints[ji];
+            if EulerOrder::from_channels(&j.channels).is_none() {
+                continue;
+            }
+            let moves = j.channels.iter().enumerate().any(|(k, c)| {
+                c.is_rotation()
+                    && motions.iter().any(|m| {
+                        m.frames()
+                            .any(|f| f.get(j.first_channel + k).is_some_and(|v| *v != 0.0))
+                    })
+            });
+            if moves {
+                return Ok(ji);
+            }
+        }
+        Ok(chain[chain.len() - 1])
     }
 
     /// Index of the heading joint in the skeleton.

@@ -1,0 +1,336 @@
+//! Tests of the primitive machinery on small synthetic takes (the real-data
+//! tests live in `tests/primitives_real.rs`).
+
+use super::*;
+use crate::bvh::{self, Bvh, Motion};
+use crate::math::{EulerOrder, euler_to_matrix, matrix_to_euler};
+use proptest::prelude::*;
+
+const WAVE: &str = include_str!("../../tests/data/wave.bvh");
+
+/// A take on the wave.bvh skeleton: a periodic arm movement (`kind` 0 or 1
+/// moves it differently), the whole figure turned by `turn` about y.
+fn synth(kind: usize, frames: usize, phase: f64, turn: f64) -> Bvh {
+    let mut b = bvh::parse(WAVE.as_bytes(), "<wave>").unwrap();
+    let nc = b.skeleton.num_channels();
+    let zxy = EulerOrder::from_channels(&b.skeleton.joints[0].channels).unwrap();
+    let mut values = Vec::with_capacity(frames * nc);
+    for f in 0..frames {
+        let t = f as f64 / 30.0 * std::f64::consts::TAU + phase;
+        let mut row = vec![0.0; nc];
+        row[1] = 95.0;
+        let root = [0.1 * t.sin(), 0.05 * t.cos(), 0.2 + 0.1 * (0.5 * t).sin()];
+        let r = crate::math::Axis::Y.rotation(turn) * euler_to_matrix(zxy, root);
+        row[3..6].copy_from_slice(&matrix_to_euler(zxy, r));
+        row[6] = 0.2 * t.sin();
+        row[7] = 0.1 * t.cos();
+        row[9] = 0.1 * (2.0 * t).sin();
+        if kind == 0 {
+            row[12] = 1.0 + 0.5 * t.sin();
+            row[15] = 0.5 + 0.6 * (t + 0.3).sin();
+        } else {
+            row[13] = 0.8 * t.sin();
+            row[14] = 0.6 * (t + 1.0).cos();
+            row[16] = 0.4 * (2.0 * t).sin();
+        }
+        values.extend(row);
+    }
+    b.motion = Motion {
+        frame_time: 1.0 / 30.0,
+        num_channels: nc,
+        values,
+    };
+    b
+}
+
+fn takes() -> Vec<Take> {
+    let mut v = Vec::new();
+    for (i, turn) in [0.0, 1.0, -2.5].iter().enumerate() {
+        for kind in 0..2 {
+            v.push(Take {
+                activity: ["a", "b"][kind].to_string(),
+                source: format!("{}_{i}", ["a", "b"][kind]),
+                bvh: synth(kind, 95, i as f64 * 0.7, *turn),
+            });
+        }
+    }
+    v
+}
+
+fn learned() -> PrimitiveSet {
+    let config = LearnConfig {
+        segmentation: Segmentation::Window(30),
+        ..Default::default()
+    };
+    learn_set(&takes(), &config).unwrap()
+}
+
+#[test]
+fn learns_one_primitive_per_activity() {
+    let set = learned();
+    assert_eq!(set.primitives.len(), 2);
+    for p in &set.primitives {
+        assert_eq!(p.num_trajectories(), 9);
+        assert_eq!(p.num_points(), 900);
+        assert!(p.variance_kept() >= 0.9);
+        assert!(p.dims >= 1 && p.dims <= p.angle_dim());
+        // Basis columns are orthonormal.
+        let k = p.dims;
+        for a in 0..k {
+            for b in 0..k {
+                let dot: f64 = (0..p.angle_dim())
+                    .map(|d| p.basis[d * k + a] * p.basis[d * k + b])
+                    .sum();
+                assert!((dot - if a == b { 1.0 } else { 0.0 }).abs() < 1e-10);
+            }
+        }
+    }
+}
+
+#[test]
+fn fixed_dims_and_full_variance() {
+    let t = takes();
+    let by = |c: LearnConfig| learn_set(&t, &c).unwrap().primitives[0].dims;
+    let dims = by(LearnConfig {
+        dims: Some(2),
+        ..Default::default()
+    });
+    assert_eq!(dims, 2);
+    let all = by(LearnConfig {
+        variance: 1.0,
+        ..Default::default()
+    });
+    let p = &learn_set(&t, &LearnConfig::default()).unwrap().primitives[0];
+    assert!(all >= p.dims);
+    assert!(own_reconstruction(p) >= 0.0);
+}
+
+#[test]
+fn decode_then_encode_is_identity_on_points() {
+    let set = learned();
+    let p = &set.primitives[0];
+    let mut a = vec![0.0; p.angle_dim()];
+    let mut z = vec![0.0; p.dims];
+    for i in (0..p.num_points()).step_by(37) {
+        p.decode_into(p.point(i), &mut a);
+        p.encode_into(&a, &mut z);
+        for (x, y) in z.iter().zip(p.point(i)) {
+            assert!((x - y).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn frame_from_latent_is_rest_plus_decoded_angles() {
+    let set = learned();
+    let p = &set.primitives[1];
+    let mut frame = vec![7.0; p.skeleton.num_channels()];
+    p.frame_from_latent(p.point(5), &mut frame);
+    let mut a = vec![0.0; p.angle_dim()];
+    p.decode_into(p.point(5), &mut a);
+    let mut want = crate::angles::AngleLayout::rest_frame(&p.skeleton);
+    p.layout.write_channels(&a, &mut want);
+    assert_eq!(frame, want);
+}
+
+#[test]
+fn heading_normalization_removes_a_turn() {
+    let b0 = synth(0, 60, 0.3, 0.0);
+    let b1 = synth(0, 60, 0.3, 2.0);
+    let hj = AngleExtractor::choose_heading_joint(&b0.skeleton, &[&b0.motion]).unwrap();
+    assert_eq!(b0.skeleton.joints[hj].name, "Hips");
+    let ex = AngleExtractor::new(&b0.skeleton, crate::math::Axis::Y, hj).unwrap();
+    let v0 = ex.vectors(&b0.skeleton, &b0.motion, 0, 59, 0.4, None);
+    let v1 = ex.vectors(&b1.skeleton, &b1.motion, 0, 59, 0.4, None);
+    let worst = v0
+        .iter()
+        .zip(&v1)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn trajectories_are_contiguous_and_progress_runs_0_to_1() {
+    let set = learned();
+    let p = &set.primitives[0];
+    for i in 0..p.num_points() {
+        let t = p.trajectory[i] as usize;
+        let len = p.trajectory_len(t);
+        let first = i - p.index[i] as usize;
+        assert!((0..len).all(|j| p.trajectory[first + j] as usize == t));
+        assert_eq!(p.progress(first), 0.0);
+        assert_eq!(p.progress(first + len - 1), 1.0);
+        for steps in [-1000i64, -3, -1, 0, 1, 5, 1000] {
+            let want = (p.index[i] as i64 + steps).clamp(0, len as i64 - 1) as usize + first;
+            assert_eq!(p.step_along(i, steps), want);
+        }
+    }
+}
+
+#[test]
+fn directions_point_to_the_next_point() {
+    let set = learned();
+    let p = &set.primitives[0];
+    let k = p.dims;
+    for i in 0..p.num_points() - 1 {
+        let d = p.direction(i);
+        let norm: f64 = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-9 || norm == 0.0);
+        if p.trajectory[i + 1] == p.trajectory[i] {
+            let step: Vec<f64> = (0..k).map(|j| p.point(i + 1)[j] - p.point(i)[j]).collect();
+            let dot: f64 = step.iter().zip(d).map(|(a, b)| a * b).sum();
+            let sn: f64 = step.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!(sn < 1e-12 || (dot / sn - 1.0).abs() < 1e-9);
+        } else {
+            // The last point repeats the step into it.
+            assert_eq!(p.direction(i), p.direction(i - 1));
+        }
+    }
+}
+
+#[test]
+fn save_load_round_trip_and_replace() {
+    let set = learned();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("set");
+    set.save(&dir).unwrap();
+    set.save(&dir).unwrap(); // replacing a set is allowed
+    let back = PrimitiveSet::load(&dir).unwrap();
+    for (a, b) in set.primitives.iter().zip(&back.primitives) {
+        assert_eq!(a.activity, b.activity);
+        assert_eq!(a.skeleton, b.skeleton);
+        assert_eq!(a.mean, b.mean);
+        assert_eq!(a.basis, b.basis);
+        assert_eq!(a.points, b.points);
+        assert_eq!(a.directions, b.directions);
+        assert_eq!(a.trajectory, b.trajectory);
+        assert_eq!(a.index, b.index);
+        assert_eq!(a.singular_values, b.singular_values);
+        assert_eq!(a.provenance, b.provenance);
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert_eq!(leftovers.len(), 1, "temporary folders left behind");
+}
+
+#[test]
+fn save_refuses_a_folder_that_is_not_a_set() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("notes.txt"), "mine").unwrap();
+    let err = learned().save(tmp.path()).unwrap_err().to_string();
+    assert!(err.contains("not a primitive set"), "{err}");
+    assert!(tmp.path().join("notes.txt").exists());
+}
+
+#[test]
+fn load_names_what_is_wrong() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("set");
+    learned().save(&dir).unwrap();
+    let meta = dir.join(SET_FILE);
+    let text = std::fs::read_to_string(&meta).unwrap();
+
+    std::fs::write(&meta, text.replace("\"version\": 1", "\"version\": 99")).unwrap();
+    let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("version") && e.contains(SET_FILE), "{e}");
+
+    std::fs::write(&meta, "{ not json").unwrap();
+    let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("not valid JSON"), "{e}");
+
+    std::fs::write(&meta, &text).unwrap();
+    let points = dir.join("a.points.npy");
+    let bytes = std::fs::read(&points).unwrap();
+    std::fs::write(&points, &bytes[..bytes.len() / 2]).unwrap();
+    let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("a.points.npy"), "{e}");
+
+    // Right file, wrong shape: the mean where the points belong.
+    std::fs::copy(dir.join("a.mean.npy"), &points).unwrap();
+    let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+    assert!(
+        e.contains("a.points.npy") && (e.contains("shape") || e.contains("ndim")),
+        "{e}"
+    );
+
+    // A non-finite value.
+    std::fs::write(&points, &bytes).unwrap();
+    let mean_path = dir.join("b.mean.npy");
+    let mut mean: Vec<f64> = {
+        use ndarray_npy::ReadNpyExt;
+        ndarray::Array1::<f64>::read_npy(std::fs::File::open(&mean_path).unwrap())
+            .unwrap()
+            .to_vec()
+    };
+    mean[3] = f64::NAN;
+    ndarray_npy::write_npy(&mean_path, &ndarray::Array1::from(mean)).unwrap();
+    let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("mean[3] is not finite"), "{e}");
+}
+
+#[test]
+fn projection_prefers_the_primitive_of_the_motion() {
+    let set = learned();
+    let t = synth(1, 90, 2.0, 0.7);
+    let proj = project(&set, &t.skeleton, &t.motion).unwrap();
+    let (a, b) = (proj[0].summary(), proj[1].summary());
+    assert_eq!(b.activity, "b");
+    assert!(b.mean_angle_error_deg < a.mean_angle_error_deg);
+    assert!(b.mean_angle_error_deg < 5.0, "{}", b.mean_angle_error_deg);
+    assert!(
+        proj[1]
+            .frames
+            .iter()
+            .all(|f| (0.0..=1.0).contains(&f.progress))
+    );
+}
+
+#[test]
+fn learn_rejects_mixed_skeletons() {
+    let mut t = takes();
+    t[1].bvh.skeleton.joints[2].offset.y += 1.0;
+    let e = learn_set(&t, &LearnConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("skeleton differs") && e.contains("b_0"), "{e}");
+}
+
+#[test]
+fn activity_names_are_checked() {
+    assert!(check_activity_name("wave-left-hand").is_ok());
+    assert!(check_activity_name("").is_err());
+    assert!(check_activity_name("../x").is_err());
+    assert!(check_activity_name(".hidden").is_err());
+}
+
+fn points_strategy() -> impl Strategy<Value = (usize, Vec<f64>, Vec<f64>)> {
+    (1usize..=24, 1usize..300).prop_flat_map(|(k, n)| {
+        (
+            Just(k),
+            prop::collection::vec(-3.0..3.0f64, n * k),
+            prop::collection::vec(-4.0..4.0f64, k),
+        )
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn tree_matches_brute_force((k, pts, q) in points_strategy()) {
+        let tree = index::LatentIndex::build(&pts, k);
+        prop_assert_eq!(tree.has_tree(), k <= MAX_TREE_DIMS);
+        let want = nearest_brute_force(&pts, k, &q);
+        let got = tree.nearest(&q).unwrap_or_else(|| nearest_brute_force(&pts, k, &q));
+        prop_assert!((got.1 - want.1).abs() <= 1e-12 * (1.0 + want.1));
+        let d: f64 = pts[got.0 * k..(got.0 + 1) * k].iter().zip(&q).map(|(a, b)| (a - b) * (a - b)).sum();
+        prop_assert!((d - got.1).abs() <= 1e-12 * (1.0 + d));
+    }
+
+    #[test]
+    fn tree_copes_with_duplicate_points(k in 1usize..6, n in 1usize..200, q in -1.0..1.0f64) {
+        let pts = vec![0.5; n * k];
+        let tree = index::LatentIndex::build(&pts, k);
+        let query = vec![q; k];
+        let got = tree.nearest(&query).unwrap();
+        prop_assert!((got.1 - k as f64 * (q - 0.5).powi(2)).abs() < 1e-12);
+    }
+}
