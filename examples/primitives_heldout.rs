@@ -7,21 +7,9 @@
 //! of frames whose nearest point, by joint-angle error, lies in each
 //! primitive). Exits non-zero when the data folder is missing.
 
+use primtrack::datasets::BANDAI_ACTIVITIES as ACTIVITIES;
 use primtrack::primitives::{self, LearnConfig, Take};
 use primtrack::{bvh, datasets};
-
-const ACTIVITIES: [&str; 10] = [
-    "walk",
-    "walk-turn-left",
-    "walk-turn-right",
-    "run",
-    "wave-both-hands",
-    "wave-left-hand",
-    "wave-right-hand",
-    "raise-up-both-hands",
-    "raise-up-left-hand",
-    "raise-up-right-hand",
-];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = datasets::find_data_dir()

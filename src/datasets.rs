@@ -32,3 +32,18 @@ pub fn activity_of(path: &std::path::Path) -> String {
         None => stem,
     }
 }
+
+/// The ten activities of Bandai dataset 2 (`bandai/bvh/{activity}_{style}_{take}.bvh`),
+/// in the order primitives are learned and reported.
+pub const BANDAI_ACTIVITIES: [&str; 10] = [
+    "walk",
+    "walk-turn-left",
+    "walk-turn-right",
+    "run",
+    "wave-both-hands",
+    "wave-left-hand",
+    "wave-right-hand",
+    "raise-up-both-hands",
+    "raise-up-left-hand",
+    "raise-up-right-hand",
+];

@@ -31,7 +31,9 @@ pub use learn::{LearnConfig, Take, learn_primitive, learn_set};
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
-pub use trajectory::{AngleExtractor, Segmentation, cut, period, resample};
+pub use trajectory::{
+    AUTO_MIN_CORRELATION, AUTO_MIN_PERIOD_S, AngleExtractor, Segmentation, cut, period, resample,
+};
 
 use crate::angles::AngleLayout;
 use crate::bvh::Skeleton;

@@ -1,0 +1,152 @@
+//! Motion primitives learned from the real Bandai takes.
+
+mod common;
+
+use primtrack::bvh::{self, Bvh, Motion};
+use primtrack::datasets::BANDAI_ACTIVITIES as ACTIVITIES;
+use primtrack::primitives::{self, LearnConfig, PrimitiveSet, Take};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn take_path(dir: &Path, activity: &str, i: usize) -> PathBuf {
+    dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
+}
+
+/// The set learned from takes 001..007 of the ten activities (shared).
+fn learned() -> Option<(&'static PrimitiveSet, PathBuf)> {
+    static SET: OnceLock<PrimitiveSet> = OnceLock::new();
+    let dir = common::data_dir()?;
+    let set = SET.get_or_init(|| {
+        let mut takes = Vec::new();
+        for a in ACTIVITIES {
+            for i in 1..=7 {
+                let path = take_path(&dir, a, i);
+                takes.push(Take {
+                    activity: a.to_string(),
+                    source: path.display().to_string(),
+                    bvh: bvh::read(&path).unwrap(),
+                });
+            }
+        }
+        primitives::learn_set(&takes, &LearnConfig::default()).unwrap()
+    });
+    Some((set, dir))
+}
+
+#[test]
+fn ninety_percent_variance_in_few_dims() {
+    let Some((set, _)) = learned() else { return };
+    assert_eq!(set.primitives.len(), 10);
+    for (p, a) in set.primitives.iter().zip(ACTIVITIES) {
+        assert_eq!(p.activity, a);
+        assert_eq!(p.provenance.heading_joint, "Hips");
+        assert!(p.variance_kept() >= 0.9, "{a}: {}", p.variance_kept());
+        assert!((1..=20).contains(&p.dims), "{a}: {} dims", p.dims);
+        // One dimension fewer would not keep 90%.
+        let total: f64 = p.singular_values.iter().map(|s| s * s).sum();
+        let fewer: f64 = p.singular_values[..p.dims - 1].iter().map(|s| s * s).sum();
+        assert!(fewer < 0.9 * total, "{a}");
+        assert!(p.num_trajectories() >= 7, "{a}");
+        assert!(primitives::own_reconstruction(p) < 10.0, "{a}");
+    }
+    // Walking is periodic: auto segmentation cuts takes into cycles.
+    assert!(set.primitives[0].num_trajectories() > 20);
+}
+
+#[test]
+fn latent_to_bvh_and_back_is_exact() {
+    let Some((set, _)) = learned() else { return };
+    for p in &set.primitives {
+        let nc = p.skeleton.num_channels();
+        let picks: Vec<usize> = (0..p.num_points()).step_by(53).collect();
+        let mut values = vec![0.0; picks.len() * nc];
+        for (row, &i) in values.chunks_exact_mut(nc).zip(&picks) {
+            p.frame_from_latent(p.point(i), row);
+        }
+        let b = Bvh {
+            skeleton: p.skeleton.clone(),
+            motion: Motion {
+                frame_time: 1.0 / 30.0,
+                num_channels: nc,
+                values,
+            },
+        };
+        let back = bvh::parse(bvh::to_string(&b).as_bytes(), "<round trip>").unwrap();
+        assert_eq!(back.skeleton, p.skeleton);
+        let mut angles = vec![0.0; p.angle_dim()];
+        let mut z = vec![0.0; p.dims];
+        for (frame, &i) in back.motion.frames().zip(&picks) {
+            p.layout.vector_into(frame, &mut angles);
+            p.encode_into(&angles, &mut z);
+            for (a, b) in z.iter().zip(p.point(i)) {
+                assert!(
+                    (a - b).abs() < 1e-9,
+                    "{}: point {i}: {a} vs {b}",
+                    p.activity
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn held_out_takes_are_closest_to_their_own_primitive() {
+    let Some((set, dir)) = learned() else { return };
+    let n = ACTIVITIES.len();
+    let mut own_closest = 0;
+    let mut own_majority = 0;
+    for (ai, a) in ACTIVITIES.iter().enumerate() {
+        let mut err = vec![0.0; n];
+        let mut wins = vec![0usize; n];
+        let mut frames = 0;
+        for i in 8..=10 {
+            let take = bvh::read(take_path(&dir, a, i)).unwrap();
+            let proj = primitives::project(set, &take.skeleton, &take.motion).unwrap();
+            for (e, p) in err.iter_mut().zip(&proj) {
+                *e += p.frames.iter().map(|f| f.angle_error_deg).sum::<f64>();
+            }
+            for f in 0..take.motion.num_frames() {
+                let best = (0..n)
+                    .min_by(|&x, &y| {
+                        let ex = proj[x].frames[f].angle_error_deg;
+                        ex.total_cmp(&proj[y].frames[f].angle_error_deg)
+                    })
+                    .unwrap();
+                wins[best] += 1;
+            }
+            frames += take.motion.num_frames();
+        }
+        let best_other = (0..n)
+            .filter(|&j| j != ai)
+            .map(|j| err[j])
+            .fold(f64::INFINITY, f64::min);
+        own_closest += usize::from(err[ai] < best_other);
+        own_majority += usize::from(2 * wins[ai] > frames);
+        // The own primitive describes a new performance within a few degrees.
+        assert!(err[ai] / (frames as f64) < 10.0, "{a}");
+    }
+    assert!(
+        own_closest >= 8,
+        "own primitive closest for {own_closest} of {n}"
+    );
+    assert!(
+        own_majority >= 8,
+        "own primitive nearest in most frames for {own_majority} of {n}"
+    );
+}
+
+#[test]
+fn real_set_saves_and_loads() {
+    let Some((set, _)) = learned() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("bandai");
+    set.save(&dir).unwrap();
+    let back = PrimitiveSet::load(&dir).unwrap();
+    for (a, b) in set.primitives.iter().zip(&back.primitives) {
+        assert_eq!(a.points, b.points);
+        assert_eq!(a.basis, b.basis);
+        let z = a.point(a.num_points() / 2);
+        assert_eq!(a.nearest(z), b.nearest(z));
+        assert_eq!(b.nearest(z).1, 0.0);
+    }
+}
