@@ -334,3 +334,46 @@ proptest! {
         prop_assert!((got.1 - k as f64 * (q - 0.5).powi(2)).abs() < 1e-12);
     }
 }
+
+#[test]
+fn own_reconstruction_matches_the_residual_of_the_data() {
+    // One take, cut whole: the training data is easy to rebuild here.
+    let take = Take {
+        activity: "a".into(),
+        source: "a_0".into(),
+        bvh: synth(0, 80, 0.2, 0.5),
+    };
+    let config = LearnConfig {
+        segmentation: Segmentation::Whole,
+        dims: Some(1),
+        ..Default::default()
+    };
+    let p = learn_primitive(&[&take], &config).unwrap();
+    let (sk, m) = (&take.bvh.skeleton, &take.bvh.motion);
+    let hj = sk.joint_index(&p.provenance.heading_joint).unwrap();
+    let ex = AngleExtractor::new(sk, p.provenance.up, hj).unwrap();
+    let v = ex.vectors(sk, m, 0, 79, p.provenance.start_heading, None);
+    let d = p.angle_dim();
+    let data = resample(&v, d, 100);
+    let mut z = vec![0.0; p.dims];
+    let mut back = vec![0.0; d];
+    let mut sq = 0.0;
+    for (i, x) in data.chunks_exact(d).enumerate() {
+        p.encode_into(x, &mut z);
+        for (a, b) in z.iter().zip(p.point(i)) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        p.decode_into(&z, &mut back);
+        sq += x
+            .iter()
+            .zip(&back)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>();
+    }
+    let brute = (sq / data.len() as f64).sqrt().to_degrees();
+    assert!(brute > 0.01);
+    assert!(
+        (brute - own_reconstruction(&p)).abs() < 1e-9 * (1.0 + brute),
+        "{brute}"
+    );
+}
