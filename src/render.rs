@@ -84,8 +84,10 @@ struct RowShape {
     r0: f64,
     c1: DVec2,
     r1: f64,
-    /// The tangent quadrilateral's edges as `x = a + b * y` for y in [y0, y1].
-    edges: [(f64, f64, f64, f64); 4],
+    /// The two outer tangents as `x = a + b * y` for y in [y0, y1]. (The
+    /// quadrilateral's other two edges are chords of the discs, so they never
+    /// widen a row's interval.)
+    edges: [(f64, f64, f64, f64); 2],
     has_quad: bool,
     ymin: f64,
     ymax: f64,
@@ -117,8 +119,8 @@ impl RowShape {
                 c.c1 + t_minus * c.r1,
                 c.c0 + t_minus * c.r0,
             ];
-            for i in 0..4 {
-                let (p, r) = (q[i], q[(i + 1) % 4]);
+            for (i, k) in [0, 2].into_iter().enumerate() {
+                let (p, r) = (q[k], q[k + 1]);
                 let dy = r.y - p.y;
                 let b = if dy.abs() > 1e-12 {
                     (r.x - p.x) / dy
@@ -137,6 +139,22 @@ impl RowShape {
     fn interval(&self, y: f64) -> Option<(f64, f64)> {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
+        let mut active = 0;
+        if self.has_quad {
+            for &(a, b, y0, y1) in &self.edges {
+                if y >= y0 && y <= y1 {
+                    let x = a + b * y;
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                    active += 1;
+                }
+            }
+        }
+        // A line meets the convex outline twice: when both tangents meet
+        // it, those are the two points and the discs cannot widen the span.
+        if active == 2 {
+            return Some((lo, hi));
+        }
         for (c, r) in [(self.c0, self.r0), (self.c1, self.r1)] {
             let dy = y - c.y;
             let h2 = r * r - dy * dy;
@@ -144,15 +162,6 @@ impl RowShape {
                 let h = h2.sqrt();
                 lo = lo.min(c.x - h);
                 hi = hi.max(c.x + h);
-            }
-        }
-        if self.has_quad {
-            for &(a, b, y0, y1) in &self.edges {
-                if y >= y0 && y <= y1 {
-                    let x = a + b * y;
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
             }
         }
         (lo <= hi).then_some((lo, hi))

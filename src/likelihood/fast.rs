@@ -29,7 +29,7 @@ use crate::render::{Renderer, Span};
 /// Settings of the fast likelihood.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FastConfig {
-    /// Most observed foreground pixels sampled for dot(I, DT(S)). Default 128.
+    /// Most observed foreground pixels sampled for dot(I, DT(S)). Default 64.
     pub max_samples: usize,
     /// Added to the cost (pixels), as in the exact likelihood. Default [`DEFAULT_EPS`].
     pub eps: f64,
@@ -38,7 +38,7 @@ pub struct FastConfig {
 impl Default for FastConfig {
     fn default() -> Self {
         FastConfig {
-            max_samples: 128,
+            max_samples: 64,
             eps: DEFAULT_EPS,
         }
     }
@@ -261,7 +261,7 @@ impl CapsuleTable {
 }
 
 /// Capsules processed together in [`CapsuleTable::distance`].
-const LANES: usize = 8;
+const LANES: usize = 4;
 
 /// One hypothesis' score.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -390,7 +390,13 @@ mod tests {
     }
 
     /// Scores `n` perturbations of a true pose with both likelihoods.
-    pub(crate) fn fast_and_exact(n: usize, seed: u64, w: usize, h: usize) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn fast_and_exact(
+        n: usize,
+        seed: u64,
+        w: usize,
+        h: usize,
+        max_angle: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
         let fig = standard_figure().unwrap();
         let body = BodyModel::new(&fig.skeleton);
         let truth = random_pose(&fig, seed, 0.6);
@@ -403,7 +409,7 @@ mod tests {
         let mut scorer = FastScorer::new();
         let (mut fast, mut exact) = (Vec::new(), Vec::new());
         for k in 0..n {
-            let hyp = perturb(&fig, &truth, seed.wrapping_mul(7919) + k as u64);
+            let hyp = perturb(&fig, &truth, seed.wrapping_mul(7919) + k as u64, max_angle);
             let s = scorer.score(&fast_obs, &body, &hyp, &cam).unwrap();
             let m = renderer.render(&body, &hyp, &cam).unwrap();
             fast.push(s.likelihood);
@@ -414,10 +420,10 @@ mod tests {
 
     /// A hypothesis near `truth`: each joint's world position moved with its
     /// subtree by a rotation about its parent, of random size.
-    fn perturb(fig: &crate::bvh::Bvh, truth: &Pose, seed: u64) -> Pose {
+    fn perturb(fig: &crate::bvh::Bvh, truth: &Pose, seed: u64, max_angle: f64) -> Pose {
         use rand::{RngExt, SeedableRng};
         let mut rng = crate::rng::Rng::seed_from_u64(seed);
-        let scale = rng.random_range(0.0..0.5);
+        let scale = rng.random_range(0.0..max_angle);
         let mut pose = truth.clone();
         // FK again from perturbed local rotations recovered from the world ones.
         let sk = &fig.skeleton;
@@ -464,9 +470,13 @@ mod tests {
 
     #[test]
     fn fast_likelihood_ranks_perturbed_poses_like_the_exact_one() {
-        let (fast, exact) = fast_and_exact(1000, 11, 320, 240);
+        let (fast, exact) = fast_and_exact(1000, 11, 320, 240, 0.5);
         let rho = spearman(&fast, &exact);
         assert!(rho > 0.95, "Spearman rho {rho}");
+        // Near the truth, where the tracker's particles spend their time.
+        let (fast, exact) = fast_and_exact(1000, 12, 320, 240, 0.1);
+        let rho = spearman(&fast, &exact);
+        assert!(rho > 0.95, "Spearman rho {rho} for small perturbations");
     }
 
     /// Prints rho per truth pose and image size:
@@ -474,10 +484,15 @@ mod tests {
     #[test]
     #[ignore]
     fn print_spearman() {
-        for (w, h) in [(160, 120), (320, 240)] {
-            for seed in 11..16 {
-                let (fast, exact) = fast_and_exact(1000, seed, w, h);
-                eprintln!("{w}x{h} truth {seed}: rho = {:.4}", spearman(&fast, &exact));
+        for max_angle in [0.5, 0.1] {
+            for (w, h) in [(160, 120), (320, 240)] {
+                for seed in 11..16 {
+                    let (fast, exact) = fast_and_exact(1000, seed, w, h, max_angle);
+                    eprintln!(
+                        "{w}x{h} truth {seed}, joint rotations up to {max_angle} rad: rho = {:.4}",
+                        spearman(&fast, &exact)
+                    );
+                }
             }
         }
     }

@@ -22,6 +22,13 @@ fn rate(mut batch: impl FnMut() -> anyhow::Result<usize>) -> anyhow::Result<f64>
     Ok(n as f64 / start.elapsed().as_secs_f64())
 }
 
+/// Nanoseconds this thread has run on a CPU (Linux `schedstat`), so a rate
+/// can be given per CPU second when other programs share the machine.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     let scene = Scene::bandai(320, 240, HYPOTHESES, 1)?;
     let obs = FastObservation::new(&scene.observed)?;
@@ -35,10 +42,16 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         anyhow::Ok(sum)
     };
     let mut scorer = FastScorer::new();
+    let mut cpu = (0u64, 0usize);
     let one = rate(|| {
+        let t0 = thread_cpu_ns();
         std::hint::black_box(score_all(&mut scorer, &scene.hypotheses)?);
+        if let (Some(t0), Some(t1)) = (t0, thread_cpu_ns()) {
+            cpu = (cpu.0 + (t1 - t0), cpu.1 + scene.hypotheses.len());
+        }
         Ok(scene.hypotheses.len())
     })?;
+    let per_cpu_s = (cpu.0 > 0).then(|| cpu.1 as f64 / (cpu.0 as f64 * 1e-9));
     #[cfg(feature = "rayon")]
     let (all, threads) = {
         use rayon::prelude::*;
@@ -59,6 +72,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         let v = json!({
             "likelihood_evals_per_s": all.round(),
             "likelihood_evals_per_s_1thread": one.round(),
+            "likelihood_evals_per_cpu_s_1thread": per_cpu_s.map(f64::round),
             "threads": threads,
             "image": "320x240",
             "body_capsules": scene.body.len(),
@@ -73,6 +87,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         );
         println!("likelihood evaluations/s, {threads} threads: {all:.0}");
         println!("likelihood evaluations/s, 1 thread: {one:.0}");
+        if let Some(r) = per_cpu_s {
+            println!("likelihood evaluations per CPU second, 1 thread: {r:.0}");
+        }
     }
     Ok(())
 }
