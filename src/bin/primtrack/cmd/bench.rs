@@ -7,7 +7,7 @@ use serde_json::json;
 use std::time::{Duration, Instant};
 
 /// How long each figure is measured.
-const MEASURE: Duration = Duration::from_millis(1500);
+const MEASURE: Duration = Duration::from_millis(1200);
 /// Hypotheses cycled through while measuring.
 const HYPOTHESES: usize = 1000;
 
@@ -58,7 +58,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         let r = rate(|| {
             let sums: anyhow::Result<Vec<f64>> = scene
                 .hypotheses
-                .par_chunks(50)
+                .par_chunks(125)
                 .map_init(FastScorer::new, |s, chunk| score_all(s, chunk))
                 .collect();
             std::hint::black_box(sums?);
@@ -68,8 +68,22 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     };
     #[cfg(not(feature = "rayon"))]
     let (all, threads) = (one, 1);
+    // Growth with image size (one thread).
+    let mut by_size = Vec::new();
+    for (w, h) in [(160, 120), (640, 480)] {
+        let scene = Scene::bandai(w, h, HYPOTHESES, 1)?;
+        let obs = FastObservation::new(&scene.observed)?;
+        let mut scorer = FastScorer::new();
+        let r = rate(|| {
+            for p in &scene.hypotheses {
+                std::hint::black_box(scorer.score(&obs, &scene.body, p, &scene.camera)?);
+            }
+            Ok(scene.hypotheses.len())
+        })?;
+        by_size.push((format!("likelihood_evals_per_s_1thread_{w}x{h}"), r));
+    }
     if a.json {
-        let v = json!({
+        let mut v = json!({
             "likelihood_evals_per_s": all.round(),
             "likelihood_evals_per_s_1thread": one.round(),
             "likelihood_evals_per_cpu_s_1thread": per_cpu_s.map(f64::round),
@@ -78,6 +92,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "body_capsules": scene.body.len(),
             "pose_source": scene.source,
         });
+        for (k, r) in &by_size {
+            v[k] = json!(r.round());
+        }
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
@@ -89,6 +106,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         println!("likelihood evaluations/s, 1 thread: {one:.0}");
         if let Some(r) = per_cpu_s {
             println!("likelihood evaluations per CPU second, 1 thread: {r:.0}");
+        }
+        for (k, r) in &by_size {
+            println!("{k}: {r:.0}");
         }
     }
     Ok(())
