@@ -134,6 +134,19 @@ impl RowShape {
         s
     }
 
+    /// The y range `[y0, y1]` where both tangents are present (empty when
+    /// `y0 > y1`).
+    fn band(&self) -> (f64, f64) {
+        if self.has_quad {
+            (
+                self.edges[0].2.max(self.edges[1].2),
+                self.edges[0].3.min(self.edges[1].3),
+            )
+        } else {
+            (1.0, 0.0)
+        }
+    }
+
     /// The x interval of the shape on the line `y`, if it meets it.
     #[inline]
     fn interval(&self, y: f64) -> Option<(f64, f64)> {
@@ -274,6 +287,7 @@ impl Renderer {
             self.row_hi = h;
             return Ok(());
         }
+        let wf = w as f64;
         for shape in &self.shapes {
             // Rows whose centre line y + 0.5 meets the shape.
             let j0 = (shape.ymin - 0.5).ceil().max(0.0);
@@ -282,21 +296,35 @@ impl Renderer {
                 continue;
             }
             let (j0, j1) = (j0 as usize, j1 as usize);
+            // Rows met by both tangents: the span comes from them alone.
+            let (band0, band1) = shape.band();
+            let jb0 = (band0 - 0.5).ceil();
+            let jb1 = (band1 - 0.5).floor();
+            let (e0, e1) = (shape.edges[0], shape.edges[1]);
             for j in j0..=j1 {
-                let Some((lo, hi)) = shape.interval(j as f64 + 0.5) else {
-                    continue;
+                let y = j as f64 + 0.5;
+                let jf = j as f64;
+                let (lo, hi) = if jf >= jb0 && jf <= jb1 {
+                    let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+                    (xa.min(xb), xa.max(xb))
+                } else {
+                    match shape.interval(y) {
+                        Some(i) => i,
+                        None => continue,
+                    }
                 };
-                // Pixels i with lo <= i + 0.5 <= hi.
-                let x0 = ceil_clamped(lo - 0.5, w);
-                let x1 = floor_clamped(hi - 0.5, w);
+                // Pixels i with lo <= i + 0.5 <= hi: from round(lo) to
+                // round(hi) exclusive (ties, measure zero, may go either way).
+                let x0 = round_clamped(lo, wf);
+                let x1 = round_clamped(hi, wf);
                 if x0 < x1 {
                     let k = self.counts[j] as usize;
                     self.spans[j * self.stride + k] = Span { x0, x1 };
                     self.counts[j] += 1;
-                    self.row_lo = self.row_lo.min(j);
-                    self.row_hi = self.row_hi.max(j + 1);
                 }
             }
+            self.row_lo = self.row_lo.min(j0);
+            self.row_hi = self.row_hi.max(j1 + 1);
         }
         self.merge_rows();
         Ok(())
@@ -408,30 +436,15 @@ impl Renderer {
     }
 }
 
-/// `ceil(v)` clamped to `0..=w`, without a libm call (baseline x86-64 has no
-/// rounding instruction, and this runs per row and capsule).
+/// `v` rounded to the nearest integer and clamped to `0..=w`, branch-free
+/// and without a libm call (baseline x86-64 has no rounding instruction):
+/// adding and subtracting 1.5 * 2^52 leaves an f64 rounded to an integer.
 #[inline]
-fn ceil_clamped(v: f64, w: usize) -> u32 {
-    if v.is_nan() || v <= 0.0 {
-        return 0;
-    }
-    if v >= w as f64 {
-        return w as u32;
-    }
-    let t = v as u32;
-    t + u32::from((t as f64) < v)
-}
-
-/// `floor(v) + 1` clamped to `0..=w`: one past the last pixel at or left of `v`.
-#[inline]
-fn floor_clamped(v: f64, w: usize) -> u32 {
-    if v.is_nan() || v < 0.0 {
-        return 0;
-    }
-    if v >= w as f64 {
-        return w as u32;
-    }
-    v as u32 + 1
+fn round_clamped(v: f64, w: f64) -> u32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    // NaN becomes 0 (max and min return the non-NaN operand).
+    let v = v.max(0.0).min(w);
+    ((v + MAGIC) - MAGIC) as u32
 }
 
 /// Cuts the part of segment `a`-`b` (camera coordinates) in front of the
