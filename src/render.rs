@@ -84,8 +84,10 @@ struct RowShape {
     r0: f64,
     c1: DVec2,
     r1: f64,
-    /// The tangent quadrilateral's edges as `x = a + b * y` for y in [y0, y1].
-    edges: [(f64, f64, f64, f64); 4],
+    /// The two outer tangents as `x = a + b * y` for y in [y0, y1]. (The
+    /// quadrilateral's other two edges are chords of the discs, so they never
+    /// widen a row's interval.)
+    edges: [(f64, f64, f64, f64); 2],
     has_quad: bool,
     ymin: f64,
     ymax: f64,
@@ -117,8 +119,8 @@ impl RowShape {
                 c.c1 + t_minus * c.r1,
                 c.c0 + t_minus * c.r0,
             ];
-            for i in 0..4 {
-                let (p, r) = (q[i], q[(i + 1) % 4]);
+            for (i, k) in [0, 2].into_iter().enumerate() {
+                let (p, r) = (q[k], q[k + 1]);
                 let dy = r.y - p.y;
                 let b = if dy.abs() > 1e-12 {
                     (r.x - p.x) / dy
@@ -132,11 +134,40 @@ impl RowShape {
         s
     }
 
+    /// The y range `[y0, y1]` where both tangents are present (empty when
+    /// `y0 > y1`).
+    fn band(&self) -> (f64, f64) {
+        if self.has_quad {
+            (
+                self.edges[0].2.max(self.edges[1].2),
+                self.edges[0].3.min(self.edges[1].3),
+            )
+        } else {
+            (1.0, 0.0)
+        }
+    }
+
     /// The x interval of the shape on the line `y`, if it meets it.
     #[inline]
     fn interval(&self, y: f64) -> Option<(f64, f64)> {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
+        let mut active = 0;
+        if self.has_quad {
+            for &(a, b, y0, y1) in &self.edges {
+                if y >= y0 && y <= y1 {
+                    let x = a + b * y;
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                    active += 1;
+                }
+            }
+        }
+        // A line meets the convex outline twice: when both tangents meet
+        // it, those are the two points and the discs cannot widen the span.
+        if active == 2 {
+            return Some((lo, hi));
+        }
         for (c, r) in [(self.c0, self.r0), (self.c1, self.r1)] {
             let dy = y - c.y;
             let h2 = r * r - dy * dy;
@@ -144,15 +175,6 @@ impl RowShape {
                 let h = h2.sqrt();
                 lo = lo.min(c.x - h);
                 hi = hi.max(c.x + h);
-            }
-        }
-        if self.has_quad {
-            for &(a, b, y0, y1) in &self.edges {
-                if y >= y0 && y <= y1 {
-                    let x = a + b * y;
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
             }
         }
         (lo <= hi).then_some((lo, hi))
@@ -265,6 +287,7 @@ impl Renderer {
             self.row_hi = h;
             return Ok(());
         }
+        let wf = w as f64;
         for shape in &self.shapes {
             // Rows whose centre line y + 0.5 meets the shape.
             let j0 = (shape.ymin - 0.5).ceil().max(0.0);
@@ -273,21 +296,35 @@ impl Renderer {
                 continue;
             }
             let (j0, j1) = (j0 as usize, j1 as usize);
+            // Rows met by both tangents: the span comes from them alone.
+            let (band0, band1) = shape.band();
+            let jb0 = (band0 - 0.5).ceil();
+            let jb1 = (band1 - 0.5).floor();
+            let (e0, e1) = (shape.edges[0], shape.edges[1]);
             for j in j0..=j1 {
-                let Some((lo, hi)) = shape.interval(j as f64 + 0.5) else {
-                    continue;
+                let y = j as f64 + 0.5;
+                let jf = j as f64;
+                let (lo, hi) = if jf >= jb0 && jf <= jb1 {
+                    let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+                    (xa.min(xb), xa.max(xb))
+                } else {
+                    match shape.interval(y) {
+                        Some(i) => i,
+                        None => continue,
+                    }
                 };
-                // Pixels i with lo <= i + 0.5 <= hi.
-                let x0 = ceil_clamped(lo - 0.5, w);
-                let x1 = floor_clamped(hi - 0.5, w);
+                // Pixels i with lo <= i + 0.5 <= hi: from round(lo) to
+                // round(hi) exclusive (ties, measure zero, may go either way).
+                let x0 = round_clamped(lo, wf);
+                let x1 = round_clamped(hi, wf);
                 if x0 < x1 {
                     let k = self.counts[j] as usize;
                     self.spans[j * self.stride + k] = Span { x0, x1 };
                     self.counts[j] += 1;
-                    self.row_lo = self.row_lo.min(j);
-                    self.row_hi = self.row_hi.max(j + 1);
                 }
             }
+            self.row_lo = self.row_lo.min(j0);
+            self.row_hi = self.row_hi.max(j1 + 1);
         }
         self.merge_rows();
         Ok(())
@@ -399,30 +436,15 @@ impl Renderer {
     }
 }
 
-/// `ceil(v)` clamped to `0..=w`, without a libm call (baseline x86-64 has no
-/// rounding instruction, and this runs per row and capsule).
+/// `v` rounded to the nearest integer and clamped to `0..=w`, branch-free
+/// and without a libm call (baseline x86-64 has no rounding instruction):
+/// adding and subtracting 1.5 * 2^52 leaves an f64 rounded to an integer.
 #[inline]
-fn ceil_clamped(v: f64, w: usize) -> u32 {
-    if v.is_nan() || v <= 0.0 {
-        return 0;
-    }
-    if v >= w as f64 {
-        return w as u32;
-    }
-    let t = v as u32;
-    t + u32::from((t as f64) < v)
-}
-
-/// `floor(v) + 1` clamped to `0..=w`: one past the last pixel at or left of `v`.
-#[inline]
-fn floor_clamped(v: f64, w: usize) -> u32 {
-    if v.is_nan() || v < 0.0 {
-        return 0;
-    }
-    if v >= w as f64 {
-        return w as u32;
-    }
-    v as u32 + 1
+fn round_clamped(v: f64, w: f64) -> u32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    // NaN becomes 0 (max and min return the non-NaN operand).
+    let v = v.max(0.0).min(w);
+    ((v + MAGIC) - MAGIC) as u32
 }
 
 /// Cuts the part of segment `a`-`b` (camera coordinates) in front of the
