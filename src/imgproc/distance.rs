@@ -8,9 +8,11 @@
 //!   transform of Felzenszwalb and Huttenlocher ("Distance Transforms of Sampled
 //!   Functions", 2012) and then its square root.
 //!
-//! Both are separable: a vertical pass over whole rows (which the compiler
-//! vectorises) gives each pixel's distance to the nearest foreground pixel in
-//! its column, then one pass per row combines the columns.
+//! Both are separable. City-block: a forward and a backward scan per row in
+//! u16, then downward and upward sweeps over whole rows (which the compiler
+//! vectorises). Euclidean: the vertical sweeps give each pixel's distance to
+//! the nearest foreground pixel in its column, then the lower envelope of
+//! parabolas per row combines the columns.
 //!
 //! A mask with no foreground pixel at all has no finite distance. Every pixel
 //! then gets [`empty_distance`] = `width + height`, more than any distance
@@ -60,6 +62,8 @@ pub struct DistanceTransformer {
     v: Vec<usize>,
     /// Boundaries between the envelope's parabolas.
     z: Vec<f64>,
+    /// City-block distances before conversion to f32.
+    ints: Vec<u16>,
 }
 
 impl DistanceTransformer {
@@ -85,16 +89,32 @@ impl DistanceTransformer {
         }
         match self.metric {
             Metric::CityBlock => {
-                // Rows first (short integer dependency chains), then the
-                // vertical sweeps over whole rows, which vectorise.
-                let inf = (mask.width + mask.height) as u32;
-                for (row, m) in dst
+                // In u16 (w + h <= 2 * MAX_SIDE fits): rows first (short
+                // integer dependency chains), then the vertical sweeps over
+                // whole rows, which vectorise, then one conversion to f32.
+                let inf = u16::try_from(mask.width + mask.height)
+                    .ok()
+                    .filter(|&v| v < u16::MAX)
+                    .ok_or_else(|| {
+                        Error::invalid(format!(
+                            "mask {}x{} too large for the distance transform (sides up to {})",
+                            mask.width,
+                            mask.height,
+                            super::MAX_SIDE
+                        ))
+                    })?;
+                self.ints.resize(dst.len(), 0);
+                for (row, m) in self
+                    .ints
                     .chunks_exact_mut(mask.width)
                     .zip(mask.data.chunks_exact(mask.width))
                 {
                     city_block_row(m, row, inf);
                 }
-                vertical_sweeps(dst, mask.width);
+                vertical_sweeps(&mut self.ints, mask.width);
+                for (d, &v) in dst.iter_mut().zip(&self.ints) {
+                    *d = f32::from(v);
+                }
             }
             Metric::Euclidean => {
                 column_distances(mask, dst);
@@ -153,34 +173,34 @@ fn column_distances(mask: &Mask, dst: &mut [f32]) {
 
 /// Distance along the row to the nearest foreground pixel of `m` (at most
 /// `inf`), written into `row`.
-fn city_block_row(m: &[u8], row: &mut [f32], inf: u32) {
+fn city_block_row(m: &[u8], row: &mut [u16], inf: u16) {
     let mut d = inf;
     for (o, &v) in row.iter_mut().zip(m) {
         d = if v != 0 { 0 } else { (d + 1).min(inf) };
-        *o = d as f32;
+        *o = d;
     }
     let mut d = inf;
     for o in row.iter_mut().rev() {
-        d = (d + 1).min(*o as u32);
-        *o = d as f32;
+        d = (d + 1).min(*o);
+        *o = d;
     }
 }
 
 /// Combines per-row distances g into min over y' of g(y') + |y - y'|, with a
 /// downward and an upward sweep over whole rows.
-fn vertical_sweeps(dst: &mut [f32], w: usize) {
+fn vertical_sweeps(dst: &mut [u16], w: usize) {
     let h = dst.len() / w;
     for y in 1..h {
         let (above, rest) = dst.split_at_mut(y * w);
         let prev = &above[(y - 1) * w..];
         for (c, &p) in rest[..w].iter_mut().zip(prev) {
-            *c = c.min(p + 1.0);
+            *c = (*c).min(p + 1);
         }
     }
     for y in (0..h.saturating_sub(1)).rev() {
         let (head, below) = dst.split_at_mut((y + 1) * w);
         for (c, &n) in head[y * w..].iter_mut().zip(&below[..w]) {
-            *c = c.min(n + 1.0);
+            *c = (*c).min(n + 1);
         }
     }
 }
@@ -357,6 +377,13 @@ pub(crate) mod tests {
                     .all(|&v| v == 0.0)
             );
         }
+    }
+
+    #[test]
+    fn huge_masks_are_an_error_not_an_overflow() {
+        let m = Mask::new(70000, 1);
+        let mut d = vec![0.0; 70000];
+        assert!(city_block_into(&m, &mut d).is_err());
     }
 
     #[test]
