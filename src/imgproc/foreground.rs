@@ -11,6 +11,40 @@
 //!
 //! [`Extractor`] keeps every buffer between frames: after the first frame,
 //! [`Extractor::process`] allocates nothing.
+//!
+//! ```
+//! use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
+//! use primtrack::imgproc::{Mask, synthetic};
+//!
+//! // A background and frames of a drawn person walking over it, with noise.
+//! let (background, frames) = synthetic::scene(160, 120, 4, 7)?;
+//! let mut ex = Extractor::new(background, ExtractorConfig::default())?;
+//! ex.calibrate(frames.iter().map(|(f, _)| f))?;
+//! let mut mask = Mask::new(160, 120);
+//! for (frame, truth) in &frames {
+//!     ex.process(frame, &mut mask)?;
+//!     assert!(mask.iou(truth) > 0.95);
+//! }
+//! # Ok::<(), primtrack::Error>(())
+//! ```
+//!
+//! From a video, [`crate::video::VideoReader`] yields the frames one by one:
+//!
+//! ```no_run
+//! use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
+//! use primtrack::imgproc::{Mask, RgbFrame};
+//! use primtrack::video::{FrameRange, FrameSource, VideoReader};
+//!
+//! let bg = RgbFrame::read("background.png".as_ref())?;
+//! let mut ex = Extractor::new(bg, ExtractorConfig::default())?;
+//! let mut reader = VideoReader::open("clip.avi".as_ref(), FrameRange::default())?;
+//! let (mut frame, mut mask) = (RgbFrame::new(1, 1), Mask::new(1, 1));
+//! while let Some(i) = reader.next_frame(&mut frame)? {
+//!     ex.process(&frame, &mut mask)?; // the first frame calibrates the threshold
+//!     println!("frame {i}: {} foreground pixels", mask.count());
+//! }
+//! # Ok::<(), primtrack::Error>(())
+//! ```
 
 use super::background::RunningBackground;
 use super::median::BoxCounter;

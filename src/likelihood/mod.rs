@@ -14,6 +14,30 @@
 //! An [`Observation`] holds I and DT(I), computed once per frame, and scores
 //! any number of rendered masks; a [`Workspace`] per thread holds the scratch
 //! for DT(S), so scoring allocates nothing after the first call.
+//!
+//! ```
+//! use primtrack::imgproc::Mask;
+//! use primtrack::imgproc::distance::Metric;
+//! use primtrack::likelihood::{Observation, Workspace};
+//!
+//! let square = |x0: usize| {
+//!     let mut m = Mask::new(32, 16);
+//!     for y in 4..12 {
+//!         for x in x0..x0 + 8 {
+//!             m.set(x, y, 1);
+//!         }
+//!     }
+//!     m
+//! };
+//! let obs = Observation::new(&square(10), Metric::CityBlock)?;
+//! let mut ws = Workspace::new();
+//! let near = obs.likelihood(&square(11), &mut ws)?;
+//! let far = obs.likelihood(&square(16), &mut ws)?;
+//! assert!(near > far);
+//! assert_eq!(obs.likelihood(&square(10), &mut ws)?, 1.0); // 1 / eps
+//! assert_eq!(obs.xor_count(&square(11))?, 16);
+//! # Ok::<(), primtrack::Error>(())
+//! ```
 
 pub mod exact;
 
