@@ -33,7 +33,7 @@ use crate::particle::{FilterBank, FilterConfig, Likelihood};
 use crate::primitives::{Primitive, PrimitiveSet};
 use crate::render::Renderer;
 use glam::DVec3;
-use placement::{Placement, PositioningConfig, Positioner, RootChannels, initial_placement};
+use placement::{Placement, Positioner, PositioningConfig, RootChannels, initial_placement};
 use std::sync::Arc;
 
 impl Manifold for Primitive {
@@ -192,9 +192,9 @@ impl Tracker {
         let root = RootChannels::new(&skeleton, up)?;
         let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
-        let mut bank = FilterBank::new(primitives.clone(), config.filter.clone(), config.seed)?;
+        let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
-        let recognizer = ActivityRecognizer::new(primitives.len(), config.activity.clone())?;
+        let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?;
         let work = vec![Work::default(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
         Ok(Tracker {
@@ -306,7 +306,7 @@ impl Tracker {
         let (best_k, best) = self
             .bank
             .best()
-            .map(|(k, b)| (k, b.clone()))
+            .map(|(k, b)| (k, *b))
             .ok_or_else(|| Error::invalid("filter bank has no particles"))?;
         let latent = self.bank.filters()[best_k]
             .best_point()
@@ -393,9 +393,11 @@ impl Tracker {
     ) -> (Placement, f64) {
         let mut work = std::mem::take(&mut self.work[0]);
         let mut frame = Vec::new();
-        let r = self
-            .positioner(obs, &mut work, &mut frame)
-            .search(unplaced, start, &self.config.positioning);
+        let r = self.positioner(obs, &mut work, &mut frame).search(
+            unplaced,
+            start,
+            &self.config.positioning,
+        );
         self.work[0] = work;
         r
     }

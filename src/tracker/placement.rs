@@ -220,7 +220,11 @@ const NEIGHBOURS: [(i32, i32, i32); 27] = {
     let mut n = [(0, 0, 0); 27];
     let mut i = 0;
     while i < 27 {
-        n[i] = ((i % 3) as i32 - 1, ((i / 3) % 3) as i32 - 1, (i / 9) as i32 - 1);
+        n[i] = (
+            (i % 3) as i32 - 1,
+            ((i / 3) % 3) as i32 - 1,
+            (i / 9) as i32 - 1,
+        );
         i += 1;
     }
     n

@@ -50,8 +50,7 @@ fn scenario(gap: bool) -> Scenario {
     let body = BodyModel::new(&seq.skeleton);
     let p0 = crate::kinematics::forward_kinematics(&seq.skeleton, &seq.frames[0]);
     let subject = crate::scene::subject_of(&seq.skeleton, &body, &p0).unwrap();
-    let camera =
-        Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
+    let camera = Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
     let mut renderer = Renderer::new();
     let mut masks = Vec::new();
     let mut truth = Vec::new();
@@ -85,8 +84,11 @@ fn run(s: &Scenario, cfg: TrackerConfig) -> Vec<TrackFrame> {
 }
 
 fn run_with(s: &Scenario, cfg: TrackerConfig, set: PrimitiveSet) -> Vec<TrackFrame> {
-    let mut t = Tracker::new(set, s.body.clone(), s.camera.clone(), cfg).unwrap();
-    s.masks.iter().map(|m| t.process(m.as_ref()).unwrap()).collect()
+    let mut t = Tracker::new(set, s.body.clone(), s.camera, cfg).unwrap();
+    s.masks
+        .iter()
+        .map(|m| t.process(m.as_ref()).unwrap())
+        .collect()
 }
 
 /// Mean root-relative joint error (world units) over frames with a person.
@@ -171,5 +173,8 @@ fn survives_frames_with_nobody() {
         .iter()
         .filter(|o| o.activity.activity.map(|k| names[k].as_str()) == Some("raise-arms"))
         .count();
-    assert!(back >= 25, "raise-arms recognized on {back} of 30 frames after the gap");
+    assert!(
+        back >= 25,
+        "raise-arms recognized on {back} of 30 frames after the gap"
+    );
 }

@@ -5,8 +5,8 @@ mod fk;
 mod info;
 mod learn;
 mod primitives;
-mod synth;
 mod silhouette;
+mod synth;
 
 use crate::args::{Cli, Command};
 
