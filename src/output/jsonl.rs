@@ -88,3 +88,64 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
     }
     Ok(out)
 }
+
+/// One line of the tracker's `frames.jsonl` (without newline):
+/// `{"frame": i, "activity": ..., "probabilities": {...}, "progress": {...},
+/// "progress_activity": ..., "joints": {...}, "likelihood": ...}`.
+/// `joints` is `None` on a frame with no person (the key is left out);
+/// non-finite numbers are written as `null`.
+#[allow(clippy::too_many_arguments)]
+pub fn track_line(
+    frame: usize,
+    activity: Option<&str>,
+    names: &[String],
+    probabilities: &[f64],
+    progress: &[f64],
+    progress_activity: Option<&str>,
+    joints: Option<(&[String], &[DVec3])>,
+    likelihood: Option<f64>,
+) -> String {
+    let num = |v: f64| {
+        if v.is_finite() {
+            format!("{:?}", v + 0.0)
+        } else {
+            "null".to_string()
+        }
+    };
+    let opt_str = |s: Option<&str>| match s {
+        Some(s) => serde_json::Value::from(s).to_string(),
+        None => "null".to_string(),
+    };
+    let map = |values: &[f64]| {
+        let mut m = String::from("{");
+        for (i, (n, v)) in names.iter().zip(values).enumerate() {
+            if i > 0 {
+                m.push_str(", ");
+            }
+            push_json_string(&mut m, n);
+            m.push_str(": ");
+            m.push_str(&num(*v));
+        }
+        m.push('}');
+        m
+    };
+    let mut s = String::with_capacity(256 + names.len() * 64);
+    let _ = write!(
+        s,
+        "{{\"frame\": {frame}, \"activity\": {}, \"probabilities\": {}, \"progress\": {}, \"progress_activity\": {}",
+        opt_str(activity),
+        map(probabilities),
+        map(progress),
+        opt_str(progress_activity)
+    );
+    if let Some((jn, jp)) = joints {
+        s.push_str(", \"joints\": ");
+        push_joints_object(&mut s, jn, jp);
+    }
+    let _ = write!(
+        s,
+        ", \"likelihood\": {}}}",
+        likelihood.map(num).unwrap_or_else(|| "null".to_string())
+    );
+    s
+}

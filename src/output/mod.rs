@@ -5,6 +5,8 @@
 //! joints in skeleton order, world coordinates in the BVH's units.
 //! `plot` (feature `plot`) sets up the font that every plot draws text with.
 
+#[cfg(feature = "plot")]
+pub mod activity_plot;
 pub mod jsonl;
 #[cfg(feature = "plot")]
 pub mod plot;

@@ -32,3 +32,16 @@ pub fn plot_error(path: &std::path::Path, e: impl std::fmt::Display) -> Error {
         message: format!("plot: {e}"),
     }
 }
+
+/// Encodes an RGB plot buffer of `size` as PNG and writes it atomically.
+pub fn write_rgb_png(path: &std::path::Path, size: (u32, u32), buf: Vec<u8>) -> Result<()> {
+    let img = image::RgbImage::from_raw(size.0, size.1, buf)
+        .ok_or_else(|| plot_error(path, "buffer size"))?;
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| plot_error(path, e))?;
+    crate::fsio::write_atomic(path, &bytes)
+}

@@ -4,7 +4,7 @@
 
 use super::PrimitiveSet;
 use crate::error::Result;
-use crate::output::plot::{FONT_FAMILY, plot_error, setup_fonts};
+use crate::output::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -85,13 +85,5 @@ pub fn plot_latent(set: &PrimitiveSet, path: &Path) -> Result<()> {
         }
         root.present().map_err(|e| plot_error(path, e))?;
     }
-    let img = image::RgbImage::from_raw(size.0, size.1, buf)
-        .ok_or_else(|| plot_error(path, "buffer size"))?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| plot_error(path, e))?;
-    crate::fsio::write_atomic(path, &bytes)
+    write_rgb_png(path, size, buf)
 }

@@ -27,6 +27,8 @@ pub enum Command {
     Synth(SynthArgs),
     /// Measure this machine's throughput (likelihood evaluations per second).
     Bench(BenchArgs),
+    /// Track pose and activity in silhouettes or video with a primitive set.
+    Track(Box<TrackArgs>),
     /// Extract silhouettes (white person on black PNGs) from a video or image sequence.
     Silhouette(Box<SilhouetteArgs>),
 }
@@ -217,4 +219,72 @@ pub struct SilhouetteArgs {
     /// Replace the output folder if it exists and is not empty.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `primtrack track`.
+#[derive(Debug, Args)]
+pub struct TrackArgs {
+    /// Primitive set written by `primtrack learn`.
+    #[arg(long)]
+    pub primitives: PathBuf,
+    /// Folder of silhouette PNGs (white person on black), tracked in name order.
+    #[arg(long, conflicts_with = "video")]
+    pub silhouettes: Option<PathBuf>,
+    /// A video (anything ffmpeg decodes): silhouettes are extracted on the fly.
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Background for --video: an image, a background-only clip or a folder of
+    /// images (mean). Without it: the per-pixel median of the clip.
+    #[arg(long, requires = "video")]
+    pub background: Option<PathBuf>,
+    /// Camera: a preset (front, side, top, diag; placed for the primitives'
+    /// figure standing at the origin) or a camera JSON file (as `synth` writes).
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// Output folder: frames.jsonl, motion.bvh, activity.png (and overlays/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Particles per primitive.
+    #[arg(long, default_value_t = 100)]
+    pub particles: usize,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (default: all cores). The output does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Ground truth (`truth.jsonl` from `synth`): drawn in activity.png.
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// Also write overlays/000000.png...: observed silhouette, best pose and
+    /// skeleton, and each primitive's best pose in a panel below.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Body radii file (JSON, as for `synth --body`).
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Frames per second of the input (for motion.bvh and the plot).
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
+    /// Resampling: multinomial (the original's) or systematic.
+    #[arg(long, default_value = "multinomial", value_parser = ["multinomial", "systematic"])]
+    pub resampling: String,
+    /// Variance of the bending cone's step along the trajectory (points^2).
+    #[arg(long, default_value_t = 20.0)]
+    pub step_variance: f64,
+    /// Mean forward step of the bending cone (points per frame).
+    #[arg(long, default_value_t = 3.0)]
+    pub step_offset: f64,
+    /// Spread across the trajectory, in mean segment lengths per point of step.
+    #[arg(long, default_value_t = 0.5)]
+    pub cross_scale: f64,
+    /// Time constant of the low-pass filter of method (a), in frames.
+    #[arg(long, default_value_t = 5.0)]
+    pub time_constant: f64,
+    /// Do not search the placement again after each frame's pose estimate.
+    #[arg(long)]
+    pub no_alternate: bool,
+    /// Frames with fewer foreground pixels count as empty.
+    #[arg(long, default_value_t = 20)]
+    pub min_pixels: usize,
 }

@@ -7,6 +7,7 @@ mod learn;
 mod primitives;
 mod silhouette;
 mod synth;
+mod track;
 
 use crate::args::{Cli, Command};
 
@@ -19,6 +20,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Primitives(a) => primitives::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Track(a) => track::run(*a),
         Command::Silhouette(a) => silhouette::run(*a),
     }
 }

@@ -1,0 +1,469 @@
+//! `primtrack track --primitives DIR (--silhouettes DIR | --video FILE) --camera ... --out OUT`.
+//!
+//! Streams: each frame's line goes to `frames.jsonl` as soon as it is
+//! tracked and the pose is spooled for `motion.bvh`, so memory does not grow
+//! with the sequence (apart from one row of probabilities per frame for the
+//! plot). On an error the files written so far are completed and stay valid.
+
+use crate::args::TrackArgs;
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use primtrack::body::{BodyConfig, BodyModel};
+use primtrack::bvh::BvhStreamWriter;
+use primtrack::camera::{Camera, Preset};
+use primtrack::imgproc::background::{BackgroundBuilder, BackgroundStat};
+use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
+use primtrack::imgproc::{Mask, RgbFrame};
+use primtrack::kinematics::forward_kinematics;
+use primtrack::output::jsonl;
+use primtrack::particle::resample::Resampling;
+use primtrack::primitives::PrimitiveSet;
+use primtrack::render::Renderer;
+use primtrack::tracker::{TrackFrame, Tracker, TrackerConfig};
+use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub fn run(a: TrackArgs) -> anyhow::Result<()> {
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = a.threads {
+            if t == 0 {
+                bail!("--threads must be at least 1");
+            }
+            b = b.num_threads(t);
+        }
+        b.build().context("thread pool")?
+    };
+    pool.install(|| track(&a))
+}
+
+/// Where silhouettes come from.
+enum Input {
+    Files(Vec<PathBuf>),
+    Video(Box<VideoInput>),
+}
+
+/// Video decoded and turned into silhouettes frame by frame.
+struct VideoInput {
+    source: Box<dyn FrameSource>,
+    extractor: Extractor,
+    frame: RgbFrame,
+}
+
+impl Input {
+    fn len_hint(&self) -> Option<usize> {
+        match self {
+            Input::Files(f) => Some(f.len()),
+            Input::Video(v) => v.source.len_hint(),
+        }
+    }
+
+    /// The next silhouette, `None` at the end.
+    fn next(&mut self, index: usize, mask: &mut Mask) -> anyhow::Result<Option<()>> {
+        match self {
+            Input::Files(files) => {
+                let Some(p) = files.get(index) else {
+                    return Ok(None);
+                };
+                *mask = Mask::read(p).with_context(|| format!("frame {index}"))?;
+                Ok(Some(()))
+            }
+            Input::Video(v) => {
+                let VideoInput {
+                    source,
+                    extractor,
+                    frame,
+                } = &mut **v;
+                if source.next_frame(frame)?.is_none() {
+                    return Ok(None);
+                }
+                if (mask.width, mask.height) != (frame.width, frame.height) {
+                    *mask = Mask::new(frame.width, frame.height);
+                }
+                extractor
+                    .process(frame, mask)
+                    .with_context(|| format!("frame {index}"))?;
+                Ok(Some(()))
+            }
+        }
+    }
+}
+
+fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
+    if let Some(dir) = &a.silhouettes {
+        let files = video::list_images(dir)?;
+        if files.is_empty() {
+            bail!("{}: no silhouette images", dir.display());
+        }
+        return Ok(Input::Files(files));
+    }
+    let Some(v) = &a.video else {
+        bail!("give --silhouettes DIR or --video FILE");
+    };
+    let range = FrameRange::default();
+    // Pass 1: background (unless given) and threshold calibration frames.
+    let mut src = video::open_source(v, range)?;
+    let mut builder = BackgroundBuilder::new(BackgroundStat::Median).max_samples(64);
+    let mut calib: EvenSampler<RgbFrame> = EvenSampler::new(30);
+    let mut f = RgbFrame::new(1, 1);
+    while src.next_frame(&mut f)?.is_some() {
+        if a.background.is_none() {
+            builder.add(&f)?;
+        }
+        calib.push_with(|| f.clone());
+    }
+    if calib.seen() == 0 {
+        bail!("{}: no frames", v.display());
+    }
+    let bg = match &a.background {
+        Some(p) => video::load_background(p, BackgroundStat::Mean)?,
+        None => builder.finish()?,
+    };
+    let mut extractor = Extractor::new(bg, ExtractorConfig::default())?;
+    extractor.calibrate(calib.items().iter().map(|(_, f)| f))?;
+    Ok(Input::Video(Box::new(VideoInput {
+        source: video::open_source(v, range)?,
+        extractor,
+        frame: RgbFrame::new(1, 1),
+    })))
+}
+
+fn config(a: &TrackArgs) -> anyhow::Result<TrackerConfig> {
+    let mut c = TrackerConfig::default();
+    if a.particles == 0 {
+        bail!("--particles must be at least 1");
+    }
+    c.filter.particles = a.particles;
+    c.filter.resampling = match a.resampling.as_str() {
+        "systematic" => Resampling::Systematic,
+        _ => Resampling::Multinomial,
+    };
+    c.filter.motion.step_variance = a.step_variance;
+    c.filter.motion.offset = a.step_offset;
+    c.filter.motion.cross_scale = a.cross_scale;
+    c.activity.likelihood.time_constant = a.time_constant;
+    c.alternate = !a.no_alternate;
+    c.min_person_pixels = a.min_pixels;
+    c.seed = a.seed;
+    Ok(c)
+}
+
+/// The camera: a file, or a preset placed for the primitives' mean pose
+/// standing at the origin, at the size of the first silhouette.
+fn camera(
+    a: &TrackArgs,
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    size: (usize, usize),
+) -> anyhow::Result<Camera> {
+    if !Preset::NAMES.contains(&a.camera.as_str()) {
+        let c = Camera::read(Path::new(&a.camera))?;
+        if (c.width(), c.height()) != size {
+            bail!(
+                "{}: camera image is {}x{} but the silhouettes are {}x{}",
+                a.camera,
+                c.width(),
+                c.height(),
+                size.0,
+                size.1
+            );
+        }
+        return Ok(c);
+    }
+    let p = &set.primitives[0];
+    let mut frame = vec![0.0; p.skeleton.num_channels()];
+    p.frame_from_latent(&vec![0.0; p.dims], &mut frame);
+    let pose = forward_kinematics(&p.skeleton, &frame);
+    let subject = primtrack::scene::subject_of(&p.skeleton, body, &pose)?;
+    Ok(Camera::preset(
+        Preset::from_name(&a.camera)?,
+        &subject,
+        size.0,
+        size.1,
+    )?)
+}
+
+/// Ground-truth activity per frame, as indices into `names`.
+fn read_truth(path: &Path, names: &[String]) -> anyhow::Result<Vec<Option<usize>>> {
+    let recs = jsonl::read_joints(path)?;
+    Ok(recs
+        .iter()
+        .map(|r| {
+            r.activity
+                .as_ref()
+                .and_then(|a| names.iter().position(|n| n == a))
+        })
+        .collect())
+}
+
+struct Outputs {
+    frames: primtrack::fsio::AtomicFile,
+    frames_path: PathBuf,
+    motion: BvhStreamWriter,
+    overlays: Option<PathBuf>,
+    last_pose: Vec<f64>,
+}
+
+fn track(a: &TrackArgs) -> anyhow::Result<()> {
+    let set = PrimitiveSet::load(&a.primitives)?;
+    let skeleton = set
+        .skeleton()
+        .context("the primitive set is empty")?
+        .clone();
+    let body_cfg = match &a.body {
+        Some(p) => BodyConfig::read(p)?,
+        None => BodyConfig::default(),
+    };
+    let body = BodyModel::with_config(&skeleton, &body_cfg)?;
+    let mut input = open_input(a)?;
+    let mut mask = Mask::new(1, 1);
+    if input.next(0, &mut mask)?.is_none() {
+        bail!("no frames to track");
+    }
+    let camera = camera(a, &set, &body, (mask.width, mask.height))?;
+    let cfg = config(a)?;
+    let mut tracker = Tracker::new(set, body, camera, cfg)?;
+    let names = tracker.activities().to_vec();
+    let truth = a
+        .truth
+        .as_ref()
+        .map(|p| read_truth(p, &names))
+        .transpose()?;
+
+    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+    let frames_path = a.out.join("frames.jsonl");
+    let overlays = if a.overlay {
+        let d = a.out.join("overlays");
+        std::fs::create_dir_all(&d).with_context(|| d.display().to_string())?;
+        Some(d)
+    } else {
+        None
+    };
+    let mut out = Outputs {
+        frames: primtrack::fsio::AtomicFile::create(&frames_path)?,
+        frames_path,
+        motion: BvhStreamWriter::create(&a.out.join("motion.bvh"), &skeleton, 1.0 / a.fps)?,
+        overlays,
+        last_pose: Vec::new(),
+    };
+    let bar = ProgressBar::new(input.len_hint().unwrap_or(0) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let mut probabilities: Vec<Vec<f64>> = Vec::new();
+    let mut summary = Summary::new(names.len());
+    let result = (|| -> anyhow::Result<()> {
+        let mut index = 0;
+        loop {
+            if index > 0 && input.next(index, &mut mask)?.is_none() {
+                break;
+            }
+            let t = tracker.process(Some(&mask))?;
+            write_frame(&mut out, &tracker, &names, &t, &mask)?;
+            summary.add(&t);
+            probabilities.push(if t.person {
+                t.activity.probabilities.clone()
+            } else {
+                Vec::new()
+            });
+            bar.inc(1);
+            index += 1;
+        }
+        Ok(())
+    })();
+    bar.finish_and_clear();
+    // Whatever happened, complete what was written.
+    let Outputs {
+        frames,
+        frames_path,
+        motion,
+        ..
+    } = out;
+    frames
+        .commit()
+        .with_context(|| frames_path.display().to_string())?;
+    motion.finish()?;
+    #[cfg(feature = "plot")]
+    primtrack::output::activity_plot::plot_activity(
+        &a.out.join("activity.png"),
+        &names,
+        &probabilities,
+        truth.as_deref(),
+        a.fps,
+    )?;
+    let secs = start.elapsed().as_secs_f64();
+    summary.print(&names, secs, truth.as_deref());
+    eprintln!("wrote {}", a.out.display());
+    result
+}
+
+fn write_frame(
+    out: &mut Outputs,
+    tracker: &Tracker,
+    names: &[String],
+    t: &TrackFrame,
+    observed: &Mask,
+) -> anyhow::Result<()> {
+    let joint_names: Vec<String> = tracker
+        .skeleton()
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
+    let name = |k: Option<usize>| k.map(|k| names[k].as_str());
+    let line = jsonl::track_line(
+        t.frame,
+        name(t.activity.activity),
+        names,
+        &t.activity.probabilities,
+        &t.activity.progress,
+        name(t.activity.progress_activity),
+        t.person
+            .then_some((joint_names.as_slice(), t.joints.as_slice())),
+        t.person.then_some(t.likelihood),
+    );
+    writeln!(out.frames, "{line}")
+        .and_then(|_| out.frames.flush())
+        .with_context(|| out.frames_path.display().to_string())?;
+    // motion.bvh needs a pose every frame: a frame with nobody repeats the
+    // last pose (the rest pose before the first).
+    if t.person {
+        out.last_pose = t.channels.clone();
+    } else if out.last_pose.is_empty() {
+        out.last_pose = primtrack::angles::AngleLayout::rest_frame(tracker.skeleton());
+    }
+    out.motion.push(&out.last_pose)?;
+    if let Some(dir) = &out.overlays {
+        let img = overlay(tracker, t, observed)?;
+        img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
+    }
+    Ok(())
+}
+
+/// Observed silhouette (grey), the best pose's silhouette (red tint) and
+/// skeleton, and below, a panel per primitive with its filter's best pose.
+fn overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> anyhow::Result<RgbFrame> {
+    let cam = tracker.camera();
+    let sk = tracker.skeleton();
+    let (w, h) = (observed.width, observed.height);
+    let n = tracker.primitives().len().max(1);
+    let panel_w = (w / n).max(1);
+    let panel_h = (h * panel_w / w).max(1);
+    let mut img = RgbFrame::new(w, h + panel_h);
+    let mut renderer = Renderer::new();
+    if t.person {
+        let pose = forward_kinematics(sk, &t.channels);
+        let best = renderer.render(tracker.body(), &pose, cam)?;
+        let top = primtrack::synth::overlay(observed, sk, &pose, cam);
+        img.data[..w * h * 3].copy_from_slice(&top.data);
+        for (i, &b) in best.data.iter().enumerate() {
+            if b != 0 {
+                let px = &mut img.data[i * 3..i * 3 + 3];
+                px[0] = px[0].saturating_add(90);
+            }
+        }
+        if let Some(pl) = t.placement {
+            let root = primtrack::tracker::placement::RootChannels::new(
+                sk,
+                tracker.primitives()[0].provenance.up,
+            )?;
+            for (k, f) in tracker.bank().filters().iter().enumerate() {
+                let Some(z) = f.best_point() else { continue };
+                let p = &tracker.primitives()[k];
+                let mut frame = vec![0.0; sk.num_channels()];
+                p.frame_from_latent(z, &mut frame);
+                root.apply(&pl, &mut frame);
+                let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
+                let bright = if Some(k) == t.activity.activity {
+                    255
+                } else {
+                    150
+                };
+                for y in 0..panel_h {
+                    for x in 0..panel_w {
+                        let sx = x * w / panel_w;
+                        let sy = y * h / panel_h;
+                        if m.get(sx, sy) != 0 {
+                            let i = ((h + y) * w + k * panel_w + x) * 3;
+                            img.data[i..i + 3].copy_from_slice(&[bright / 2, bright, bright / 2]);
+                        }
+                    }
+                }
+            }
+        }
+    } else {
+        for (i, &m) in observed.data.iter().enumerate() {
+            let g = if m != 0 { 110 } else { 0 };
+            img.data[i * 3..i * 3 + 3].copy_from_slice(&[g, g, g]);
+        }
+    }
+    Ok(img)
+}
+
+/// Counts for the closing summary.
+struct Summary {
+    frames: usize,
+    person: usize,
+    votes: Vec<usize>,
+    progress_votes: Vec<usize>,
+    activity: Vec<Option<usize>>,
+}
+
+impl Summary {
+    fn new(n: usize) -> Self {
+        Summary {
+            frames: 0,
+            person: 0,
+            votes: vec![0; n],
+            progress_votes: vec![0; n],
+            activity: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, t: &TrackFrame) {
+        self.frames += 1;
+        self.person += t.person as usize;
+        if let Some(k) = t.activity.activity {
+            self.votes[k] += 1;
+        }
+        if let Some(k) = t.activity.progress_activity {
+            self.progress_votes[k] += 1;
+        }
+        self.activity.push(t.activity.activity);
+    }
+
+    fn print(&self, names: &[String], secs: f64, truth: Option<&[Option<usize>]>) {
+        eprintln!(
+            "{} frames ({} with a person) in {secs:.2} s: {:.1} frames/s",
+            self.frames,
+            self.person,
+            self.frames as f64 / secs.max(1e-9)
+        );
+        eprintln!("{:<24} {:>10} {:>10}", "activity", "method a", "method b");
+        for (k, n) in names.iter().enumerate() {
+            eprintln!(
+                "{n:<24} {:>10} {:>10}",
+                self.votes[k], self.progress_votes[k]
+            );
+        }
+        if let Some(truth) = truth {
+            let (mut right, mut total) = (0, 0);
+            for (a, t) in self.activity.iter().zip(truth) {
+                if let Some(t) = t {
+                    total += 1;
+                    right += (*a == Some(*t)) as usize;
+                }
+            }
+            if total > 0 {
+                eprintln!(
+                    "method (a) agrees with the truth on {right} of {total} frames ({:.1}%)",
+                    100.0 * right as f64 / total as f64
+                );
+            }
+        }
+    }
+}

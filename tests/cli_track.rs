@@ -1,0 +1,238 @@
+//! `primtrack track` end to end on motion the project generates itself:
+//! learn -> synth -> track, run as the real binary in a temporary folder.
+
+use primtrack::parametric::{Activity, take};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn primtrack(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_primtrack"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run primtrack")
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Writes takes, learns primitives and renders a two-activity test sequence.
+fn setup(dir: &Path) {
+    let mut learn = vec!["learn".to_string(), "--out".into(), "prims".into()];
+    for a in [Activity::WaveLeftHand, Activity::RaiseArms] {
+        for t in 0..3 {
+            let name = format!("{}_{t}.bvh", a.name());
+            primtrack::bvh::write(&take(a, t, 4.0, 5).unwrap(), dir.join(&name)).unwrap();
+            learn.push(name);
+        }
+        let test = format!("{}_test.bvh", a.name());
+        primtrack::bvh::write(&take(a, 50, 2.0, 5).unwrap(), dir.join(test)).unwrap();
+    }
+    let args: Vec<&str> = learn.iter().map(String::as_str).collect();
+    ok(&primtrack(&args, dir));
+    ok(&primtrack(
+        &[
+            "synth",
+            "wave-left-hand_test.bvh",
+            "raise-arms_test.bvh",
+            "--camera",
+            "front",
+            "--size",
+            "160x120",
+            "--out",
+            "seq",
+        ],
+        dir,
+    ));
+}
+
+#[test]
+fn track_writes_frames_motion_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    setup(d);
+    let out = primtrack(
+        &[
+            "track",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--camera",
+            "seq/camera.json",
+            "--truth",
+            "seq/truth.jsonl",
+            "--particles",
+            "30",
+            "--overlay",
+            "--out",
+            "out",
+        ],
+        d,
+    );
+    ok(&out);
+    let frames: Vec<serde_json::Value> = std::fs::read_to_string(d.join("out/frames.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let truth = primtrack::output::jsonl::read_joints(&d.join("seq/truth.jsonl")).unwrap();
+    assert_eq!(frames.len(), truth.len());
+    let f = &frames[40];
+    for key in [
+        "frame",
+        "activity",
+        "probabilities",
+        "progress",
+        "progress_activity",
+        "joints",
+        "likelihood",
+    ] {
+        assert!(f.get(key).is_some(), "missing {key} in {f}");
+    }
+    let p: f64 = f["probabilities"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_f64().unwrap())
+        .sum();
+    assert!((p - 1.0).abs() < 1e-9);
+    // Method (a) follows the truth on most frames after the first second.
+    let right = frames
+        .iter()
+        .zip(&truth)
+        .skip(30)
+        .filter(|(f, t)| f["activity"].as_str() == t.activity.as_deref())
+        .count();
+    assert!(
+        right * 10 >= (frames.len() - 30) * 8,
+        "{right} of {}",
+        frames.len() - 30
+    );
+    // motion.bvh reads back (fk) to the joints of frames.jsonl.
+    ok(&primtrack(
+        &["fk", "out/motion.bvh", "--out", "fk.jsonl"],
+        d,
+    ));
+    let fk = primtrack::output::jsonl::read_joints(&d.join("fk.jsonl")).unwrap();
+    assert_eq!(fk.len(), frames.len());
+    for (a, b) in fk.iter().zip(&frames) {
+        for (name, p) in &a.joints {
+            let q = &b["joints"][name];
+            for k in 0..3 {
+                assert!((p[k] - q[k].as_f64().unwrap()).abs() < 1e-6);
+            }
+        }
+    }
+    assert!(d.join("out/activity.png").is_file());
+    assert!(d.join("out/overlays/000000.png").is_file());
+}
+
+#[test]
+fn same_seed_same_frames_whatever_the_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    setup(d);
+    let run = |threads: &str, out: &str| {
+        ok(&primtrack(
+            &[
+                "track",
+                "--primitives",
+                "prims",
+                "--silhouettes",
+                "seq/silhouettes",
+                "--camera",
+                "seq/camera.json",
+                "--particles",
+                "20",
+                "--seed",
+                "9",
+                "--threads",
+                threads,
+                "--out",
+                out,
+            ],
+            d,
+        ));
+        std::fs::read_to_string(d.join(out).join("frames.jsonl")).unwrap()
+    };
+    assert_eq!(run("1", "a"), run("2", "b"));
+}
+
+#[test]
+fn bad_input_is_reported_and_written_files_stay_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    setup(d);
+    // A camera whose size differs from the silhouettes'.
+    let cam = std::fs::read_to_string(d.join("seq/camera.json")).unwrap();
+    std::fs::write(
+        d.join("big.json"),
+        cam.replace("\"width\": 160", "\"width\": 200"),
+    )
+    .unwrap();
+    let out = primtrack(
+        &[
+            "track",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--camera",
+            "big.json",
+            "--out",
+            "o1",
+        ],
+        d,
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("160x120"));
+    // An unreadable frame in the middle: an error naming it; what was
+    // tracked before stays valid.
+    std::fs::write(d.join("seq/silhouettes/000020.png"), b"not a png").unwrap();
+    let out = primtrack(
+        &[
+            "track",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--camera",
+            "seq/camera.json",
+            "--particles",
+            "10",
+            "--out",
+            "o2",
+        ],
+        d,
+    );
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("000020.png") || err.contains("frame 20"),
+        "{err}"
+    );
+    let lines = std::fs::read_to_string(d.join("o2/frames.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 20);
+    let b = primtrack::bvh::read(d.join("o2/motion.bvh")).unwrap();
+    assert_eq!(b.motion.num_frames(), 20);
+    // Primitives that are not a primitive set.
+    let out = primtrack(
+        &[
+            "track",
+            "--primitives",
+            "seq",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--out",
+            "o3",
+        ],
+        d,
+    );
+    assert!(!out.status.success());
+}
