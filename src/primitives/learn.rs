@@ -218,17 +218,13 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
         *m /= n as f64;
     }
     let centred = faer::Mat::<f64>::from_fn(n, d, |i, j| data[i * d + j] - mean[j]);
-    let svd = centred
-        .thin_svd()
-        .map_err(|_| Error::NoConvergence { rows: n, cols: d })?;
+    let (singular_values, v) =
+        thin_svd_sequential(&centred).map_err(|_| Error::NoConvergence { rows: n, cols: d })?;
     let r = n.min(d);
-    let s_diag = svd.S().column_vector();
-    let singular_values: Vec<f64> = (0..r).map(|i| s_diag[i]).collect();
     let k = match config.dims {
         Some(k) => k.min(r),
         None => dims_for_variance(&singular_values, config.variance),
     };
-    let v = svd.V();
     let basis: Vec<f64> = (0..d)
         .flat_map(|i| (0..k).map(move |j| (i, j)))
         .map(|(i, j)| v[(i, j)])
@@ -283,6 +279,42 @@ pub fn dims_for_variance(s: &[f64], share: f64) -> usize {
         }
     }
     s.len().max(1)
+}
+
+/// Singular values (descending) and the thin right singular vectors of `a`.
+///
+/// Sequential on purpose: faer's parallel kernels split their sums by thread
+/// count, and a primitive set must not depend on how many cores learned it.
+/// The left vectors are not needed and not computed.
+fn thin_svd_sequential(
+    a: &faer::Mat<f64>,
+) -> std::result::Result<(Vec<f64>, faer::Mat<f64>), faer::linalg::svd::SvdError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::svd::{ComputeSvdVectors, svd, svd_scratch};
+    let (m, n) = (a.nrows(), a.ncols());
+    let size = m.min(n);
+    let mut s = faer::diag::Diag::<f64>::zeros(size);
+    let mut v = faer::Mat::<f64>::zeros(n, size);
+    let par = faer::Par::Seq;
+    let scratch = svd_scratch::<f64>(
+        m,
+        n,
+        ComputeSvdVectors::No,
+        ComputeSvdVectors::Thin,
+        par,
+        Default::default(),
+    );
+    svd(
+        a.as_ref(),
+        s.as_mut(),
+        None,
+        Some(v.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        Default::default(),
+    )?;
+    let col = s.column_vector();
+    Ok(((0..size).map(|i| col[i]).collect(), v))
 }
 
 #[cfg(test)]

@@ -178,3 +178,19 @@ fn survives_frames_with_nobody() {
         "raise-arms recognized on {back} of 30 frames after the gap"
     );
 }
+
+#[test]
+fn learning_does_not_depend_on_the_thread_count() {
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let a = pool(1).install(primitives);
+    let b = pool(3).install(primitives);
+    for (p, q) in a.primitives.iter().zip(&b.primitives) {
+        assert_eq!(p.points, q.points);
+        assert_eq!(p.basis, q.basis);
+    }
+}
