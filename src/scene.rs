@@ -1,6 +1,9 @@
 //! A ready-made scoring scene for benchmarks: a Bandai figure in a real
 //! pose, its body, a front camera framing it, the silhouette it casts (the
-//! "observed" frame) and perturbed hypothesis poses to score against it.
+//! "observed" frame) and perturbed hypothesis poses to score against it;
+//! [`track`] holds the tracking workload (primitives and a held-out take).
+
+pub mod track;
 
 use crate::body::{BodyModel, bounds, facing, standard_figure};
 use crate::bvh::{Bvh, Skeleton};

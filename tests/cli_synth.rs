@@ -169,11 +169,40 @@ fn bad_input_fails_cleanly_and_leaves_no_folder() {
 #[test]
 fn bench_prints_its_keys_as_json() {
     let d = tempfile::tempdir().unwrap();
-    let o = primtrack(d.path(), &["bench", "--json"]);
+    let o = primtrack(d.path(), &["bench", "--json", "--quick"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for k in ["likelihood_evals_per_s", "likelihood_evals_per_s_1thread"] {
+    for k in [
+        "likelihood_evals_per_s",
+        "likelihood_evals_per_s_1thread",
+        "track_fps_6x10_320x240",
+        "track_fps_6x30_320x240",
+        "track_fps_6x100_320x240",
+        "track_fps_6x300_320x240",
+        "exhaustive_s_per_frame",
+        "silhouette_fps_320x240",
+        "learn_s",
+        "threads",
+    ] {
         let x = v[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {v}"));
-        assert!(x > 100.0, "{k} = {x}");
+        assert!(x.is_finite() && x > 0.0, "{k} = {x}");
     }
+    for k in ["likelihood_evals_per_s", "likelihood_evals_per_s_1thread"] {
+        assert!(v[k].as_f64().unwrap() > 100.0, "{k}: {v}");
+    }
+    // More particles cost more: 30 times the particles is slower.
+    let fps = |n: usize| v[format!("track_fps_6x{n}_320x240")].as_f64().unwrap();
+    assert!(fps(10) > fps(300), "{v}");
+    // Every stored point of all six primitives is scored.
+    let points: u64 = v["track_points_per_primitive"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_u64().unwrap())
+        .sum();
+    assert_eq!(v["track_primitives"], 6, "{v}");
+    assert_eq!(v["exhaustive_points"].as_u64(), Some(points), "{v}");
+    let src = v["data_source"].as_str().unwrap();
+    assert!(src == "bandai" || src == "parametric", "{src}");
+    assert_eq!(v["quick"], true);
 }

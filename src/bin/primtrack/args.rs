@@ -136,6 +136,11 @@ pub struct BenchArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// A reduced workload for smoke tests (a few seconds): shorter timing
+    /// windows, fewer tracked frames and learning on 2 activities x 2 takes.
+    /// The figures are real but noisier; `learn_takes` says what was learned.
+    #[arg(long)]
+    pub quick: bool,
 }
 
 /// `primtrack silhouette`.

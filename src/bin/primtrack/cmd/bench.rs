@@ -1,22 +1,48 @@
 //! `primtrack bench [--json]`: this machine's throughput figures in one run.
 
 use crate::args::BenchArgs;
+use primtrack::datasets::BANDAI_ACTIVITIES;
+use primtrack::imgproc::foreground::benchmark_fps;
 use primtrack::likelihood::fast::{FastObservation, FastScorer};
+use primtrack::primitives::{LearnConfig, learn_set};
 use primtrack::scene::Scene;
+use primtrack::scene::track::{
+    Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, exhaustive, read_takes,
+};
+use primtrack::tracker::{Tracker, TrackerConfig};
 use serde_json::json;
 use std::time::{Duration, Instant};
 
-/// How long each figure is measured.
+/// How long each likelihood figure is measured.
 const MEASURE: Duration = Duration::from_millis(1200);
+/// The same with `--quick`.
+const QUICK_MEASURE: Duration = Duration::from_millis(150);
+/// Tracker timing window per particle count (10, 30, 100).
+const TRACK_MEASURE: Duration = Duration::from_secs(3);
+/// Tracker timing window at 300 particles per primitive.
+const TRACK_MEASURE_300: Duration = Duration::from_secs(5);
+/// Fewest frames timed per particle count.
+const TRACK_MIN_FRAMES: usize = 3;
+/// Frames of the held-out take rendered for tracking.
+const TRACK_MAX_FRAMES: usize = 400;
+/// Particles per primitive the tracker is timed at.
+const PARTICLES: [usize; 4] = [10, 30, 100, 300];
+/// Frames timed for silhouette extraction.
+const SILHOUETTE_FRAMES: usize = 300;
+/// The same with `--quick`.
+const QUICK_SILHOUETTE_FRAMES: usize = 20;
 /// Hypotheses cycled through while measuring.
 const HYPOTHESES: usize = 1000;
 
-/// Evaluations per second of `batch` run repeatedly for about [`MEASURE`].
-fn rate(mut batch: impl FnMut() -> anyhow::Result<usize>) -> anyhow::Result<f64> {
+/// Evaluations per second of `batch` run repeatedly for about `measure`.
+fn rate(
+    measure: Duration,
+    mut batch: impl FnMut() -> anyhow::Result<usize>,
+) -> anyhow::Result<f64> {
     batch()?; // warm-up: buffers grow, caches fill
     let start = Instant::now();
     let mut n = 0usize;
-    while start.elapsed() < MEASURE {
+    while start.elapsed() < measure {
         n += batch()?;
     }
     Ok(n as f64 / start.elapsed().as_secs_f64())
@@ -30,6 +56,10 @@ fn thread_cpu_ns() -> Option<u64> {
 }
 
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
+    let measure = if a.quick { QUICK_MEASURE } else { MEASURE };
+    let started = Instant::now();
+    let mut walls: Vec<(&str, f64)> = Vec::new();
+    let t_lik = Instant::now();
     let scene = Scene::bandai(320, 240, HYPOTHESES, 1)?;
     let obs = FastObservation::new(&scene.observed)?;
     let score_all = |scorer: &mut FastScorer, poses: &[primtrack::kinematics::Pose]| {
@@ -43,7 +73,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     };
     let mut scorer = FastScorer::new();
     let mut cpu = (0u64, 0usize);
-    let one = rate(|| {
+    let one = rate(measure, || {
         let t0 = thread_cpu_ns();
         std::hint::black_box(score_all(&mut scorer, &scene.hypotheses)?);
         if let (Some(t0), Some(t1)) = (t0, thread_cpu_ns()) {
@@ -55,7 +85,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     #[cfg(feature = "rayon")]
     let (all, threads) = {
         use rayon::prelude::*;
-        let r = rate(|| {
+        let r = rate(measure, || {
             let sums: anyhow::Result<Vec<f64>> = scene
                 .hypotheses
                 .par_chunks(125)
@@ -68,13 +98,14 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     };
     #[cfg(not(feature = "rayon"))]
     let (all, threads) = (one, 1);
+    walls.push(("likelihood", t_lik.elapsed().as_secs_f64()));
     // Growth with image size (one thread).
     let mut by_size = Vec::new();
     for (w, h) in [(160, 120), (640, 480)] {
         let scene = Scene::bandai(w, h, HYPOTHESES, 1)?;
         let obs = FastObservation::new(&scene.observed)?;
         let mut scorer = FastScorer::new();
-        let r = rate(|| {
+        let r = rate(measure, || {
             for p in &scene.hypotheses {
                 std::hint::black_box(scorer.score(&obs, &scene.body, p, &scene.camera)?);
             }
@@ -82,6 +113,93 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         })?;
         by_size.push((format!("likelihood_evals_per_s_1thread_{w}x{h}"), r));
     }
+    let by_size_wall = t_lik.elapsed().as_secs_f64() - walls[0].1;
+    walls.push(("likelihood_by_size", by_size_wall));
+
+    // Tracking workload: six primitives, a held-out take's silhouettes.
+    let t = Instant::now();
+    let source = Source::detect();
+    let ts = TrackScene::build(source, 320, 240, TRACK_MAX_FRAMES)?;
+    walls.push(("track_setup", t.elapsed().as_secs_f64()));
+    let mut track = Vec::new();
+    for n in PARTICLES {
+        let t = Instant::now();
+        let window = if a.quick {
+            QUICK_MEASURE
+        } else if n >= 300 {
+            TRACK_MEASURE_300
+        } else {
+            TRACK_MEASURE
+        };
+        let (fps, frames) = track_fps(&ts, n, window)?;
+        track.push((n, fps, frames));
+        walls.push((track_key(n), t.elapsed().as_secs_f64()));
+    }
+
+    // Exhaustive search over every stored point, one frame, true placement.
+    let t = Instant::now();
+    let frame = ts.frames.len() / 2;
+    let obs = FastObservation::new(&ts.masks[frame])?;
+    let placements = (0..ts.primitives.primitives.len())
+        .map(|k| ts.true_placement(k, frame))
+        .collect::<primtrack::Result<Vec<_>>>()?;
+    let t_ex = Instant::now();
+    let ex = exhaustive(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
+    let exhaustive_s = t_ex.elapsed().as_secs_f64();
+    let ex_activity = ts.primitives.primitives[ex.primitive].activity.clone();
+    walls.push(("exhaustive", t.elapsed().as_secs_f64()));
+
+    let t = Instant::now();
+    let silhouette_fps = benchmark_fps(
+        320,
+        240,
+        if a.quick {
+            QUICK_SILHOUETTE_FRAMES
+        } else {
+            SILHOUETTE_FRAMES
+        },
+    )?;
+    walls.push(("silhouette", t.elapsed().as_secs_f64()));
+
+    // Learning, reading and parsing included.
+    let t = Instant::now();
+    let (acts, per): (&[&str], usize) = if a.quick {
+        (&BANDAI_ACTIVITIES[..2], 2)
+    } else {
+        (&BANDAI_ACTIVITIES, TAKES_PER_ACTIVITY)
+    };
+    let takes = read_takes(source, acts, per)?;
+    let set = learn_set(&takes, &LearnConfig::default())?;
+    let learn_s = t.elapsed().as_secs_f64();
+    let learn_takes = takes.len();
+    let learn_points: usize = set.primitives.iter().map(|p| p.num_points()).sum();
+    walls.push(("learn", learn_s));
+    let total_s = started.elapsed().as_secs_f64();
+
+    let data_source = match source {
+        Source::Bandai => format!(
+            "bandai: primitives from normal_001..007 of {}; held-out take {}",
+            TRACK_ACTIVITIES.join(", "),
+            ts.held_out
+        ),
+        Source::Parametric => format!(
+            "parametric (no data folder): built-in activities {}; held-out take {}",
+            ts.primitives
+                .primitives
+                .iter()
+                .map(|p| p.activity.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            ts.held_out
+        ),
+    };
+    let points: Vec<usize> = ts
+        .primitives
+        .primitives
+        .iter()
+        .map(|p| p.num_points())
+        .collect();
+
     if a.json {
         let mut v = json!({
             "likelihood_evals_per_s": all.round(),
@@ -91,25 +209,111 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "image": "320x240",
             "body_capsules": scene.body.len(),
             "pose_source": scene.source,
+            "data_source": source.name(),
+            "data_source_detail": data_source,
+            "track_primitives": ts.primitives.primitives.len(),
+            "track_points_per_primitive": points,
+            "exhaustive_s_per_frame": exhaustive_s,
+            "exhaustive_points": ex.scored,
+            "exhaustive_best_activity": ex_activity,
+            "silhouette_fps_320x240": silhouette_fps.round(),
+            "learn_s": learn_s,
+            "learn_takes": learn_takes,
+            "learn_primitives": set.primitives.len(),
+            "learn_points": learn_points,
+            "quick": a.quick,
+            "total_s": total_s,
         });
         for (k, r) in &by_size {
             v[k] = json!(r.round());
         }
+        for (n, fps, frames) in &track {
+            v[track_key(*n)] = json!(fps);
+            v[format!("track_frames_6x{n}")] = json!(frames);
+        }
+        v["wall_s"] = walls
+            .iter()
+            .map(|(k, s)| (k.to_string(), json!(s)))
+            .collect();
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "pose: {} ({} capsules), 320x240",
+            "pose: {} ({} capsules), 320x240, {threads} threads{}",
             scene.source,
-            scene.body.len()
+            scene.body.len(),
+            if a.quick { ", quick" } else { "" }
         );
-        println!("likelihood evaluations/s, {threads} threads: {all:.0}");
-        println!("likelihood evaluations/s, 1 thread: {one:.0}");
+        println!("data: {data_source}");
+        println!();
+        println!("{:<44} {:>14}", "figure", "value");
+        let row = |k: &str, v: String| println!("{k:<44} {v:>14}");
+        row(
+            &format!("likelihood evaluations/s, {threads} threads"),
+            format!("{all:.0}"),
+        );
+        row("likelihood evaluations/s, 1 thread", format!("{one:.0}"));
         if let Some(r) = per_cpu_s {
-            println!("likelihood evaluations per CPU second, 1 thread: {r:.0}");
+            row(
+                "likelihood evaluations per CPU s, 1 thread",
+                format!("{r:.0}"),
+            );
         }
         for (k, r) in &by_size {
-            println!("{k}: {r:.0}");
+            row(k, format!("{r:.0}"));
         }
+        for (n, fps, frames) in &track {
+            row(
+                &format!("tracker frames/s, 6x{n} particles ({frames} fr)"),
+                format!("{fps:.1}"),
+            );
+        }
+        row(
+            &format!("exhaustive search s/frame ({} points)", ex.scored),
+            format!("{exhaustive_s:.3}"),
+        );
+        row(
+            "silhouette extraction frames/s",
+            format!("{silhouette_fps:.0}"),
+        );
+        row(
+            &format!("learn s ({learn_takes} takes, read+learn)"),
+            format!("{learn_s:.2}"),
+        );
+        println!();
+        let w: Vec<String> = walls.iter().map(|(k, s)| format!("{k} {s:.1}")).collect();
+        println!("wall s: {} (total {total_s:.1})", w.join(", "));
     }
     Ok(())
+}
+
+/// JSON key of the tracker's frames/s at `n` particles per primitive.
+fn track_key(n: usize) -> &'static str {
+    match n {
+        10 => "track_fps_6x10_320x240",
+        30 => "track_fps_6x30_320x240",
+        100 => "track_fps_6x100_320x240",
+        _ => "track_fps_6x300_320x240",
+    }
+}
+
+/// Tracker frames/s with `particles` per primitive over the scene's frames:
+/// the first frame (acquisition: placement from scratch with a heading
+/// search) is run untimed, then frames are timed until `window` has passed
+/// or the take ends. Returns (frames/s, frames timed).
+fn track_fps(ts: &TrackScene, particles: usize, window: Duration) -> anyhow::Result<(f64, usize)> {
+    let mut cfg = TrackerConfig::default();
+    cfg.filter.particles = particles;
+    let mut tracker = Tracker::new(ts.primitives.clone(), ts.body.clone(), ts.camera, cfg)?;
+    tracker.process(Some(&ts.masks[0]))?;
+    let start = Instant::now();
+    let mut n = 0;
+    for m in &ts.masks[1..] {
+        std::hint::black_box(tracker.process(Some(m))?);
+        n += 1;
+        if n >= TRACK_MIN_FRAMES && start.elapsed() >= window {
+            break;
+        }
+    }
+    anyhow::ensure!(n > 0, "{}: too few frames to time", ts.held_out);
+    Ok((n as f64 / start.elapsed().as_secs_f64(), n))
 }
