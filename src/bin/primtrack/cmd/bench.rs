@@ -55,6 +55,17 @@ fn thread_cpu_ns() -> Option<u64> {
     s.split_whitespace().next()?.parse().ok()
 }
 
+/// Nanoseconds all threads of this process have run on a CPU (sum of the
+/// Linux per-thread `schedstat`s; the rayon pool's threads live throughout).
+fn process_cpu_ns() -> Option<u64> {
+    let mut sum = 0u64;
+    for e in std::fs::read_dir("/proc/self/task").ok()? {
+        let s = std::fs::read_to_string(e.ok()?.path().join("schedstat")).ok()?;
+        sum += s.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(sum)
+}
+
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     let measure = if a.quick { QUICK_MEASURE } else { MEASURE };
     let started = Instant::now();
@@ -131,8 +142,8 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         } else {
             TRACK_MEASURE
         };
-        let (fps, frames) = track_fps(&ts, n, window)?;
-        track.push((n, fps, frames));
+        let (fps, frames, cpu) = track_fps(&ts, n, window)?;
+        track.push((n, fps, frames, cpu));
         walls.push((track_key(n), t.elapsed().as_secs_f64()));
     }
 
@@ -227,9 +238,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         for (k, r) in &by_size {
             v[k] = json!(r.round());
         }
-        for (n, fps, frames) in &track {
+        for (n, fps, frames, cpu) in &track {
             v[track_key(*n)] = json!(fps);
             v[format!("track_frames_6x{n}")] = json!(frames);
+            v[format!("track_cpu_ms_per_frame_6x{n}")] = json!(cpu.map(|c| c * 1e3));
         }
         v["wall_s"] = walls
             .iter()
@@ -261,11 +273,17 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         for (k, r) in &by_size {
             row(k, format!("{r:.0}"));
         }
-        for (n, fps, frames) in &track {
+        for (n, fps, frames, cpu) in &track {
             row(
                 &format!("tracker frames/s, 6x{n} particles ({frames} fr)"),
                 format!("{fps:.1}"),
             );
+            if let Some(c) = cpu {
+                row(
+                    &format!("  CPU ms per frame (all threads), 6x{n}"),
+                    format!("{:.1}", c * 1e3),
+                );
+            }
         }
         row(
             &format!("exhaustive search s/frame ({} points)", ex.scored),
@@ -299,12 +317,18 @@ fn track_key(n: usize) -> &'static str {
 /// Tracker frames/s with `particles` per primitive over the scene's frames:
 /// the first frame (acquisition: placement from scratch with a heading
 /// search) is run untimed, then frames are timed until `window` has passed
-/// or the take ends. Returns (frames/s, frames timed).
-fn track_fps(ts: &TrackScene, particles: usize, window: Duration) -> anyhow::Result<(f64, usize)> {
+/// or the take ends. Returns (frames/s, frames timed, CPU seconds per frame
+/// over all threads where Linux tells them).
+fn track_fps(
+    ts: &TrackScene,
+    particles: usize,
+    window: Duration,
+) -> anyhow::Result<(f64, usize, Option<f64>)> {
     let mut cfg = TrackerConfig::default();
     cfg.filter.particles = particles;
     let mut tracker = Tracker::new(ts.primitives.clone(), ts.body.clone(), ts.camera, cfg)?;
     tracker.process(Some(&ts.masks[0]))?;
+    let cpu0 = process_cpu_ns();
     let start = Instant::now();
     let mut n = 0;
     for m in &ts.masks[1..] {
@@ -314,6 +338,11 @@ fn track_fps(ts: &TrackScene, particles: usize, window: Duration) -> anyhow::Res
             break;
         }
     }
+    let wall = start.elapsed().as_secs_f64();
     anyhow::ensure!(n > 0, "{}: too few frames to time", ts.held_out);
-    Ok((n as f64 / start.elapsed().as_secs_f64(), n))
+    let cpu = match (cpu0, process_cpu_ns()) {
+        (Some(a), Some(b)) if b > a => Some((b - a) as f64 * 1e-9 / n as f64),
+        _ => None,
+    };
+    Ok((n as f64 / wall, n, cpu))
 }
