@@ -41,11 +41,12 @@ fn ninety_percent_variance_in_few_dims() {
         assert_eq!(p.activity, a);
         assert_eq!(p.provenance.heading_joint, "Hips");
         assert!(p.variance_kept() >= 0.9, "{a}: {}", p.variance_kept());
-        assert!((1..=20).contains(&p.dims), "{a}: {} dims", p.dims);
-        // One dimension fewer would not keep 90%.
+        assert!((3..=20).contains(&p.dims), "{a}: {} dims", p.dims);
+        // One dimension fewer would not keep 90%, unless the floor of
+        // `min_dims` (3) chose the count.
         let total: f64 = p.singular_values.iter().map(|s| s * s).sum();
         let fewer: f64 = p.singular_values[..p.dims - 1].iter().map(|s| s * s).sum();
-        assert!(fewer < 0.9 * total, "{a}");
+        assert!(p.dims == p.provenance.min_dims || fewer < 0.9 * total, "{a}");
         assert!(p.num_trajectories() >= 7, "{a}");
         assert!(primitives::own_reconstruction(p) < 10.0, "{a}");
     }

@@ -80,10 +80,17 @@ struct ProvMeta {
     segmentation: String,
     variance_target: f64,
     dims_requested: Option<usize>,
+    #[serde(default = "default_min_dims")]
+    min_dims: usize,
     points_per_trajectory: usize,
     up: String,
     heading_joint: String,
     start_heading: f64,
+}
+
+/// Sets written before `min_dims` was recorded used the plain variance rule.
+fn default_min_dims() -> usize {
+    1
 }
 
 fn skeleton_meta(s: &Skeleton) -> Vec<JointMeta> {
@@ -270,6 +277,7 @@ impl PrimitiveSet {
                     segmentation: pr.segmentation.to_string(),
                     variance_target: pr.variance_target,
                     dims_requested: pr.dims_requested,
+                    min_dims: pr.min_dims,
                     points_per_trajectory: pr.points_per_trajectory,
                     up: pr.up.name().to_string(),
                     heading_joint: pr.heading_joint.clone(),
@@ -334,6 +342,7 @@ impl PrimitiveSet {
                     .map_err(|e| Error::format(&path, e.to_string()))?,
                 variance_target: pv.variance_target,
                 dims_requested: pv.dims_requested,
+                min_dims: pv.min_dims,
                 points_per_trajectory: pv.points_per_trajectory,
                 up: Axis::from_name(&pv.up)
                     .ok_or_else(|| Error::format(&path, format!("up axis {:?}", pv.up)))?,

@@ -18,6 +18,9 @@ use crate::bvh::{Bvh, Skeleton};
 use crate::error::{Error, Result};
 use crate::math::Axis;
 
+/// Default of [`LearnConfig::min_dims`].
+pub const DEFAULT_MIN_DIMS: usize = 3;
+
 /// Settings for learning primitives. Defaults are what the project's
 /// measurements use.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,6 +31,10 @@ pub struct LearnConfig {
     pub variance: f64,
     /// Fixed latent dimension; overrides `variance` when set. Default: none.
     pub dims: Option<usize>,
+    /// Fewest dimensions the variance rule may choose. Default: 3: a one- or
+    /// two-dimensional space leaves the motion model's noise across the
+    /// trajectory no room, and every performance collapses onto one curve.
+    pub min_dims: usize,
     /// Points each trajectory is resampled to. Default: 100.
     pub points_per_trajectory: usize,
     /// Vertical world axis. Default: y.
@@ -40,6 +47,7 @@ impl Default for LearnConfig {
             segmentation: Segmentation::Auto,
             variance: 0.9,
             dims: None,
+            min_dims: DEFAULT_MIN_DIMS,
             points_per_trajectory: 100,
             up: Axis::Y,
         }
@@ -223,7 +231,9 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
     let r = n.min(d);
     let k = match config.dims {
         Some(k) => k.min(r),
-        None => dims_for_variance(&singular_values, config.variance),
+        None => dims_for_variance(&singular_values, config.variance)
+            .max(config.min_dims)
+            .min(r),
     };
     let basis: Vec<f64> = (0..d)
         .flat_map(|i| (0..k).map(move |j| (i, j)))
@@ -255,6 +265,7 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
             segmentation: config.segmentation,
             variance_target: config.variance,
             dims_requested: config.dims,
+            min_dims: config.min_dims,
             points_per_trajectory: np,
             up: config.up,
             heading_joint: skeleton.joints[ex.heading_joint()].name.clone(),

@@ -27,7 +27,7 @@ mod trajectory;
 
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
-pub use learn::{LearnConfig, Take, learn_primitive, learn_set};
+pub use learn::{DEFAULT_MIN_DIMS, LearnConfig, Take, learn_primitive, learn_set};
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
@@ -52,6 +52,8 @@ pub struct Provenance {
     pub variance_target: f64,
     /// Dimension requested explicitly, if any (overrides the variance target).
     pub dims_requested: Option<usize>,
+    /// Fewest dimensions the variance rule could choose.
+    pub min_dims: usize,
     /// Points per trajectory after resampling.
     pub points_per_trajectory: usize,
     /// Vertical world axis used for heading normalization.

@@ -73,6 +73,10 @@ pub struct LearnArgs {
     /// Fixed latent dimension (overrides --variance).
     #[arg(long)]
     pub dims: Option<usize>,
+    /// Fewest dimensions --variance may choose (room for the motion model's
+    /// noise across trajectories).
+    #[arg(long, default_value_t = primtrack::primitives::DEFAULT_MIN_DIMS)]
+    pub min_dims: usize,
     /// Points each trajectory is resampled to.
     #[arg(long, default_value_t = 100)]
     pub points: usize,

@@ -24,6 +24,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         segmentation: a.segment.parse()?,
         variance: a.variance,
         dims: a.dims,
+        min_dims: a.min_dims,
         points_per_trajectory: a.points,
         up: Axis::from_name(&a.up)
             .with_context(|| format!("--up {:?}: expected x, y or z", a.up))?,
