@@ -17,6 +17,15 @@
 //! The best particle over all filters gives the pose: its joint angles with
 //! the placement written into the root's channels, a plain BVH frame of the
 //! primitives' skeleton.
+//!
+//! Each primitive's trajectories start at its own heading
+//! ([`crate::primitives::Provenance::start_heading`], chosen per primitive to
+//! avoid gimbal lock), so decoded poses of different primitives face
+//! different ways. The tracker turns every primitive's poses by its start
+//! heading's difference from the first primitive's ([`Tracker::decode`]), so
+//! one placement heading means the same facing for all of them; otherwise a
+//! primitive that faces away renders the mirror image of the motion (a
+//! right-hand raise seen from behind looks like a left-hand raise).
 
 pub mod placement;
 
@@ -123,6 +132,7 @@ pub struct TrackFrame {
 struct ParticleScorer<'a> {
     primitive: &'a Primitive,
     root: &'a RootChannels,
+    /// The placement with the primitive's heading offset added.
     placement: Placement,
     body: &'a BodyModel,
     camera: &'a Camera,
@@ -158,6 +168,9 @@ impl Likelihood for ParticleScorer<'_> {
 /// The tracker's state between frames.
 pub struct Tracker {
     primitives: Vec<Arc<Primitive>>,
+    /// Turn (radians about the up axis) that makes each primitive's decoded
+    /// poses face as the first primitive's do.
+    heading_offsets: Vec<f64>,
     names: Vec<String>,
     skeleton: Skeleton,
     root: RootChannels,
@@ -192,6 +205,11 @@ impl Tracker {
         let root = RootChannels::new(&skeleton, up)?;
         let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
+        let h0 = primitives[0].provenance.start_heading;
+        let heading_offsets = primitives
+            .iter()
+            .map(|p| h0 - p.provenance.start_heading)
+            .collect();
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?;
@@ -199,6 +217,7 @@ impl Tracker {
         let scratch_mask = Mask::new(camera.width(), camera.height());
         Ok(Tracker {
             primitives,
+            heading_offsets,
             names,
             skeleton,
             root,
@@ -239,6 +258,19 @@ impl Tracker {
     /// The primitives.
     pub fn primitives(&self) -> &[Arc<Primitive>] {
         &self.primitives
+    }
+
+    /// Decodes latent point `z` of primitive `k` into an unplaced frame
+    /// (root at the skeleton's offset), turned to face as the first
+    /// primitive's poses do; [`placement::RootChannels::apply`] then places
+    /// it. `frame` must hold the skeleton's channel count.
+    pub fn decode(&self, k: usize, z: &[f64], frame: &mut [f64]) {
+        self.primitives[k].frame_from_latent(z, frame);
+        let turn = Placement {
+            position: self.root.position(frame),
+            heading: self.heading_offsets[k],
+        };
+        self.root.apply(&turn, frame);
     }
 
     /// The filter bank (for inspecting particles).
@@ -313,7 +345,7 @@ impl Tracker {
             .ok_or_else(|| Error::invalid("filter bank has no best particle"))?
             .to_vec();
         let mut unplaced = vec![0.0; self.skeleton.num_channels()];
-        self.primitives[best_k].frame_from_latent(&latent, &mut unplaced);
+        self.decode(best_k, &latent, &mut unplaced);
 
         // 3. Alternate: place the new best pose.
         let (placement, log_l) = if self.config.alternate {
@@ -444,10 +476,15 @@ impl Tracker {
             .primitives
             .iter()
             .zip(self.work.iter_mut())
-            .map(|(p, work)| ParticleScorer {
+            .zip(&self.heading_offsets)
+            .map(|((p, work), &turn)| ParticleScorer {
                 primitive: p,
                 root: &self.root,
-                placement,
+                // Turning by the offset, then by the heading, is one turn.
+                placement: Placement {
+                    heading: placement.heading + turn,
+                    ..placement
+                },
                 body: &self.body,
                 camera: &self.camera,
                 observation: obs,

@@ -373,9 +373,8 @@ fn overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> anyhow::Result
             )?;
             for (k, f) in tracker.bank().filters().iter().enumerate() {
                 let Some(z) = f.best_point() else { continue };
-                let p = &tracker.primitives()[k];
                 let mut frame = vec![0.0; sk.num_channels()];
-                p.frame_from_latent(z, &mut frame);
+                tracker.decode(k, z, &mut frame);
                 root.apply(&pl, &mut frame);
                 let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
                 let bright = if Some(k) == t.activity.activity {
