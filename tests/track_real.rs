@@ -1,0 +1,430 @@
+//! The tracker on the real Bandai takes: primitives learned from
+//! `normal_001..007` of the six arm activities, held-out takes `normal_008..010`
+//! rendered as 320x240 silhouettes through the `front` camera (as
+//! `primtrack synth` renders them) and tracked with the default settings.
+//!
+//! `cargo test --release --test track_real -- --nocapture` prints the tables;
+//! `-- --ignored --nocapture` adds the comparison without `alternate`.
+
+mod common;
+
+use glam::DVec3;
+use primtrack::body::BodyModel;
+use primtrack::bvh::{self, Bvh};
+use primtrack::camera::{Camera, Preset};
+use primtrack::imgproc::Mask;
+use primtrack::kinematics::forward_kinematics;
+use primtrack::primitives::{self, LearnConfig, PrimitiveSet, Take};
+use primtrack::render::Renderer;
+use primtrack::tracker::{TrackFrame, Tracker, TrackerConfig};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+const ACTIVITIES: [&str; 6] = [
+    "wave-left-hand",
+    "wave-right-hand",
+    "wave-both-hands",
+    "raise-up-left-hand",
+    "raise-up-right-hand",
+    "raise-up-both-hands",
+];
+const HELD_OUT: [usize; 3] = [8, 9, 10];
+/// One second at the takes' 30 fps.
+const SECOND: usize = 30;
+/// Cross-fade between files, as `primtrack synth`'s default.
+const BLEND: usize = 10;
+
+fn take_path(dir: &Path, activity: &str, i: usize) -> PathBuf {
+    dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
+}
+
+/// Primitives of the six activities from takes 001..007 (shared by the tests).
+fn learned() -> Option<(&'static PrimitiveSet, PathBuf)> {
+    static SET: OnceLock<PrimitiveSet> = OnceLock::new();
+    let dir = common::data_dir()?;
+    let set = SET.get_or_init(|| {
+        let mut takes = Vec::new();
+        for a in ACTIVITIES {
+            for i in 1..=7 {
+                let path = take_path(&dir, a, i);
+                takes.push(Take {
+                    activity: a.to_string(),
+                    source: path.display().to_string(),
+                    bvh: bvh::read(&path).unwrap(),
+                });
+            }
+        }
+        primitives::learn_set(&takes, &LearnConfig::default()).unwrap()
+    });
+    Some((set, dir))
+}
+
+/// Rendered silhouettes with their ground truth.
+struct Rendered {
+    masks: Vec<Option<Mask>>,
+    activities: Vec<String>,
+    joints: Vec<Vec<DVec3>>,
+    camera: Camera,
+    body: BodyModel,
+    names: Vec<String>,
+}
+
+/// The files played one after another (with `synth`'s cross-fade), rendered
+/// at 320x240 through the `front` preset placed by the first frame.
+fn render(files: &[PathBuf]) -> Rendered {
+    let takes: Vec<(PathBuf, Bvh)> = files
+        .iter()
+        .map(|f| (f.clone(), bvh::read(f).unwrap()))
+        .collect();
+    let seq = primtrack::synth::build_sequence(&takes, BLEND, 1).unwrap();
+    let sk = &seq.skeleton;
+    let body = BodyModel::new(sk);
+    let p0 = forward_kinematics(sk, &seq.frames[0]);
+    let subject = primtrack::scene::subject_of(sk, &body, &p0).unwrap();
+    let camera = Camera::preset(Preset::Front, &subject, 320, 240).unwrap();
+    let mut renderer = Renderer::new();
+    let (mut masks, mut joints) = (Vec::new(), Vec::new());
+    for f in &seq.frames {
+        let p = forward_kinematics(sk, f);
+        masks.push(Some(renderer.render(&body, &p, &camera).unwrap()));
+        joints.push(p.positions);
+    }
+    Rendered {
+        masks,
+        activities: seq.activities,
+        joints,
+        camera,
+        body,
+        names: sk.joints.iter().map(|j| j.name.clone()).collect(),
+    }
+}
+
+fn track(set: &PrimitiveSet, r: &Rendered, cfg: &TrackerConfig) -> Vec<TrackFrame> {
+    let mut t = Tracker::new(set.clone(), r.body.clone(), r.camera, cfg.clone()).unwrap();
+    r.masks
+        .iter()
+        .map(|m| t.process(m.as_ref()).unwrap())
+        .collect()
+}
+
+/// Joints scored: all but the rig root (`joint_Root`, which stays at the
+/// origin in the data while the tracker carries the placement on it) and
+/// the hips (the reference, error 0 by construction).
+fn scored_joints(names: &[String]) -> (usize, Vec<usize>) {
+    let hips = names.iter().position(|n| n == "Hips").unwrap();
+    let rest = (0..names.len())
+        .filter(|&i| i != hips && names[i] != "joint_Root")
+        .collect();
+    (hips, rest)
+}
+
+/// Mean distance between hips-relative joints (world units, cm here).
+fn root_relative_error(truth: &[DVec3], got: &[DVec3], hips: usize, joints: &[usize]) -> f64 {
+    let sum: f64 = joints
+        .iter()
+        .map(|&j| ((truth[j] - truth[hips]) - (got[j] - got[hips])).length())
+        .sum();
+    sum / joints.len() as f64
+}
+
+/// Mean distance after the rigid motion (rotation and translation) that best
+/// maps `got` onto `truth` (Kabsch, by SVD of the 3x3 cross-covariance).
+fn procrustes_error(truth: &[DVec3], got: &[DVec3], joints: &[usize]) -> f64 {
+    let n = joints.len() as f64;
+    let ct = joints.iter().map(|&j| truth[j]).sum::<DVec3>() / n;
+    let cg = joints.iter().map(|&j| got[j]).sum::<DVec3>() / n;
+    let mut h = [[0.0f64; 3]; 3];
+    for &j in joints {
+        let (a, b) = ((got[j] - cg).to_array(), (truth[j] - ct).to_array());
+        for (r, row) in h.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += a[r] * b[c];
+            }
+        }
+    }
+    let svd = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c])
+        .svd()
+        .unwrap();
+    let (u, v) = (svd.U(), svd.V());
+    let m = |a: faer::MatRef<'_, f64>| {
+        glam::DMat3::from_cols_array_2d(&[
+            [a[(0, 0)], a[(1, 0)], a[(2, 0)]],
+            [a[(0, 1)], a[(1, 1)], a[(2, 1)]],
+            [a[(0, 2)], a[(1, 2)], a[(2, 2)]],
+        ])
+    };
+    let (u, v) = (m(u), m(v));
+    let d = (v * u.transpose()).determinant().signum();
+    let rot = v * glam::DMat3::from_diagonal(DVec3::new(1.0, 1.0, d)) * u.transpose();
+    let sum: f64 = joints
+        .iter()
+        .map(|&j| (rot * (got[j] - cg) + ct - truth[j]).length())
+        .sum();
+    sum / n
+}
+
+/// Figures of one tracked take, over its frames after the first second.
+#[derive(Debug, Clone, Copy, Default)]
+struct Score {
+    frames: usize,
+    right_a: usize,
+    right_b: usize,
+    joint_cm: f64,
+    procrustes_cm: f64,
+    /// Frames on which method (a) chose each primitive.
+    chosen_a: [usize; ACTIVITIES.len()],
+}
+
+impl Score {
+    fn add(&mut self, o: &Score) {
+        self.frames += o.frames;
+        self.right_a += o.right_a;
+        self.right_b += o.right_b;
+        self.joint_cm += o.joint_cm;
+        self.procrustes_cm += o.procrustes_cm;
+        for (a, b) in self.chosen_a.iter_mut().zip(o.chosen_a) {
+            *a += b;
+        }
+    }
+    fn acc_a(&self) -> f64 {
+        self.right_a as f64 / self.frames as f64
+    }
+    fn acc_b(&self) -> f64 {
+        self.right_b as f64 / self.frames as f64
+    }
+    fn joint(&self) -> f64 {
+        self.joint_cm / self.frames as f64
+    }
+    fn procrustes(&self) -> f64 {
+        self.procrustes_cm / self.frames as f64
+    }
+}
+
+fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
+    let (hips, joints) = scored_joints(&r.names);
+    let mut s = Score::default();
+    for (i, o) in out.iter().enumerate().skip(SECOND) {
+        s.frames += 1;
+        let truth = &r.activities[i];
+        let is = |k: Option<usize>| k.is_some_and(|k| &activities[k] == truth);
+        s.right_a += is(o.activity.activity) as usize;
+        s.right_b += is(o.activity.progress_activity) as usize;
+        if let Some(k) = o.activity.activity {
+            s.chosen_a[k] += 1;
+        }
+        assert!(o.person, "frame {i}: person lost");
+        s.joint_cm += root_relative_error(&r.joints[i], &o.joints, hips, &joints);
+        s.procrustes_cm += procrustes_error(&r.joints[i], &o.joints, &joints);
+    }
+    s
+}
+
+/// Scores per activity (summed over its held-out takes), one run per take.
+fn held_out(set: &PrimitiveSet, dir: &Path, cfg: &TrackerConfig) -> Vec<Score> {
+    let runs: Vec<(usize, usize)> = (0..ACTIVITIES.len())
+        .flat_map(|a| HELD_OUT.map(|t| (a, t)))
+        .collect();
+    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let scores: Vec<(usize, Score)> = runs
+        .par_iter()
+        .map(|&(a, t)| {
+            let r = render(&[take_path(dir, ACTIVITIES[a], t)]);
+            (a, score(&r, &track(set, &r, cfg), &names))
+        })
+        .collect();
+    let mut per = vec![Score::default(); ACTIVITIES.len()];
+    for (a, s) in &scores {
+        per[*a].add(s);
+    }
+    per
+}
+
+fn print_table(title: &str, per: &[Score]) -> Score {
+    println!("\n{title}");
+    println!(
+        "{:<22} {:>6} {:>8} {:>8} {:>10} {:>14}   method (a) chose (frames, in the order of the rows)",
+        "activity", "frames", "acc (a)", "acc (b)", "joint cm", "procrustes cm"
+    );
+    let mut all = Score::default();
+    for (a, s) in ACTIVITIES.iter().zip(per) {
+        all.add(s);
+        println!(
+            "{a:<22} {:>6} {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}   {:?}",
+            s.frames,
+            100.0 * s.acc_a(),
+            100.0 * s.acc_b(),
+            s.joint(),
+            s.procrustes(),
+            s.chosen_a
+        );
+    }
+    println!(
+        "{:<22} {:>6} {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}",
+        "all",
+        all.frames,
+        100.0 * all.acc_a(),
+        100.0 * all.acc_b(),
+        all.joint(),
+        all.procrustes()
+    );
+    all
+}
+
+#[test]
+fn held_out_takes_one_per_run() {
+    let Some((set, dir)) = learned() else { return };
+    let per = held_out(set, &dir, &TrackerConfig::default());
+    let all = print_table(
+        "held-out takes normal_008..010, 320x240 front, default TrackerConfig, after the first second",
+        &per,
+    );
+    // Thresholds the tracker reaches (see the printed table). Method (a)
+    // reaches 90% on the waves only: the raise-ups are mostly taken for the
+    // wave of the same arm, which starts with the same raise.
+    for (a, s) in ACTIVITIES.iter().zip(&per) {
+        assert!(s.frames >= 60, "{a}: {} frames", s.frames);
+        if a.starts_with("wave") {
+            assert!(s.acc_a() >= 0.9, "{a}: method (a) {}", s.acc_a());
+        }
+        assert!(s.joint() < 8.0, "{a}: joint error {} cm", s.joint());
+        assert!(s.procrustes() < 3.5, "{a}: {} cm", s.procrustes());
+    }
+    assert!(all.acc_a() >= 0.85, "method (a) {}", all.acc_a());
+    assert!(all.joint() < 7.0, "mean joint error {} cm", all.joint());
+}
+
+/// Regression: each primitive's trajectories start at its own heading, so
+/// without the tracker's per-primitive turn the raise-up-right-hand
+/// primitive faced away from the camera and rendered the mirror image of
+/// its motion (a left-hand raise).
+#[test]
+fn every_primitive_decodes_facing_the_same_way() {
+    let Some((set, dir)) = learned() else { return };
+    let r = render(&[take_path(&dir, ACTIVITIES[0], 8)]);
+    let t = Tracker::new(
+        set.clone(),
+        r.body.clone(),
+        r.camera,
+        TrackerConfig::default(),
+    )
+    .unwrap();
+    let sk = t.skeleton();
+    let facing = |k: usize| {
+        let p = &set.primitives[k];
+        let mut f = vec![0.0; sk.num_channels()];
+        t.decode(k, &vec![0.0; p.dims], &mut f);
+        primtrack::body::facing(sk, &forward_kinematics(sk, &f), DVec3::Y).unwrap()
+    };
+    let f0 = facing(0);
+    for (k, name) in ACTIVITIES.iter().enumerate() {
+        let a = primtrack::tracker::placement::signed_angle(f0, facing(k), DVec3::Y);
+        assert!(
+            a.abs() < 30f64.to_radians(),
+            "{name}: faces {} degrees off",
+            a.to_degrees()
+        );
+    }
+    // The primitives do start at different headings (else this test could
+    // not fail).
+    let h: Vec<f64> = set
+        .primitives
+        .iter()
+        .map(|p| p.provenance.start_heading)
+        .collect();
+    assert!(h.iter().any(|x| (x - h[0]).abs() > 1.0), "{h:?}");
+}
+
+#[test]
+#[ignore = "report only: runs the held-out takes again without `alternate`"]
+fn held_out_takes_without_alternate() {
+    let Some((set, dir)) = learned() else { return };
+    let cfg = TrackerConfig {
+        alternate: false,
+        ..TrackerConfig::default()
+    };
+    let per = held_out(set, &dir, &cfg);
+    print_table("the same without `alternate`", &per);
+}
+
+#[test]
+fn follows_changes_and_survives_a_gap() {
+    let Some((set, dir)) = learned() else { return };
+    let files = [
+        take_path(&dir, "wave-left-hand", 8),
+        take_path(&dir, "raise-up-right-hand", 8),
+        take_path(&dir, "wave-both-hands", 8),
+    ];
+    let mut r = render(&files);
+    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let changes: Vec<usize> = (1..r.activities.len())
+        .filter(|&i| r.activities[i] != r.activities[i - 1])
+        .collect();
+    assert_eq!(changes.len(), 2);
+    // The person leaves for 10 frames in the middle of the last activity.
+    let gap_start = (changes[1] + r.activities.len()) / 2;
+    let gap = gap_start..gap_start + 10;
+    for m in &mut r.masks[gap.clone()] {
+        *m = None;
+    }
+    let out = track(set, &r, &TrackerConfig::default());
+    let recognized = |i: usize, k: Option<usize>| k.is_some_and(|k| names[k] == r.activities[i]);
+    println!("\nthree activities in a row ({} frames)", out.len());
+    println!(
+        "{:<44} {:>6} {:>14} {:>14}",
+        "change", "frame", "delay (a)", "delay (b)"
+    );
+    let delay = |from: usize, b: bool| {
+        (from..out.len()).find(|&i| {
+            let a = &out[i].activity;
+            recognized(i, if b { a.progress_activity } else { a.activity })
+        })
+    };
+    let show = |d: Option<usize>, from: usize| match d {
+        Some(i) => format!("{} frames", i - from),
+        None => "never".to_string(),
+    };
+    let mut delays_a = Vec::new();
+    for &c in &changes {
+        let (da, db) = (delay(c, false), delay(c, true));
+        println!(
+            "{:<44} {c:>6} {:>14} {:>14}",
+            format!("{} -> {}", r.activities[c - 1], r.activities[c]),
+            show(da, c),
+            show(db, c)
+        );
+        delays_a.push(da.map(|i| i - c));
+    }
+    for o in &out[gap.clone()] {
+        assert!(!o.person);
+        assert_eq!(o.activity.activity, None);
+    }
+    let back = delay(gap.end, false);
+    let after: Vec<usize> = (gap.end..out.len()).collect();
+    let right_after = after
+        .iter()
+        .filter(|&&i| recognized(i, out[i].activity.activity))
+        .count();
+    println!(
+        "{:<44} {:>6} {:>14} {:>14}",
+        format!("10 empty frames, back to {}", r.activities[gap.end]),
+        gap.end,
+        show(back, gap.end),
+        show(delay(gap.end, true), gap.end)
+    );
+    println!(
+        "after the gap: method (a) right on {right_after} of {} frames",
+        after.len()
+    );
+    // Thresholds reached (see the printed table): every change within one
+    // second, and the activity back at once after the gap.
+    for (c, d) in changes.iter().zip(&delays_a) {
+        assert!(d.is_some_and(|d| d <= SECOND), "change at {c}: {d:?}");
+    }
+    assert!(back.is_some_and(|d| d - gap.end <= SECOND), "{back:?}");
+    assert!(
+        right_after * 10 >= after.len() * 9,
+        "{right_after} of {}",
+        after.len()
+    );
+}
