@@ -18,7 +18,6 @@ use primtrack::kinematics::forward_kinematics;
 use primtrack::output::jsonl;
 use primtrack::particle::resample::Resampling;
 use primtrack::primitives::PrimitiveSet;
-use primtrack::render::Renderer;
 use primtrack::tracker::{TrackFrame, Tracker, TrackerConfig};
 use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
 use std::io::Write;
@@ -338,70 +337,10 @@ fn write_frame(
     }
     out.motion.push(&out.last_pose)?;
     if let Some(dir) = &out.overlays {
-        let img = overlay(tracker, t, observed)?;
+        let img = primtrack::output::overlay::track_overlay(tracker, t, observed)?;
         img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
     }
     Ok(())
-}
-
-/// Observed silhouette (grey), the best pose's silhouette (red tint) and
-/// skeleton, and below, a panel per primitive with its filter's best pose.
-fn overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> anyhow::Result<RgbFrame> {
-    let cam = tracker.camera();
-    let sk = tracker.skeleton();
-    let (w, h) = (observed.width, observed.height);
-    let n = tracker.primitives().len().max(1);
-    let panel_w = (w / n).max(1);
-    let panel_h = (h * panel_w / w).max(1);
-    let mut img = RgbFrame::new(w, h + panel_h);
-    let mut renderer = Renderer::new();
-    if t.person {
-        let pose = forward_kinematics(sk, &t.channels);
-        let best = renderer.render(tracker.body(), &pose, cam)?;
-        let top = primtrack::synth::overlay(observed, sk, &pose, cam);
-        img.data[..w * h * 3].copy_from_slice(&top.data);
-        for (i, &b) in best.data.iter().enumerate() {
-            if b != 0 {
-                let px = &mut img.data[i * 3..i * 3 + 3];
-                px[0] = px[0].saturating_add(90);
-            }
-        }
-        if let Some(pl) = t.placement {
-            let root = primtrack::tracker::placement::RootChannels::new(
-                sk,
-                tracker.primitives()[0].provenance.up,
-            )?;
-            for (k, f) in tracker.bank().filters().iter().enumerate() {
-                let Some(z) = f.best_point() else { continue };
-                let p = &tracker.primitives()[k];
-                let mut frame = vec![0.0; sk.num_channels()];
-                p.frame_from_latent(z, &mut frame);
-                root.apply(&pl, &mut frame);
-                let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
-                let bright = if Some(k) == t.activity.activity {
-                    255
-                } else {
-                    150
-                };
-                for y in 0..panel_h {
-                    for x in 0..panel_w {
-                        let sx = x * w / panel_w;
-                        let sy = y * h / panel_h;
-                        if m.get(sx, sy) != 0 {
-                            let i = ((h + y) * w + k * panel_w + x) * 3;
-                            img.data[i..i + 3].copy_from_slice(&[bright / 2, bright, bright / 2]);
-                        }
-                    }
-                }
-            }
-        }
-    } else {
-        for (i, &m) in observed.data.iter().enumerate() {
-            let g = if m != 0 { 110 } else { 0 };
-            img.data[i * 3..i * 3 + 3].copy_from_slice(&[g, g, g]);
-        }
-    }
-    Ok(img)
 }
 
 /// Counts for the closing summary.
