@@ -30,6 +30,7 @@
 //! - [`activity`] turns the filters' likelihoods and progress into a
 //!   recognized activity per frame, by two methods.
 //! - [`tracker`] puts them together: silhouettes in, pose and activity out.
+//! - [`demo`] runs the whole job on generated motion and scores it.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod activity;
@@ -38,6 +39,7 @@ pub mod body;
 pub mod bvh;
 pub mod camera;
 pub mod datasets;
+pub mod demo;
 pub mod error;
 pub mod fsio;
 pub mod imgproc;

@@ -35,6 +35,18 @@ pub fn fk_line(frame: usize, names: &[String], positions: &[DVec3]) -> String {
     s
 }
 
+/// The `{"frame": i, "activity": "...", "joints": {...}}` line of a
+/// synthetic sequence's `truth.jsonl`, without newline.
+pub fn truth_line(frame: usize, activity: &str, names: &[String], positions: &[DVec3]) -> String {
+    let mut s = String::with_capacity(96 + names.len() * 48);
+    let _ = write!(s, "{{\"frame\": {frame}, \"activity\": ");
+    push_json_string(&mut s, activity);
+    s.push_str(", \"joints\": ");
+    push_joints_object(&mut s, names, positions);
+    s.push('}');
+    s
+}
+
 /// One line of a joints file, as read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointsRecord {
@@ -148,4 +160,24 @@ pub fn track_line(
         likelihood.map(num).unwrap_or_else(|| "null".to_string())
     );
     s
+}
+
+/// [`track_line`] for a tracked frame: `names` are the primitives' activity
+/// names (in the tracker's order), `joint_names` the skeleton's joints.
+pub fn track_frame_line(
+    t: &crate::tracker::TrackFrame,
+    names: &[String],
+    joint_names: &[String],
+) -> String {
+    let name = |k: Option<usize>| k.and_then(|k| names.get(k)).map(String::as_str);
+    track_line(
+        t.frame,
+        name(t.activity.activity),
+        names,
+        &t.activity.probabilities,
+        &t.activity.progress,
+        name(t.activity.progress_activity),
+        t.person.then_some((joint_names, t.joints.as_slice())),
+        t.person.then_some(t.likelihood),
+    )
 }

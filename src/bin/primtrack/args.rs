@@ -31,6 +31,8 @@ pub enum Command {
     Track(Box<TrackArgs>),
     /// Extract silhouettes (white person on black PNGs) from a video or image sequence.
     Silhouette(Box<SilhouetteArgs>),
+    /// Run the whole job on built-in generated motion: learn, render, track, report.
+    Demo(DemoArgs),
 }
 
 /// `primtrack info`.
@@ -287,4 +289,21 @@ pub struct TrackArgs {
     /// Frames with fewer foreground pixels count as empty.
     #[arg(long, default_value_t = 20)]
     pub min_pixels: usize,
+}
+
+/// `primtrack demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Output folder (replaced if it holds an earlier demo's output).
+    #[arg(long, default_value = "demo-out")]
+    pub out: PathBuf,
+    /// Seed of every random draw (take styles and tracking).
+    #[arg(long, default_value_t = primtrack::demo::DEFAULT_SEED)]
+    pub seed: u64,
+    /// A shorter run: three activities of 2 s each.
+    #[arg(long)]
+    pub quick: bool,
+    /// Particles per primitive (default 100).
+    #[arg(long)]
+    pub particles: Option<usize>,
 }

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 mod bench;
+mod demo;
 mod fk;
 mod info;
 mod learn;
@@ -22,5 +23,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Track(a) => track::run(*a),
         Command::Silhouette(a) => silhouette::run(*a),
+        Command::Demo(a) => demo::run(a),
     }
 }

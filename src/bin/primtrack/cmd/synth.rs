@@ -9,7 +9,6 @@ use primtrack::kinematics::{Pose, forward_kinematics_into};
 use primtrack::output::jsonl;
 use primtrack::render::Renderer;
 use primtrack::{bvh, fsio::AtomicFile, scene::subject_of, synth};
-use std::fmt::Write as _;
 use std::io::Write as _;
 
 /// Parses `WxH`.
@@ -84,7 +83,6 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();
     let mut renderer = Renderer::new();
     let mut mask = Mask::new(camera.width(), camera.height());
-    let mut line = String::new();
     for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
         forward_kinematics_into(sk, frame, &mut pose);
         renderer
@@ -102,12 +100,7 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         if a.overlay {
             synth::overlay(&mask, sk, &pose, &camera).write_png(&ov_dir.join(&name))?;
         }
-        line.clear();
-        let _ = write!(line, "{{\"frame\": {i}, \"activity\": ");
-        jsonl::push_json_string(&mut line, activity);
-        line.push_str(", \"joints\": ");
-        jsonl::push_joints_object(&mut line, &names, &pose.positions);
-        line.push('}');
+        let line = jsonl::truth_line(i, activity, &names, &pose.positions);
         writeln!(truth, "{line}").map_err(|e| primtrack::Error::io(&truth_path, e))?;
     }
     truth.commit()?;

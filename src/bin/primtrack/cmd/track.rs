@@ -313,18 +313,7 @@ fn write_frame(
         .iter()
         .map(|j| j.name.clone())
         .collect();
-    let name = |k: Option<usize>| k.map(|k| names[k].as_str());
-    let line = jsonl::track_line(
-        t.frame,
-        name(t.activity.activity),
-        names,
-        &t.activity.probabilities,
-        &t.activity.progress,
-        name(t.activity.progress_activity),
-        t.person
-            .then_some((joint_names.as_slice(), t.joints.as_slice())),
-        t.person.then_some(t.likelihood),
-    );
+    let line = jsonl::track_frame_line(t, names, &joint_names);
     writeln!(out.frames, "{line}")
         .and_then(|_| out.frames.flush())
         .with_context(|| out.frames_path.display().to_string())?;
