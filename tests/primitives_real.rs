@@ -46,7 +46,10 @@ fn ninety_percent_variance_in_few_dims() {
         // `min_dims` (3) chose the count.
         let total: f64 = p.singular_values.iter().map(|s| s * s).sum();
         let fewer: f64 = p.singular_values[..p.dims - 1].iter().map(|s| s * s).sum();
-        assert!(p.dims == p.provenance.min_dims || fewer < 0.9 * total, "{a}");
+        assert!(
+            p.dims == p.provenance.min_dims || fewer < 0.9 * total,
+            "{a}"
+        );
         assert!(p.num_trajectories() >= 7, "{a}");
         assert!(primitives::own_reconstruction(p) < 10.0, "{a}");
     }
