@@ -2,15 +2,9 @@
 //! messages on bad input, and the files written.
 
 use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn primtrack(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run primtrack")
-}
+use common::primtrack;
 
 fn fixture() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

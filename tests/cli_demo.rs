@@ -2,24 +2,9 @@
 //! written, the report's figures are finite and good enough, the run is
 //! reproducible, and a folder that is not an earlier demo's is left alone.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn primtrack(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run primtrack")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use common::{ok, primtrack};
 
 fn number(v: &serde_json::Value, path: &[&str]) -> f64 {
     let mut x = v;

@@ -3,23 +3,9 @@
 
 use primtrack::parametric::{Activity, take};
 use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn primtrack(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run primtrack")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use common::{ok, primtrack};
 
 /// Writes takes, learns primitives and renders a two-activity test sequence.
 fn setup(dir: &Path) {

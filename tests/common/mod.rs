@@ -80,3 +80,21 @@ pub fn ffmpeg_available() -> bool {
     }
     ok
 }
+
+/// Runs the real `primtrack` binary with `args` in folder `dir`.
+pub fn primtrack(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_primtrack"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run primtrack")
+}
+
+/// Asserts that a run succeeded, showing its stderr otherwise.
+pub fn ok(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
