@@ -130,3 +130,23 @@ fn every_subcommand_has_help() {
         assert!(String::from_utf8(out.stdout).unwrap().contains("Usage:"));
     }
 }
+
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    // The reader goes away before the output is written (`info ... | head`).
+    let dir = tempfile::tempdir().unwrap();
+    for _ in 0..5 {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_primtrack"))
+            .args(["info", &fixture()])
+            .current_dir(dir.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.status.success(), "{err}");
+    }
+}
