@@ -4,32 +4,15 @@ mod common;
 
 use primtrack::bvh::{self, Bvh, Motion};
 use primtrack::datasets::BANDAI_ACTIVITIES as ACTIVITIES;
-use primtrack::primitives::{self, LearnConfig, PrimitiveSet, Take};
-use std::path::{Path, PathBuf};
+use primtrack::primitives::{self, PrimitiveSet};
+use std::path::PathBuf;
 use std::sync::OnceLock;
-
-fn take_path(dir: &Path, activity: &str, i: usize) -> PathBuf {
-    dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
-}
 
 /// The set learned from takes 001..007 of the ten activities (shared).
 fn learned() -> Option<(&'static PrimitiveSet, PathBuf)> {
     static SET: OnceLock<PrimitiveSet> = OnceLock::new();
     let dir = common::data_dir()?;
-    let set = SET.get_or_init(|| {
-        let mut takes = Vec::new();
-        for a in ACTIVITIES {
-            for i in 1..=7 {
-                let path = take_path(&dir, a, i);
-                takes.push(Take {
-                    activity: a.to_string(),
-                    source: path.display().to_string(),
-                    bvh: bvh::read(&path).unwrap(),
-                });
-            }
-        }
-        primitives::learn_set(&takes, &LearnConfig::default()).unwrap()
-    });
+    let set = SET.get_or_init(|| common::learn_bandai(&dir, &ACTIVITIES, 1..=7));
     Some((set, dir))
 }
 
@@ -104,7 +87,7 @@ fn held_out_takes_are_closest_to_their_own_primitive() {
         let mut wins = vec![0usize; n];
         let mut frames = 0;
         for i in 8..=10 {
-            let take = bvh::read(take_path(&dir, a, i)).unwrap();
+            let take = bvh::read(common::bandai_take(&dir, a, i)).unwrap();
             let proj = primitives::project(set, &take.skeleton, &take.motion).unwrap();
             for (e, p) in err.iter_mut().zip(&proj) {
                 *e += p.frames.iter().map(|f| f.angle_error_deg).sum::<f64>();

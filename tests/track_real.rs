@@ -14,7 +14,7 @@ use primtrack::bvh::{self, Bvh};
 use primtrack::camera::{Camera, Preset};
 use primtrack::imgproc::Mask;
 use primtrack::kinematics::forward_kinematics;
-use primtrack::primitives::{self, LearnConfig, PrimitiveSet, Take};
+use primtrack::primitives::PrimitiveSet;
 use primtrack::render::Renderer;
 use primtrack::tracker::{TrackFrame, Tracker, TrackerConfig};
 use rayon::prelude::*;
@@ -35,28 +35,11 @@ const SECOND: usize = 30;
 /// Cross-fade between files, as `primtrack synth`'s default.
 const BLEND: usize = 10;
 
-fn take_path(dir: &Path, activity: &str, i: usize) -> PathBuf {
-    dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
-}
-
 /// Primitives of the six activities from takes 001..007 (shared by the tests).
 fn learned() -> Option<(&'static PrimitiveSet, PathBuf)> {
     static SET: OnceLock<PrimitiveSet> = OnceLock::new();
     let dir = common::data_dir()?;
-    let set = SET.get_or_init(|| {
-        let mut takes = Vec::new();
-        for a in ACTIVITIES {
-            for i in 1..=7 {
-                let path = take_path(&dir, a, i);
-                takes.push(Take {
-                    activity: a.to_string(),
-                    source: path.display().to_string(),
-                    bvh: bvh::read(&path).unwrap(),
-                });
-            }
-        }
-        primitives::learn_set(&takes, &LearnConfig::default()).unwrap()
-    });
+    let set = SET.get_or_init(|| common::learn_bandai(&dir, &ACTIVITIES, 1..=7));
     Some((set, dir))
 }
 
@@ -229,7 +212,7 @@ fn held_out(set: &PrimitiveSet, dir: &Path, cfg: &TrackerConfig) -> Vec<Score> {
     let scores: Vec<(usize, Score)> = runs
         .par_iter()
         .map(|&(a, t)| {
-            let r = render(&[take_path(dir, ACTIVITIES[a], t)]);
+            let r = render(&[common::bandai_take(dir, ACTIVITIES[a], t)]);
             (a, score(&r, &track(set, &r, cfg), &names))
         })
         .collect();
@@ -301,7 +284,7 @@ fn held_out_takes_one_per_run() {
 #[test]
 fn every_primitive_decodes_facing_the_same_way() {
     let Some((set, dir)) = learned() else { return };
-    let r = render(&[take_path(&dir, ACTIVITIES[0], 8)]);
+    let r = render(&[common::bandai_take(&dir, ACTIVITIES[0], 8)]);
     let t = Tracker::new(
         set.clone(),
         r.body.clone(),
@@ -351,9 +334,9 @@ fn held_out_takes_without_alternate() {
 fn follows_changes_and_survives_a_gap() {
     let Some((set, dir)) = learned() else { return };
     let files = [
-        take_path(&dir, "wave-left-hand", 8),
-        take_path(&dir, "raise-up-right-hand", 8),
-        take_path(&dir, "wave-both-hands", 8),
+        common::bandai_take(&dir, "wave-left-hand", 8),
+        common::bandai_take(&dir, "raise-up-right-hand", 8),
+        common::bandai_take(&dir, "wave-both-hands", 8),
     ];
     let mut r = render(&files);
     let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();

@@ -98,3 +98,29 @@ pub fn ok(out: &std::process::Output) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Path of Bandai take `i` (1-based) of `activity`, style `normal`.
+pub fn bandai_take(dir: &std::path::Path, activity: &str, i: usize) -> PathBuf {
+    dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
+}
+
+/// Primitives learned with the default settings from `normal` takes
+/// `takes` of each of `activities`.
+pub fn learn_bandai(
+    dir: &std::path::Path,
+    activities: &[&str],
+    takes: std::ops::RangeInclusive<usize>,
+) -> primtrack::primitives::PrimitiveSet {
+    let mut all = Vec::new();
+    for a in activities {
+        for i in takes.clone() {
+            let path = bandai_take(dir, a, i);
+            all.push(primtrack::primitives::Take {
+                activity: a.to_string(),
+                source: path.display().to_string(),
+                bvh: primtrack::bvh::read(&path).unwrap(),
+            });
+        }
+    }
+    primtrack::primitives::learn_set(&all, &primtrack::primitives::LearnConfig::default()).unwrap()
+}
