@@ -41,6 +41,7 @@ pub mod camera;
 pub mod datasets;
 pub mod demo;
 pub mod error;
+pub mod eval;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;

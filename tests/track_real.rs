@@ -12,6 +12,7 @@ use glam::DVec3;
 use primtrack::body::BodyModel;
 use primtrack::bvh::{self, Bvh};
 use primtrack::camera::{Camera, Preset};
+use primtrack::eval::metrics::JointSet;
 use primtrack::imgproc::Mask;
 use primtrack::kinematics::forward_kinematics;
 use primtrack::primitives::PrimitiveSet;
@@ -50,7 +51,8 @@ struct Rendered {
     joints: Vec<Vec<DVec3>>,
     camera: Camera,
     body: BodyModel,
-    names: Vec<String>,
+    /// Joints the errors are measured on.
+    scored: JointSet,
 }
 
 /// The files played one after another (with `synth`'s cross-fade), rendered
@@ -79,7 +81,7 @@ fn render(files: &[PathBuf]) -> Rendered {
         joints,
         camera,
         body,
-        names: sk.joints.iter().map(|j| j.name.clone()).collect(),
+        scored: JointSet::of(sk).unwrap(),
     }
 }
 
@@ -89,62 +91,6 @@ fn track(set: &PrimitiveSet, r: &Rendered, cfg: &TrackerConfig) -> Vec<TrackFram
         .iter()
         .map(|m| t.process(m.as_ref()).unwrap())
         .collect()
-}
-
-/// Joints scored: all but the rig root (`joint_Root`, which stays at the
-/// origin in the data while the tracker carries the placement on it) and
-/// the hips (the reference, error 0 by construction).
-fn scored_joints(names: &[String]) -> (usize, Vec<usize>) {
-    let hips = names.iter().position(|n| n == "Hips").unwrap();
-    let rest = (0..names.len())
-        .filter(|&i| i != hips && names[i] != "joint_Root")
-        .collect();
-    (hips, rest)
-}
-
-/// Mean distance between hips-relative joints (world units, cm here).
-fn root_relative_error(truth: &[DVec3], got: &[DVec3], hips: usize, joints: &[usize]) -> f64 {
-    let sum: f64 = joints
-        .iter()
-        .map(|&j| ((truth[j] - truth[hips]) - (got[j] - got[hips])).length())
-        .sum();
-    sum / joints.len() as f64
-}
-
-/// Mean distance after the rigid motion (rotation and translation) that best
-/// maps `got` onto `truth` (Kabsch, by SVD of the 3x3 cross-covariance).
-fn procrustes_error(truth: &[DVec3], got: &[DVec3], joints: &[usize]) -> f64 {
-    let n = joints.len() as f64;
-    let ct = joints.iter().map(|&j| truth[j]).sum::<DVec3>() / n;
-    let cg = joints.iter().map(|&j| got[j]).sum::<DVec3>() / n;
-    let mut h = [[0.0f64; 3]; 3];
-    for &j in joints {
-        let (a, b) = ((got[j] - cg).to_array(), (truth[j] - ct).to_array());
-        for (r, row) in h.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v += a[r] * b[c];
-            }
-        }
-    }
-    let svd = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c])
-        .svd()
-        .unwrap();
-    let (u, v) = (svd.U(), svd.V());
-    let m = |a: faer::MatRef<'_, f64>| {
-        glam::DMat3::from_cols_array_2d(&[
-            [a[(0, 0)], a[(1, 0)], a[(2, 0)]],
-            [a[(0, 1)], a[(1, 1)], a[(2, 1)]],
-            [a[(0, 2)], a[(1, 2)], a[(2, 2)]],
-        ])
-    };
-    let (u, v) = (m(u), m(v));
-    let d = (v * u.transpose()).determinant().signum();
-    let rot = v * glam::DMat3::from_diagonal(DVec3::new(1.0, 1.0, d)) * u.transpose();
-    let sum: f64 = joints
-        .iter()
-        .map(|&j| (rot * (got[j] - cg) + ct - truth[j]).length())
-        .sum();
-    sum / n
 }
 
 /// Figures of one tracked take, over its frames after the first second.
@@ -185,7 +131,7 @@ impl Score {
 }
 
 fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
-    let (hips, joints) = scored_joints(&r.names);
+    let js = &r.scored;
     let mut s = Score::default();
     for (i, o) in out.iter().enumerate().skip(SECOND) {
         s.frames += 1;
@@ -197,8 +143,8 @@ fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
             s.chosen_a[k] += 1;
         }
         assert!(o.person, "frame {i}: person lost");
-        s.joint_cm += root_relative_error(&r.joints[i], &o.joints, hips, &joints);
-        s.procrustes_cm += procrustes_error(&r.joints[i], &o.joints, &joints);
+        s.joint_cm += js.root_relative(&r.joints[i], &o.joints);
+        s.procrustes_cm += js.procrustes(&r.joints[i], &o.joints);
     }
     s
 }

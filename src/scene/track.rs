@@ -7,7 +7,7 @@
 //! `normal_008`; without it both come from the built-in parametric motions
 //! ([`crate::parametric`]), and [`TrackScene::source`] says so.
 
-use crate::body::{BodyModel, facing};
+use crate::body::BodyModel;
 use crate::bvh::{Bvh, Skeleton};
 use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
@@ -17,7 +17,7 @@ use crate::likelihood::fast::{FastObservation, FastScorer};
 use crate::parametric::{self, Activity};
 use crate::primitives::{LearnConfig, PrimitiveSet, Take, learn_set};
 use crate::render::Renderer;
-use crate::tracker::placement::{Placement, RootChannels, signed_angle};
+use crate::tracker::placement::{Placement, RootChannels};
 
 /// The six Bandai activities the tracking workload learns primitives of.
 pub const TRACK_ACTIVITIES: [&str; 6] = [
@@ -220,21 +220,7 @@ impl TrackScene {
             .frames
             .get(frame)
             .ok_or_else(|| Error::invalid(format!("no frame {frame}")))?;
-        let sk = &p.skeleton;
-        let up = p.provenance.up.unit();
-        let root = RootChannels::new(sk, p.provenance.up)?;
-        let mut mean = vec![0.0; sk.num_channels()];
-        p.frame_from_latent(&vec![0.0; p.dims], &mut mean);
-        let f_mean = facing(sk, &forward_kinematics(sk, &mean), up);
-        let f_truth = facing(sk, &forward_kinematics(sk, truth), up);
-        let heading = match (f_mean, f_truth) {
-            (Some(a), Some(b)) => signed_angle(a, b, up),
-            _ => 0.0,
-        };
-        Ok(Placement {
-            position: root.position(truth),
-            heading,
-        })
+        crate::eval::oracle::true_placement(p, truth)
     }
 }
 

@@ -32,7 +32,7 @@ pub mod placement;
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
-use crate::camera::Camera;
+use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
@@ -493,6 +493,26 @@ impl Tracker {
             .collect();
         self.bank.step(frame, &mut likelihoods)
     }
+}
+
+/// A preset camera for a tracker of `set` when nothing tells where the
+/// person stands: placed for the first primitive's mean pose standing at
+/// its skeleton's origin, with an image of `size`.
+pub fn preset_camera(
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    preset: Preset,
+    size: (usize, usize),
+) -> Result<Camera> {
+    let p = set
+        .primitives
+        .first()
+        .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
+    let mut frame = vec![0.0; p.skeleton.num_channels()];
+    p.frame_from_latent(&vec![0.0; p.dims], &mut frame);
+    let pose = crate::kinematics::forward_kinematics(&p.skeleton, &frame);
+    let subject = crate::scene::subject_of(&p.skeleton, body, &pose)?;
+    Camera::preset(preset, &subject, size.0, size.1)
 }
 
 #[cfg(test)]

@@ -33,6 +33,9 @@ pub enum Command {
     Silhouette(Box<SilhouetteArgs>),
     /// Run the whole job on built-in generated motion: learn, render, track, report.
     Demo(DemoArgs),
+    /// Evaluate a primitive set: held-out takes under several conditions, the
+    /// oracle, particles against accuracy, real silhouettes; writes a report.
+    Eval(Box<EvalArgs>),
 }
 
 /// `primtrack info`.
@@ -315,4 +318,68 @@ pub struct DemoArgs {
     /// Particles per primitive (default 100).
     #[arg(long)]
     pub particles: Option<usize>,
+}
+
+/// `primtrack eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Primitive set written by `primtrack learn`.
+    #[arg(long)]
+    pub primitives: PathBuf,
+    /// Held-out BVH takes, rendered and tracked under every condition.
+    #[arg(long, num_args = 1..)]
+    pub test: Vec<PathBuf>,
+    /// More takes tracked under the baseline only (other styles, other movements).
+    #[arg(long, num_args = 1..)]
+    pub also: Vec<PathBuf>,
+    /// Camera preset of the baseline (front, side, top, diag); with
+    /// --silhouettes, a camera JSON file or a preset.
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// Output folder: report.json, report.md and the plots (must not exist or be empty).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Conditions, comma-separated (baseline always runs): baseline, every-3,
+    /// every-10, top, side, diag, noise, body+20, body-20; or "all".
+    #[arg(long, default_value = "all")]
+    pub conditions: String,
+    /// Rendered image size WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x240")]
+    pub size: String,
+    /// Most frames used of each take.
+    #[arg(long)]
+    pub max_frames: Option<usize>,
+    /// Particles per primitive.
+    #[arg(long, default_value_t = 100)]
+    pub particles: usize,
+    /// Particle counts of the particles-against-accuracy table, comma-separated ("none" to skip).
+    #[arg(long, default_value = "4,10,32,128,1000")]
+    pub sweep: String,
+    /// Most frames per take in that table.
+    #[arg(long, default_value_t = 120)]
+    pub sweep_frames: usize,
+    /// Skip the oracle (and the particle table, measured against it).
+    #[arg(long)]
+    pub no_oracle: bool,
+    /// Frames timed for the exhaustive search over all primitives.
+    #[arg(long, default_value_t = 12)]
+    pub timing_frames: usize,
+    /// The Weizmann folder (index.json, masks/) to track its real silhouettes.
+    #[arg(long)]
+    pub weizmann: Option<PathBuf>,
+    /// Folder of given silhouette PNGs (needs --truth).
+    #[arg(long, requires = "truth")]
+    pub silhouettes: Option<PathBuf>,
+    /// `truth.jsonl` of the given silhouettes (as `synth` writes it).
+    #[arg(long, requires = "silhouettes")]
+    pub truth: Option<PathBuf>,
+    /// Frames per second of the given silhouettes.
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (default: all cores). The figures do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod demo;
+mod eval;
 mod fk;
 mod info;
 mod learn;
@@ -24,5 +25,40 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Track(a) => track::run(*a),
         Command::Silhouette(a) => silhouette::run(*a),
         Command::Demo(a) => demo::run(a),
+        Command::Eval(a) => eval::run(*a),
     }
+}
+
+/// Parses `--size WIDTHxHEIGHT`.
+pub(crate) fn parse_size(s: &str) -> anyhow::Result<(usize, usize)> {
+    use anyhow::Context;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {s:?}: expected WIDTHxHEIGHT, e.g. 320x240"))?;
+    let w: usize = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s:?}: bad width"))?;
+    let h: usize = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size {s:?}: bad height"))?;
+    primtrack::imgproc::check_size(w, h).with_context(|| format!("--size {s:?}"))?;
+    Ok((w, h))
+}
+
+/// Runs `f` on a pool of `threads` workers (default: all cores).
+pub(crate) fn with_threads<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> anyhow::Result<R> + Send,
+) -> anyhow::Result<R> {
+    use anyhow::Context;
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            anyhow::bail!("--threads must be at least 1");
+        }
+        b = b.num_threads(t);
+    }
+    b.build().context("thread pool")?.install(f)
 }

@@ -5,6 +5,7 @@
 //! frame. Output goes to a hidden folder beside DIR, renamed into place at the
 //! end, so a failed run leaves no half-written DIR.
 
+use super::parse_size;
 use crate::args::SilhouetteArgs;
 use anyhow::{Context, bail};
 use primtrack::imgproc::background::{self, BackgroundBuilder, BackgroundStat};
@@ -13,22 +14,6 @@ use primtrack::imgproc::morphology::{draw_outline, resize_nearest};
 use primtrack::imgproc::{Mask, RgbFrame};
 use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
 use std::path::{Path, PathBuf};
-
-fn parse_size(s: &str) -> anyhow::Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {s:?}: expected WxH, e.g. 320x240"))?;
-    let (w, h): (usize, usize) = (
-        w.trim()
-            .parse()
-            .with_context(|| format!("--size {s:?}: bad width"))?,
-        h.trim()
-            .parse()
-            .with_context(|| format!("--size {s:?}: bad height"))?,
-    );
-    primtrack::imgproc::check_size(w, h)?;
-    Ok((w, h))
-}
 
 fn stat(name: Option<&str>, default: BackgroundStat) -> BackgroundStat {
     match name {

@@ -1,32 +1,16 @@
 //! `primtrack synth FILE.bvh... --camera PRESET|camera.json --size WxH --out DIR`.
 
+use super::parse_size;
 use crate::args::SynthArgs;
 use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::camera::{Camera, Preset};
-use primtrack::imgproc::{Mask, check_size};
+use primtrack::imgproc::Mask;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
 use primtrack::output::jsonl;
 use primtrack::render::Renderer;
 use primtrack::{bvh, fsio::AtomicFile, scene::subject_of, synth};
 use std::io::Write as _;
-
-/// Parses `WxH`.
-fn parse_size(s: &str) -> anyhow::Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {s:?}: expected WIDTHxHEIGHT, e.g. 320x240"))?;
-    let w: usize = w
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {s:?}: bad width"))?;
-    let h: usize = h
-        .trim()
-        .parse()
-        .with_context(|| format!("--size {s:?}: bad height"))?;
-    check_size(w, h).with_context(|| format!("--size {s:?}"))?;
-    Ok((w, h))
-}
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let mut takes = Vec::new();

@@ -14,7 +14,6 @@ use primtrack::camera::{Camera, Preset};
 use primtrack::imgproc::background::{BackgroundBuilder, BackgroundStat};
 use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
 use primtrack::imgproc::{Mask, RgbFrame};
-use primtrack::kinematics::forward_kinematics;
 use primtrack::output::jsonl;
 use primtrack::particle::resample::Resampling;
 use primtrack::primitives::PrimitiveSet;
@@ -25,17 +24,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub fn run(a: TrackArgs) -> anyhow::Result<()> {
-    let pool = {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = a.threads {
-            if t == 0 {
-                bail!("--threads must be at least 1");
-            }
-            b = b.num_threads(t);
-        }
-        b.build().context("thread pool")?
-    };
-    pool.install(|| track(&a))
+    super::with_threads(a.threads, || track(&a))
 }
 
 /// Where silhouettes come from.
@@ -171,16 +160,11 @@ fn camera(
         }
         return Ok(c);
     }
-    let p = &set.primitives[0];
-    let mut frame = vec![0.0; p.skeleton.num_channels()];
-    p.frame_from_latent(&vec![0.0; p.dims], &mut frame);
-    let pose = forward_kinematics(&p.skeleton, &frame);
-    let subject = primtrack::scene::subject_of(&p.skeleton, body, &pose)?;
-    Ok(Camera::preset(
+    Ok(primtrack::tracker::preset_camera(
+        set,
+        body,
         Preset::from_name(&a.camera)?,
-        &subject,
-        size.0,
-        size.1,
+        size,
     )?)
 }
 

@@ -1,0 +1,105 @@
+//! `primtrack eval --primitives DIR --test FILE.bvh... --out OUT`.
+
+use super::parse_size;
+use crate::args::EvalArgs;
+use anyhow::{Context, bail};
+use primtrack::body::BodyModel;
+use primtrack::camera::{Camera, Preset};
+use primtrack::eval::condition::Condition;
+use primtrack::eval::{EvalConfig, Given};
+use primtrack::primitives::PrimitiveSet;
+use std::path::Path;
+use std::time::Instant;
+
+pub fn run(a: EvalArgs) -> anyhow::Result<()> {
+    super::with_threads(a.threads, || eval(&a))
+}
+
+fn eval(a: &EvalArgs) -> anyhow::Result<()> {
+    let set = PrimitiveSet::load(&a.primitives)?;
+    let cfg = config(a, &set)?;
+    let start = Instant::now();
+    let log = |s: &str| eprintln!("[{:6.1} s] {s}", start.elapsed().as_secs_f64());
+    let report = primtrack::eval::evaluate(&set, &cfg, &log)?;
+    primtrack::eval::write(&report, &set, &a.out)?;
+    println!("{}", report.summary());
+    println!("report: {}", a.out.join("report.md").display());
+    Ok(())
+}
+
+fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
+    if a.particles == 0 {
+        bail!("--particles must be at least 1");
+    }
+    let mut c = EvalConfig {
+        tests: a.test.clone(),
+        also: a.also.clone(),
+        size: parse_size(&a.size)?,
+        max_frames: a.max_frames.unwrap_or(usize::MAX),
+        sweep_frames: a.sweep_frames,
+        oracle: !a.no_oracle,
+        timing_frames: a.timing_frames,
+        weizmann: a.weizmann.clone(),
+        ..EvalConfig::default()
+    };
+    if a.max_frames == Some(0) {
+        bail!("--max-frames must be at least 1");
+    }
+    c.tracker.filter.particles = a.particles;
+    c.tracker.seed = a.seed;
+    let preset = Preset::from_name(&a.camera).ok();
+    if a.silhouettes.is_none() && preset.is_none() {
+        bail!(
+            "--camera {}: expected a preset ({}); a camera file goes with --silhouettes",
+            a.camera,
+            Preset::NAMES.join(", ")
+        );
+    }
+    c.camera = preset.unwrap_or(Preset::Front);
+    c.conditions = if a.conditions.trim() == "all" {
+        Condition::NAMES.to_vec()
+    } else {
+        a.conditions.split(',').map(str::trim).collect()
+    }
+    .iter()
+    .map(|n| Condition::parse(n, c.camera))
+    .collect::<Result<_, _>>()?;
+    c.sweep = if a.sweep.trim() == "none" {
+        Vec::new()
+    } else {
+        a.sweep
+            .split(',')
+            .map(|s| {
+                s.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .with_context(|| format!("--sweep {:?}: expected counts like 4,10,32", a.sweep))
+            })
+            .collect::<anyhow::Result<_>>()?
+    };
+    if let (Some(dir), Some(truth)) = (&a.silhouettes, &a.truth) {
+        let masks = primtrack::video::list_images(dir)?;
+        if masks.is_empty() {
+            bail!("{}: no silhouette images", dir.display());
+        }
+        let first = primtrack::imgproc::Mask::read(&masks[0])?;
+        let camera = match preset {
+            Some(p) => {
+                let body = BodyModel::new(set.skeleton().context("the primitive set is empty")?);
+                primtrack::tracker::preset_camera(set, &body, p, (first.width, first.height))?
+            }
+            None => Camera::read(Path::new(&a.camera))?,
+        };
+        if !(a.fps > 0.0 && a.fps.is_finite()) {
+            bail!("--fps must be a positive number");
+        }
+        c.given = Some(Given {
+            masks,
+            truth: truth.clone(),
+            camera,
+            fps: a.fps,
+        });
+    }
+    Ok(c)
+}

@@ -1,0 +1,225 @@
+//! The conditions a test take is rendered under, and the rendering: a
+//! held-out take played through `primtrack synth`'s pipeline (every n-th
+//! frame, a preset camera placed by its first frame, optional silhouette
+//! noise, a renderer body whose radii differ from the tracker's).
+
+use crate::body::{BodyConfig, BodyModel};
+use crate::bvh::Bvh;
+use crate::camera::{Camera, Preset};
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::render::Renderer;
+use crate::synth::{NoiseConfig, add_noise, build_sequence};
+use glam::DVec3;
+use serde::Serialize;
+use std::path::Path;
+
+/// How a test take is rendered.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Condition {
+    /// Its name in reports and on the command line.
+    pub name: String,
+    /// Every how many frames of the take are kept (fast movement).
+    pub every: usize,
+    /// The camera preset, placed by the take's first frame.
+    pub camera: &'static str,
+    /// Corrupt the silhouettes with [`NoiseConfig::default`].
+    pub noise: bool,
+    /// Factor on every radius of the renderer's body (the tracker keeps 1).
+    pub body_scale: f64,
+}
+
+impl Condition {
+    /// Every condition name [`Condition::parse`] knows, in report order.
+    pub const NAMES: [&'static str; 9] = [
+        "baseline", "every-3", "every-10", "top", "side", "diag", "noise", "body+20", "body-20",
+    ];
+
+    /// The condition of a name, with `camera` as the baseline's preset.
+    pub fn parse(name: &str, camera: Preset) -> Result<Condition> {
+        let base = Condition {
+            name: name.to_string(),
+            every: 1,
+            camera: preset_name(camera),
+            noise: false,
+            body_scale: 1.0,
+        };
+        Ok(match name {
+            "baseline" => base,
+            "every-3" => Condition { every: 3, ..base },
+            "every-10" => Condition { every: 10, ..base },
+            "top" | "side" | "diag" | "front" => Condition {
+                camera: preset_name(Preset::from_name(name)?),
+                ..base
+            },
+            "noise" => Condition {
+                noise: true,
+                ..base
+            },
+            "body+20" => Condition {
+                body_scale: 1.2,
+                ..base
+            },
+            "body-20" => Condition {
+                body_scale: 0.8,
+                ..base
+            },
+            _ => {
+                return Err(Error::invalid(format!(
+                    "unknown condition {name:?} (expected one of {})",
+                    Condition::NAMES.join(", ")
+                )));
+            }
+        })
+    }
+
+    /// What the condition changes, for reports.
+    pub fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        if self.every > 1 {
+            parts.push(format!("every {}th frame", self.every));
+        }
+        parts.push(format!("camera {}", self.camera));
+        if self.noise {
+            parts.push("noisy silhouettes".to_string());
+        }
+        if self.body_scale != 1.0 {
+            parts.push(format!(
+                "renderer radii {:+.0}%",
+                100.0 * (self.body_scale - 1.0)
+            ));
+        }
+        parts.join(", ")
+    }
+}
+
+fn preset_name(p: Preset) -> &'static str {
+    match p {
+        Preset::Front => "front",
+        Preset::Side => "side",
+        Preset::Top => "top",
+        Preset::Diag => "diag",
+    }
+}
+
+/// A take rendered under a condition, with its ground truth.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// Silhouettes, one per kept frame.
+    pub masks: Vec<Mask>,
+    /// The kept frames' channels (the take's skeleton).
+    pub frames: Vec<Vec<f64>>,
+    /// Their world joint positions.
+    pub joints: Vec<Vec<DVec3>>,
+    /// Their activity (from the file name).
+    pub activities: Vec<String>,
+    /// The camera (also given to the tracker).
+    pub camera: Camera,
+    /// Kept frames per second of the take.
+    pub fps: f64,
+}
+
+/// Renders `bvh` (read from `path`) under `condition` at `size`, keeping at
+/// most `max_frames` frames; noise is drawn from `seed` and `stream`.
+pub fn render(
+    path: &Path,
+    bvh: &Bvh,
+    condition: &Condition,
+    size: (usize, usize),
+    max_frames: usize,
+    seed: u64,
+    stream: u64,
+) -> Result<Rendered> {
+    let seq = build_sequence(&[(path.to_path_buf(), bvh.clone())], 0, condition.every)?;
+    let sk = &seq.skeleton;
+    let config = BodyConfig {
+        scale: condition.body_scale,
+        ..BodyConfig::default()
+    };
+    let body = BodyModel::with_config(sk, &config)?;
+    let mut pose = Pose::default();
+    forward_kinematics_into(sk, &seq.frames[0], &mut pose);
+    let subject = crate::scene::subject_of(sk, &body, &pose)
+        .map_err(|e| Error::format(path, e.to_string()))?;
+    let camera = Camera::preset(
+        Preset::from_name(condition.camera)?,
+        &subject,
+        size.0,
+        size.1,
+    )?;
+    let n = seq.frames.len().min(max_frames);
+    let mut renderer = Renderer::new();
+    let mut rng = crate::rng::stream(seed, &[0xE7A1, stream]);
+    let noise = NoiseConfig::default();
+    let mut out = Rendered {
+        masks: Vec::with_capacity(n),
+        frames: seq.frames[..n].to_vec(),
+        joints: Vec::with_capacity(n),
+        activities: seq.activities[..n].to_vec(),
+        camera,
+        fps: 1.0 / (bvh.motion.frame_time * condition.every as f64),
+    };
+    for (i, f) in out.frames.iter().enumerate() {
+        forward_kinematics_into(sk, f, &mut pose);
+        let mut m = Mask::new(size.0, size.1);
+        renderer
+            .render_into(&body, &pose, &camera, &mut m)
+            .map_err(|e| Error::format(path, format!("frame {i}: {e}")))?;
+        if condition.noise {
+            add_noise(&mut m, &noise, &mut rng);
+        }
+        out.masks.push(m);
+        out.joints.push(pose.positions.clone());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parametric::{Activity, take};
+
+    #[test]
+    fn every_name_parses_and_unknown_ones_fail() {
+        for n in Condition::NAMES {
+            let c = Condition::parse(n, Preset::Front).unwrap();
+            assert_eq!(c.name, n);
+        }
+        assert_eq!(
+            Condition::parse("every-10", Preset::Front).unwrap().every,
+            10
+        );
+        assert_eq!(
+            Condition::parse("baseline", Preset::Side).unwrap().camera,
+            "side"
+        );
+        let e = Condition::parse("sideways", Preset::Front).unwrap_err();
+        assert!(e.to_string().contains("sideways"), "{e}");
+    }
+
+    #[test]
+    fn conditions_change_what_they_say() {
+        let bvh = take(Activity::WaveLeftHand, 0, 2.0, 1).unwrap();
+        let path = Path::new("wave-left-hand_0.bvh");
+        let r = |name: &str| {
+            let c = Condition::parse(name, Preset::Front).unwrap();
+            render(path, &bvh, &c, (96, 72), 1000, 3, 0).unwrap()
+        };
+        let base = r("baseline");
+        assert_eq!(base.masks.len(), bvh.motion.num_frames());
+        assert!(base.activities.iter().all(|a| a == "wave-left-hand"));
+        let fast = r("every-3");
+        assert_eq!(fast.masks.len(), bvh.motion.num_frames().div_ceil(3));
+        assert_eq!(fast.masks[1], base.masks[3]);
+        assert!((fast.fps * 3.0 - base.fps).abs() < 1e-9);
+        let area = |r: &Rendered| r.masks.iter().map(|m| m.count()).sum::<usize>();
+        assert!(area(&r("body+20")) > area(&base));
+        assert!(area(&r("body-20")) < area(&base));
+        let noisy = r("noise");
+        assert_ne!(noisy.masks, base.masks);
+        assert_eq!(noisy.joints, base.joints);
+        let top = r("top");
+        assert_ne!(top.camera, base.camera);
+    }
+}

@@ -1,0 +1,286 @@
+//! Figures of merit: joint position error (relative to a reference joint,
+//! and after the best rigid alignment) and recognition tallies (confusion
+//! matrix, majority vote).
+
+use crate::bvh::Skeleton;
+use crate::error::{Error, Result};
+use glam::{DMat3, DVec3};
+use serde::Serialize;
+
+/// Which joints an error is measured on, and relative to which.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JointSet {
+    /// The reference joint (`Hips` where the skeleton has one, else the root).
+    pub reference: usize,
+    /// Joints scored: all but the reference and its ancestors (a rig root
+    /// above the hips carries the placement, not the pose).
+    pub scored: Vec<usize>,
+}
+
+impl JointSet {
+    /// The joint set of `skeleton`.
+    pub fn of(skeleton: &Skeleton) -> Result<JointSet> {
+        if skeleton.joints.len() < 2 {
+            return Err(Error::invalid(
+                "a skeleton needs two joints or more to measure a pose error",
+            ));
+        }
+        let reference = skeleton.joint_index("Hips").unwrap_or(0);
+        let mut skip = vec![false; skeleton.joints.len()];
+        let mut j = Some(reference);
+        while let Some(i) = j {
+            skip[i] = true;
+            j = skeleton.joints[i].parent;
+        }
+        let scored = (0..skeleton.joints.len()).filter(|&i| !skip[i]).collect();
+        Ok(JointSet { reference, scored })
+    }
+
+    /// Mean over the scored joints of the distance between their positions
+    /// relative to the reference joint (world units: cm for Bandai).
+    pub fn root_relative(&self, truth: &[DVec3], got: &[DVec3]) -> f64 {
+        let (rt, rg) = (truth[self.reference], got[self.reference]);
+        let sum: f64 = self
+            .scored
+            .iter()
+            .map(|&j| ((truth[j] - rt) - (got[j] - rg)).length())
+            .sum();
+        sum / self.scored.len() as f64
+    }
+
+    /// Mean distance over the scored joints after the rotation and
+    /// translation that best map `got` onto `truth` in the least-squares
+    /// sense (Kabsch: SVD of the 3x3 cross-covariance).
+    pub fn procrustes(&self, truth: &[DVec3], got: &[DVec3]) -> f64 {
+        let (rot, cg, ct) = kabsch(&self.scored, truth, got);
+        let sum: f64 = self
+            .scored
+            .iter()
+            .map(|&j| (rot * (got[j] - cg) + ct - truth[j]).length())
+            .sum();
+        sum / self.scored.len() as f64
+    }
+}
+
+/// The rotation `r` and centroids (`cg` of `got`, `ct` of `truth`) of the
+/// rigid motion `x -> r (x - cg) + ct` closest to mapping `got` onto `truth`
+/// over `joints`.
+fn kabsch(joints: &[usize], truth: &[DVec3], got: &[DVec3]) -> (DMat3, DVec3, DVec3) {
+    let n = joints.len() as f64;
+    let ct = joints.iter().map(|&j| truth[j]).sum::<DVec3>() / n;
+    let cg = joints.iter().map(|&j| got[j]).sum::<DVec3>() / n;
+    let mut h = [[0.0f64; 3]; 3];
+    for &j in joints {
+        let (a, b) = ((got[j] - cg).to_array(), (truth[j] - ct).to_array());
+        for (r, row) in h.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += a[r] * b[c];
+            }
+        }
+    }
+    let Ok(svd) = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c]).svd() else {
+        return (DMat3::IDENTITY, cg, ct);
+    };
+    let m = |a: faer::MatRef<'_, f64>| {
+        DMat3::from_cols_array_2d(&[
+            [a[(0, 0)], a[(1, 0)], a[(2, 0)]],
+            [a[(0, 1)], a[(1, 1)], a[(2, 1)]],
+            [a[(0, 2)], a[(1, 2)], a[(2, 2)]],
+        ])
+    };
+    let (u, v) = (m(svd.U()), m(svd.V()));
+    // A reflection is not a rigid motion: flip the weakest axis instead.
+    let d = (v * u.transpose()).determinant().signum();
+    let rot = v * DMat3::from_diagonal(DVec3::new(1.0, 1.0, d)) * u.transpose();
+    (rot, cg, ct)
+}
+
+/// Frames tallied by true label (rows) and recognized label (columns; the
+/// last column is "nothing recognized").
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Confusion {
+    /// Row labels: true activities.
+    pub truth: Vec<String>,
+    /// Column labels: the primitives, then `"none"`.
+    pub recognized: Vec<String>,
+    /// `counts[t][r]`.
+    pub counts: Vec<Vec<usize>>,
+}
+
+impl Confusion {
+    /// An empty matrix over `primitives` (columns); rows are added as true
+    /// labels appear.
+    pub fn new(primitives: &[String]) -> Confusion {
+        let mut recognized = primitives.to_vec();
+        recognized.push("none".to_string());
+        Confusion {
+            truth: Vec::new(),
+            recognized,
+            counts: Vec::new(),
+        }
+    }
+
+    /// Counts one frame whose true label is `truth` and recognized primitive
+    /// `got` (an index into the primitives, or none).
+    pub fn add(&mut self, truth: &str, got: Option<usize>) {
+        let row = match self.truth.iter().position(|t| t == truth) {
+            Some(r) => r,
+            None => {
+                self.truth.push(truth.to_string());
+                self.counts.push(vec![0; self.recognized.len()]);
+                self.truth.len() - 1
+            }
+        };
+        let none = self.recognized.len() - 1;
+        let col = got.filter(|&g| g < none).unwrap_or(none);
+        self.counts[row][col] += 1;
+    }
+
+    /// Adds every count of `other` (same columns).
+    pub fn merge(&mut self, other: &Confusion) {
+        for (t, row) in other.truth.iter().zip(&other.counts) {
+            for (c, &n) in row.iter().enumerate() {
+                for _ in 0..n {
+                    let got = (c + 1 < self.recognized.len()).then_some(c);
+                    self.add(t, got);
+                }
+            }
+        }
+    }
+
+    /// Frames counted.
+    pub fn total(&self) -> usize {
+        self.counts.iter().flatten().sum()
+    }
+
+    /// Frames whose recognized label equals the true one.
+    pub fn correct(&self) -> usize {
+        self.truth
+            .iter()
+            .zip(&self.counts)
+            .filter_map(|(t, row)| self.recognized.iter().position(|r| r == t).map(|c| row[c]))
+            .sum()
+    }
+}
+
+/// The most frequent of `labels` (ties to the lowest index), ignoring
+/// `None`; `None` when every label is `None`.
+pub fn majority(labels: impl IntoIterator<Item = Option<usize>>) -> Option<usize> {
+    let mut counts: Vec<usize> = Vec::new();
+    for l in labels.into_iter().flatten() {
+        if counts.len() <= l {
+            counts.resize(l + 1, 0);
+        }
+        counts[l] += 1;
+    }
+    let best = counts.iter().copied().max().filter(|&m| m > 0)?;
+    counts.iter().position(|&c| c == best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn skeleton() -> Skeleton {
+        crate::body::standard_figure().unwrap().skeleton
+    }
+
+    fn pose(seed: u64, n: usize) -> Vec<DVec3> {
+        use rand::RngExt;
+        let mut rng = crate::rng::stream(seed, &[1]);
+        (0..n)
+            .map(|_| {
+                DVec3::new(
+                    rng.random_range(-50.0..50.0),
+                    rng.random_range(-50.0..50.0),
+                    rng.random_range(-50.0..50.0),
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn joint_set_leaves_out_the_reference_and_its_ancestors() {
+        let sk = skeleton();
+        let js = JointSet::of(&sk).unwrap();
+        assert!(!js.scored.contains(&js.reference));
+        let mut a = sk.joints[js.reference].parent;
+        while let Some(i) = a {
+            assert!(!js.scored.contains(&i));
+            a = sk.joints[i].parent;
+        }
+        assert!(js.scored.len() < sk.joints.len());
+        assert!(js.scored.len() >= sk.joints.len() / 2);
+    }
+
+    proptest! {
+        #[test]
+        fn errors_vanish_under_the_motions_they_ignore(
+            seed in 0u64..1000, yaw in -3.0f64..3.0, pitch in -1.5f64..1.5,
+            tx in -100.0f64..100.0, ty in -100.0f64..100.0,
+        ) {
+            let sk = skeleton();
+            let js = JointSet::of(&sk).unwrap();
+            let truth = pose(seed, sk.joints.len());
+            let shift = DVec3::new(tx, ty, 3.0);
+            let moved: Vec<DVec3> = truth.iter().map(|p| *p + shift).collect();
+            prop_assert!(js.root_relative(&truth, &moved) < 1e-9);
+            let r = DMat3::from_rotation_y(yaw) * DMat3::from_rotation_x(pitch);
+            let turned: Vec<DVec3> = truth.iter().map(|p| r * *p + shift).collect();
+            prop_assert!(js.procrustes(&truth, &turned) < 1e-6);
+            // Turning is not ignored by the root-relative error.
+            if yaw.abs() > 0.3 {
+                prop_assert!(js.root_relative(&truth, &turned) > 1.0);
+            }
+        }
+
+        #[test]
+        fn procrustes_matches_a_brute_force_search_over_turns(seed in 0u64..200) {
+            // Among rotations about the up axis (plus the best translation),
+            // none beats the Kabsch alignment in squared error.
+            let sk = skeleton();
+            let js = JointSet::of(&sk).unwrap();
+            let truth = pose(seed, sk.joints.len());
+            let got = pose(seed + 7, sk.joints.len());
+            let sq = |rot: DMat3, cg: DVec3, ct: DVec3| -> f64 {
+                js.scored.iter().map(|&j| (rot * (got[j] - cg) + ct - truth[j]).length_squared()).sum()
+            };
+            let (rot, cg, ct) = kabsch(&js.scored, &truth, &got);
+            let best = sq(rot, cg, ct);
+            for k in 0..360 {
+                let r = DMat3::from_rotation_y((k as f64).to_radians());
+                prop_assert!(best <= sq(r, cg, ct) + 1e-6);
+            }
+            prop_assert!((rot.determinant() - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn confusion_counts_and_merges() {
+        let names = vec!["a".to_string(), "b".to_string()];
+        let mut c = Confusion::new(&names);
+        c.add("a", Some(0));
+        c.add("a", Some(1));
+        c.add("b", Some(1));
+        c.add("kick", None);
+        c.add("kick", Some(0));
+        assert_eq!(c.total(), 5);
+        assert_eq!(c.correct(), 2);
+        assert_eq!(c.counts[2], vec![1, 0, 1]);
+        let mut d = Confusion::new(&names);
+        d.add("b", Some(0));
+        d.merge(&c);
+        assert_eq!(d.truth, vec!["b", "a", "kick"]);
+        assert_eq!(d.total(), 6);
+        assert_eq!(d.correct(), 2);
+    }
+
+    #[test]
+    fn majority_ignores_none_and_breaks_ties_low() {
+        assert_eq!(majority([None, Some(2), Some(1), Some(2), None]), Some(2));
+        assert_eq!(majority([Some(3), Some(1)]), Some(1));
+        assert_eq!(majority([None, None]), None);
+        assert_eq!(majority(std::iter::empty()), None);
+    }
+}

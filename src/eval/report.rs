@@ -1,0 +1,639 @@
+//! The evaluation's figures gathered into one report, and its
+//! `report.json` and `report.md` forms. Every number is computed here from
+//! the runs; none is typed in.
+
+use super::condition::Condition;
+use super::metrics::Confusion;
+use super::oracle::OracleFrame;
+use super::run::{SweepRun, TestResult};
+use super::weizmann::WeizmannClip;
+use super::{EvalConfig, REPORT_KIND};
+use crate::error::{Error, Result};
+use crate::primitives::PrimitiveSet;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The oracle on one take.
+#[derive(Debug, Clone, Serialize)]
+pub struct OracleTest {
+    /// The take.
+    pub file: String,
+    /// Index of its activity's primitive.
+    pub primitive: usize,
+    /// Its activity.
+    pub activity: String,
+    /// Mean root-relative joint error of the oracle's poses.
+    pub joint_cm: f64,
+    /// The same after rigid alignment.
+    pub procrustes_cm: f64,
+    /// The oracle's relative progress along its trajectory, per frame.
+    pub progress: Vec<f64>,
+    /// Its best point per frame.
+    pub points: Vec<usize>,
+    /// Per-frame details (latent points for the sweep and the plot).
+    #[serde(skip)]
+    pub frames: Vec<OracleFrame>,
+}
+
+impl OracleTest {
+    /// Gathers the oracle's frames of one take.
+    pub fn new(file: &str, primitive: usize, activity: &str, frames: Vec<OracleFrame>) -> Self {
+        let n = frames.len().max(1) as f64;
+        OracleTest {
+            file: file.to_string(),
+            primitive,
+            activity: activity.to_string(),
+            joint_cm: frames.iter().map(|f| f.joint_error).sum::<f64>() / n,
+            procrustes_cm: frames.iter().map(|f| f.procrustes_error).sum::<f64>() / n,
+            progress: frames.iter().map(|f| f.progress).collect(),
+            points: frames.iter().map(|f| f.point).collect(),
+            frames,
+        }
+    }
+}
+
+/// The exhaustive search over every primitive, on a sample of frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExhaustiveAll {
+    /// Frames searched.
+    pub frames: usize,
+    /// Points scored per frame (all primitives).
+    pub points_per_frame: usize,
+    /// Share of them whose best point lies in the true activity's primitive.
+    pub activity_accuracy: f64,
+    /// Mean root-relative joint error of the best points.
+    pub joint_cm: f64,
+}
+
+/// The oracle's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct OracleReport {
+    /// Per take.
+    pub tests: Vec<OracleTest>,
+    /// Frame-weighted mean joint error over the takes.
+    pub joint_cm: f64,
+    /// The same after rigid alignment.
+    pub procrustes_cm: f64,
+    /// Search over all primitives.
+    pub all_primitives: ExhaustiveAll,
+}
+
+impl OracleReport {
+    /// Gathers the per-take results and the all-primitive sample.
+    pub fn new(
+        tests: Vec<OracleTest>,
+        points: usize,
+        timed: usize,
+        right: usize,
+        joint: f64,
+    ) -> Self {
+        let frames: usize = tests.iter().map(|t| t.frames.len()).sum();
+        let w = |f: fn(&OracleTest) -> f64| {
+            tests
+                .iter()
+                .map(|t| f(t) * t.frames.len() as f64)
+                .sum::<f64>()
+                / frames.max(1) as f64
+        };
+        OracleReport {
+            joint_cm: w(|t| t.joint_cm),
+            procrustes_cm: w(|t| t.procrustes_cm),
+            all_primitives: ExhaustiveAll {
+                frames: timed,
+                points_per_frame: points,
+                activity_accuracy: right as f64 / timed.max(1) as f64,
+                joint_cm: joint,
+            },
+            tests,
+        }
+    }
+}
+
+/// One row of the particles-vs-accuracy table.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepRow {
+    /// Particles per primitive.
+    pub particles: usize,
+    /// Frames scored over all takes.
+    pub frames: usize,
+    /// Mean root-relative joint error of the tracker's pose.
+    pub joint_cm: f64,
+    /// Mean latent distance from the true primitive's best particle to the
+    /// oracle's point.
+    pub latent_distance: f64,
+    /// Method (a) per-frame accuracy.
+    pub accuracy_a: f64,
+}
+
+impl SweepRow {
+    /// One row per count of `sweep`, summed over its runs.
+    pub fn gather(sweep: &[usize], runs: &[(usize, SweepRun)]) -> Vec<SweepRow> {
+        sweep
+            .iter()
+            .map(|&n| {
+                let (mut f, mut j, mut l, mut r) = (0, 0.0, 0.0, 0);
+                for (_, s) in runs.iter().filter(|(m, _)| *m == n) {
+                    f += s.frames;
+                    j += s.joint_sum;
+                    l += s.latent_sum;
+                    r += s.right_a;
+                }
+                let d = f.max(1) as f64;
+                SweepRow {
+                    particles: n,
+                    frames: f,
+                    joint_cm: j / d,
+                    latent_distance: l / d,
+                    accuracy_a: r as f64 / d,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Figures of a group of tracked sequences.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Group name (condition, style or activity).
+    pub name: String,
+    /// What the group is.
+    pub description: String,
+    /// Sequences in it.
+    pub sequences: usize,
+    /// Frames scored.
+    pub frames: usize,
+    /// Method (a) per-frame accuracy.
+    pub accuracy_a: f64,
+    /// Method (b) per-frame accuracy.
+    pub accuracy_b: f64,
+    /// Share of sequences whose most frequent method (a) answer is right.
+    pub sequence_accuracy_a: f64,
+    /// The same for method (b).
+    pub sequence_accuracy_b: f64,
+    /// Mean root-relative joint error (frame-weighted).
+    pub joint_cm: f64,
+    /// Mean joint error after rigid alignment.
+    pub procrustes_cm: f64,
+    /// Frames on which the tracker saw nobody.
+    pub lost_frames: usize,
+    /// Method (a)'s confusion matrix (frames).
+    pub confusion_a: Confusion,
+    /// Method (b)'s confusion matrix (frames).
+    pub confusion_b: Confusion,
+}
+
+impl Summary {
+    fn of(name: &str, description: &str, results: &[&TestResult], names: &[String]) -> Summary {
+        let mut ca = Confusion::new(names);
+        let mut cb = Confusion::new(names);
+        let (mut jn, mut js, mut ps, mut lost) = (0usize, 0.0, 0.0, 0);
+        let (mut sa, mut sb) = (0usize, 0usize);
+        for r in results {
+            ca.merge(&r.confusion_a);
+            cb.merge(&r.confusion_b);
+            if r.joint_frames > 0 {
+                jn += r.joint_frames;
+                js += r.joint_cm * r.joint_frames as f64;
+                ps += r.procrustes_cm * r.joint_frames as f64;
+            }
+            lost += r.lost_frames;
+            sa += (r.majority_a.as_deref() == Some(r.activity.as_str())) as usize;
+            sb += (r.majority_b.as_deref() == Some(r.activity.as_str())) as usize;
+        }
+        let frames = ca.total();
+        let ratio = |a: usize, b: usize| if b > 0 { a as f64 / b as f64 } else { f64::NAN };
+        Summary {
+            name: name.to_string(),
+            description: description.to_string(),
+            sequences: results.len(),
+            frames,
+            accuracy_a: ratio(ca.correct(), frames),
+            accuracy_b: ratio(cb.correct(), frames),
+            sequence_accuracy_a: ratio(sa, results.len()),
+            sequence_accuracy_b: ratio(sb, results.len()),
+            joint_cm: if jn > 0 { js / jn as f64 } else { f64::NAN },
+            procrustes_cm: if jn > 0 { ps / jn as f64 } else { f64::NAN },
+            lost_frames: lost,
+            confusion_a: ca,
+            confusion_b: cb,
+        }
+    }
+}
+
+/// Time spent (seconds; machine-dependent, unlike everything else).
+#[derive(Debug, Clone, Serialize)]
+pub struct Timing {
+    /// The whole evaluation.
+    pub total_s: f64,
+    /// Tracking every condition's sequences (in parallel).
+    pub tracking_s: f64,
+    /// Frames tracked in that time.
+    pub tracked_frames: usize,
+    /// Oracle (true activity's primitive) per frame.
+    pub oracle_s_per_frame: Option<f64>,
+    /// Exhaustive search over every point of every primitive, per frame.
+    pub exhaustive_all_s_per_frame: Option<f64>,
+}
+
+/// A primitive's line in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct PrimitiveLine {
+    /// Activity.
+    pub activity: String,
+    /// Latent dimensions.
+    pub dims: usize,
+    /// Stored points.
+    pub points: usize,
+}
+
+/// The settings a report was made with.
+#[derive(Debug, Clone, Serialize)]
+pub struct Settings {
+    /// Image size.
+    pub size: [usize; 2],
+    /// Particles per primitive.
+    pub particles: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Most frames per take (null: all).
+    pub max_frames: Option<usize>,
+    /// Most frames per take in the particle sweep.
+    pub sweep_frames: usize,
+    /// Test takes (every condition).
+    pub tests: Vec<String>,
+    /// Takes under the baseline only.
+    pub also: Vec<String>,
+}
+
+/// Everything `primtrack eval` measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    /// Always [`REPORT_KIND`].
+    pub kind: &'static str,
+    /// The primitives evaluated.
+    pub primitives: Vec<PrimitiveLine>,
+    /// Settings.
+    pub settings: Settings,
+    /// Per condition, over the test takes.
+    pub conditions: Vec<Summary>,
+    /// Baseline, per activity (test and `--also` takes).
+    pub activities: Vec<Summary>,
+    /// Baseline, per style (test and `--also` takes).
+    pub styles: Vec<Summary>,
+    /// Given silhouettes, if any.
+    pub given: Option<Summary>,
+    /// Every tracked sequence.
+    pub runs: Vec<TestResult>,
+    /// The oracle, if run.
+    pub oracle: Option<OracleReport>,
+    /// Particles against accuracy.
+    pub particles: Vec<SweepRow>,
+    /// Weizmann clips.
+    pub weizmann: Vec<WeizmannClip>,
+    /// Times (the only machine-dependent part).
+    pub timing: Timing,
+}
+
+fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for i in items {
+        if !out.iter().any(|o| o == i) {
+            out.push(i.to_string());
+        }
+    }
+    out
+}
+
+impl EvalReport {
+    /// Gathers the figures.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        set: &PrimitiveSet,
+        cfg: &EvalConfig,
+        conditions: &[Condition],
+        runs: Vec<TestResult>,
+        oracle: Option<OracleReport>,
+        particles: Vec<SweepRow>,
+        weizmann: Vec<WeizmannClip>,
+        timing: Timing,
+    ) -> EvalReport {
+        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let summaries = conditions
+            .iter()
+            .map(|c| {
+                let rs: Vec<&TestResult> = runs
+                    .iter()
+                    .filter(|r| r.condition == c.name && !r.also)
+                    .collect();
+                Summary::of(&c.name, &c.describe(), &rs, &names)
+            })
+            .filter(|s| s.sequences > 0)
+            .collect();
+        let base: Vec<&TestResult> = runs.iter().filter(|r| r.condition == "baseline").collect();
+        let group = |key: fn(&TestResult) -> &str, what: &str| -> Vec<Summary> {
+            distinct(base.iter().map(|r| key(r)))
+                .iter()
+                .map(|k| {
+                    let rs: Vec<&TestResult> =
+                        base.iter().copied().filter(|r| key(r) == k).collect();
+                    let d = if what == "activity" && !names.contains(k) {
+                        "activity without a primitive".to_string()
+                    } else {
+                        format!("baseline, {what} {k}")
+                    };
+                    Summary::of(k, &d, &rs, &names)
+                })
+                .collect()
+        };
+        let activities = group(|r| r.activity.as_str(), "activity");
+        let styles = group(|r| r.style.as_str(), "style");
+        let given = {
+            let rs: Vec<&TestResult> = runs.iter().filter(|r| r.condition == "given").collect();
+            (!rs.is_empty()).then(|| Summary::of("given", "given silhouettes", &rs, &names))
+        };
+        EvalReport {
+            kind: REPORT_KIND,
+            primitives: set
+                .primitives
+                .iter()
+                .map(|p| PrimitiveLine {
+                    activity: p.activity.clone(),
+                    dims: p.dims,
+                    points: p.num_points(),
+                })
+                .collect(),
+            settings: Settings {
+                size: [cfg.size.0, cfg.size.1],
+                particles: cfg.tracker.filter.particles,
+                seed: cfg.tracker.seed,
+                max_frames: (cfg.max_frames != usize::MAX).then_some(cfg.max_frames),
+                sweep_frames: cfg.sweep_frames,
+                tests: cfg.tests.iter().map(|p| p.display().to_string()).collect(),
+                also: cfg.also.iter().map(|p| p.display().to_string()).collect(),
+            },
+            conditions: summaries,
+            activities,
+            styles,
+            given,
+            runs,
+            oracle,
+            particles,
+            weizmann,
+            timing,
+        }
+    }
+
+    /// `report.json`'s text.
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_string_pretty(self)
+            .map_err(|e| Error::invalid(format!("report: {e}")))
+            .map(|mut s| {
+                s.push('\n');
+                s
+            })
+    }
+
+    /// The few figures worth a line on the terminal.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        if let Some(b) = self.conditions.first() {
+            let _ = writeln!(
+                s,
+                "baseline: method (a) {:.1}%, method (b) {:.1}%, joint error {:.2} cm ({:.2} after Procrustes), {} frames",
+                100.0 * b.accuracy_a,
+                100.0 * b.accuracy_b,
+                b.joint_cm,
+                b.procrustes_cm,
+                b.frames
+            );
+        }
+        if let Some(o) = &self.oracle {
+            let _ = writeln!(
+                s,
+                "oracle: joint error {:.2} cm; exhaustive search over all primitives {}",
+                o.joint_cm,
+                opt_s(self.timing.exhaustive_all_s_per_frame)
+            );
+        }
+        for c in self.conditions.iter().skip(1) {
+            let _ = writeln!(
+                s,
+                "{}: method (a) {:.1}%, joint error {:.2} cm",
+                c.name,
+                100.0 * c.accuracy_a,
+                c.joint_cm
+            );
+        }
+        let _ = write!(s, "{:.1} s in all", self.timing.total_s);
+        s
+    }
+
+    /// `report.md`'s text; `plots` are the PNG file names written beside it.
+    pub fn markdown(&self, plots: &[String]) -> String {
+        let mut m = String::new();
+        let _ = writeln!(m, "# primtrack evaluation\n");
+        let _ = writeln!(
+            m,
+            "Primitives: {}. Images {}x{}, {} particles per primitive, seed {}. Figures leave out each sequence's first second. Joint errors are mean per-joint distances in the skeleton's units (cm for Bandai), relative to the hips, or after the best rigid alignment (Procrustes).\n",
+            self.primitives
+                .iter()
+                .map(|p| format!("{} ({} dims)", p.activity, p.dims))
+                .collect::<Vec<_>>()
+                .join(", "),
+            self.settings.size[0],
+            self.settings.size[1],
+            self.settings.particles,
+            self.settings.seed
+        );
+        if !self.conditions.is_empty() {
+            let _ = writeln!(m, "## Conditions\n");
+            summary_table(&mut m, "condition", &self.conditions);
+        }
+        if !self.activities.is_empty() {
+            let _ = writeln!(m, "## Baseline per activity\n");
+            summary_table(&mut m, "activity", &self.activities);
+        }
+        if self.styles.len() > 1 {
+            let _ = writeln!(m, "## Baseline per style\n");
+            summary_table(&mut m, "style", &self.styles);
+        }
+        if let Some(o) = &self.oracle {
+            let _ = writeln!(m, "## Oracle: exhaustive search at the true placement\n");
+            let _ = writeln!(
+                m,
+                "Every stored point of the true activity's primitive, rendered at the true hips position and heading; the best-scoring one per frame. Mean joint error {:.2} cm ({:.2} after Procrustes), {} per frame.\n",
+                o.joint_cm,
+                o.procrustes_cm,
+                opt_s(self.timing.oracle_s_per_frame)
+            );
+            let _ = writeln!(
+                m,
+                "Over every primitive ({} points per frame, {} frames sampled): {} per frame, best point in the true primitive on {:.1}% of frames, joint error {:.2} cm.\n",
+                o.all_primitives.points_per_frame,
+                o.all_primitives.frames,
+                opt_s(self.timing.exhaustive_all_s_per_frame),
+                100.0 * o.all_primitives.activity_accuracy,
+                o.all_primitives.joint_cm
+            );
+            let _ = writeln!(
+                m,
+                "| take | primitive | frames | joint cm | Procrustes cm |"
+            );
+            let _ = writeln!(m, "|---|---|---:|---:|---:|");
+            for t in &o.tests {
+                let _ = writeln!(
+                    m,
+                    "| {} | {} | {} | {:.2} | {:.2} |",
+                    file_name(&t.file),
+                    t.activity,
+                    t.frames.len(),
+                    t.joint_cm,
+                    t.procrustes_cm
+                );
+            }
+            let _ = writeln!(m);
+        }
+        if !self.particles.is_empty() {
+            let _ = writeln!(m, "## Particles against accuracy\n");
+            let _ = writeln!(
+                m,
+                "Baseline takes (first {} frames each). Latent distance: from the best particle of the true activity's filter to the oracle's point.\n",
+                self.settings.sweep_frames
+            );
+            let _ = writeln!(
+                m,
+                "| particles per primitive | frames | joint cm | latent distance | accuracy (a) |"
+            );
+            let _ = writeln!(m, "|---:|---:|---:|---:|---:|");
+            for r in &self.particles {
+                let _ = writeln!(
+                    m,
+                    "| {} | {} | {:.2} | {:.3} | {:.1}% |",
+                    r.particles,
+                    r.frames,
+                    r.joint_cm,
+                    r.latent_distance,
+                    100.0 * r.accuracy_a
+                );
+            }
+            let _ = writeln!(m);
+        }
+        if let Some(b) = self.conditions.first() {
+            let _ = writeln!(m, "## Baseline confusion (frames)\n");
+            confusion_table(&mut m, "Method (a), likelihood vote", &b.confusion_a);
+            confusion_table(&mut m, "Method (b), progress vote", &b.confusion_b);
+        }
+        if let Some(g) = &self.given {
+            let _ = writeln!(m, "## Given silhouettes\n");
+            summary_table(&mut m, "input", std::slice::from_ref(g));
+            confusion_table(&mut m, "Method (a)", &g.confusion_a);
+        }
+        if !self.weizmann.is_empty() {
+            let _ = writeln!(m, "## Weizmann clips (real silhouettes)\n");
+            let right = self
+                .weizmann
+                .iter()
+                .filter(|c| c.correct == Some(true))
+                .count();
+            let judged = self.weizmann.iter().filter(|c| c.correct.is_some()).count();
+            let _ = writeln!(
+                m,
+                "One-hand against two-hand waving: {right} of {judged} wave clips right (most frequent method (a) answer after the first second).\n"
+            );
+            let _ = writeln!(
+                m,
+                "| clip | action | frames | most frequent (a) | its share | hands | right |"
+            );
+            let _ = writeln!(m, "|---|---|---:|---|---:|---|---|");
+            for c in &self.weizmann {
+                let _ = writeln!(
+                    m,
+                    "| {} | {} | {} | {} | {:.0}% | {} | {} |",
+                    c.file,
+                    c.action,
+                    c.frames,
+                    c.recognized.as_deref().unwrap_or("none"),
+                    100.0 * c.share,
+                    c.hands.unwrap_or("-"),
+                    match c.correct {
+                        Some(true) => "yes",
+                        Some(false) => "no",
+                        None => "-",
+                    }
+                );
+            }
+            let _ = writeln!(m);
+        }
+        for p in plots {
+            let _ = writeln!(m, "![{p}]({p})\n");
+        }
+        let _ = writeln!(
+            m,
+            "Time: {:.1} s in all; {} frames tracked in {:.1} s (sequences in parallel).",
+            self.timing.total_s, self.timing.tracked_frames, self.timing.tracking_s
+        );
+        m
+    }
+}
+
+fn opt_s(s: Option<f64>) -> String {
+    match s {
+        Some(s) if s < 1.0 => format!("{:.1} ms", 1000.0 * s),
+        Some(s) => format!("{s:.2} s"),
+        None => "not measured".to_string(),
+    }
+}
+
+fn file_name(path: &str) -> &str {
+    std::path::Path::new(path)
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or(path)
+}
+
+fn pct(x: f64) -> String {
+    if x.is_nan() {
+        "-".to_string()
+    } else {
+        format!("{:.1}%", 100.0 * x)
+    }
+}
+
+fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
+    let _ = writeln!(
+        m,
+        "| {what} | what | sequences | frames | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm |"
+    );
+    let _ = writeln!(m, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for s in rows {
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
+            s.name,
+            s.description,
+            s.sequences,
+            s.frames,
+            pct(s.accuracy_a),
+            pct(s.accuracy_b),
+            pct(s.sequence_accuracy_a),
+            pct(s.sequence_accuracy_b),
+            s.joint_cm,
+            s.procrustes_cm
+        );
+    }
+    let _ = writeln!(m);
+}
+
+fn confusion_table(m: &mut String, title: &str, c: &Confusion) {
+    let _ = writeln!(
+        m,
+        "{title}: rows are the truth, columns what was recognized.\n"
+    );
+    let _ = writeln!(m, "| truth | {} |", c.recognized.join(" | "));
+    let _ = writeln!(m, "|---|{}", "---:|".repeat(c.recognized.len()));
+    for (t, row) in c.truth.iter().zip(&c.counts) {
+        let cells: Vec<String> = row.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(m, "| {t} | {} |", cells.join(" | "));
+    }
+    let _ = writeln!(m);
+}

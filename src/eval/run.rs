@@ -1,0 +1,391 @@
+//! One evaluated sequence: its silhouettes and truth, the tracker run over
+//! it, and the figures scored from the run.
+
+use super::Given;
+use super::condition::{Condition, Rendered, render};
+use super::metrics::{Confusion, JointSet, majority};
+use super::oracle::OracleFrame;
+use super::report::OracleTest;
+use crate::body::BodyModel;
+use crate::bvh::{Bvh, Skeleton};
+use crate::error::{Error, Result};
+use crate::imgproc::Mask;
+use crate::primitives::PrimitiveSet;
+use crate::tracker::{Tracker, TrackerConfig};
+use glam::DVec3;
+use serde::Serialize;
+use std::path::Path;
+
+/// A sequence to track, with its ground truth.
+#[derive(Debug, Clone)]
+pub struct Sequence {
+    /// The file it came from.
+    pub file: String,
+    /// Its activity (the most frequent true label).
+    pub activity: String,
+    /// Its style (the file name's second `_` field, `normal` in Bandai's
+    /// `wave-left-hand_normal_008.bvh`), empty when the name has none.
+    pub style: String,
+    /// Silhouettes, camera and truth. `frames` is empty for given
+    /// silhouettes, and `joints[i]` is empty where the truth has none.
+    pub rendered: Rendered,
+    /// Frames of the first second, left out of the figures.
+    pub warmup: usize,
+    /// Whether it comes from `--also` (not from the condition tests).
+    pub also: bool,
+}
+
+fn style_of(path: &Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    stem.split('_').nth(1).unwrap_or("").to_string()
+}
+
+impl Sequence {
+    /// `bvh` (read from `path`) rendered under `condition`.
+    pub fn render(
+        path: &Path,
+        bvh: &Bvh,
+        condition: &Condition,
+        size: (usize, usize),
+        max_frames: usize,
+        seed: u64,
+        stream: u64,
+    ) -> Result<Sequence> {
+        let rendered = render(path, bvh, condition, size, max_frames, seed, stream)?;
+        Ok(Sequence {
+            file: path.display().to_string(),
+            activity: crate::datasets::activity_of(path),
+            style: style_of(path),
+            warmup: rendered.fps.ceil().max(0.0) as usize,
+            rendered,
+            also: false,
+        })
+    }
+
+    /// Given silhouettes and their truth, on `skeleton` (joints matched by
+    /// name).
+    pub fn given(g: &Given, skeleton: &Skeleton) -> Result<Sequence> {
+        let records = crate::output::jsonl::read_joints(&g.truth)?;
+        if records.len() != g.masks.len() {
+            return Err(Error::format(
+                &g.truth,
+                format!(
+                    "{} lines of truth for {} silhouettes",
+                    records.len(),
+                    g.masks.len()
+                ),
+            ));
+        }
+        let (w, h) = (g.camera.width(), g.camera.height());
+        let mut masks = Vec::with_capacity(g.masks.len());
+        let mut joints = Vec::with_capacity(g.masks.len());
+        let mut activities = Vec::with_capacity(g.masks.len());
+        for (i, (p, r)) in g.masks.iter().zip(&records).enumerate() {
+            let m = Mask::read(p)?;
+            if (m.width, m.height) != (w, h) {
+                return Err(Error::format(
+                    p,
+                    format!(
+                        "silhouette is {}x{} but the camera's image is {w}x{h}",
+                        m.width, m.height
+                    ),
+                ));
+            }
+            masks.push(m);
+            activities.push(r.activity.clone().unwrap_or_default());
+            if r.joints.is_empty() {
+                joints.push(Vec::new());
+                continue;
+            }
+            let mut js = vec![DVec3::ZERO; skeleton.joints.len()];
+            for (k, j) in skeleton.joints.iter().enumerate() {
+                js[k] = r
+                    .joints
+                    .iter()
+                    .find(|(n, _)| *n == j.name)
+                    .map(|(_, v)| *v)
+                    .ok_or_else(|| {
+                        Error::format(
+                            &g.truth,
+                            format!(
+                                "line {}: no joint {} of the primitives' skeleton",
+                                i + 1,
+                                j.name
+                            ),
+                        )
+                    })?;
+            }
+            joints.push(js);
+        }
+        let labels: Vec<String> = {
+            let mut l = activities.clone();
+            l.sort();
+            l.dedup();
+            l
+        };
+        let activity = majority(
+            activities
+                .iter()
+                .map(|a| labels.iter().position(|l| l == a)),
+        )
+        .map(|k| labels[k].clone())
+        .unwrap_or_default();
+        Ok(Sequence {
+            file: g.truth.display().to_string(),
+            activity,
+            style: String::new(),
+            warmup: g.fps.ceil().max(0.0) as usize,
+            rendered: Rendered {
+                masks,
+                frames: Vec::new(),
+                joints,
+                activities,
+                camera: g.camera,
+                fps: g.fps,
+            },
+            also: false,
+        })
+    }
+
+    /// Frames in the sequence.
+    pub fn len(&self) -> usize {
+        self.rendered.masks.len()
+    }
+
+    /// Whether it has no frames.
+    pub fn is_empty(&self) -> bool {
+        self.rendered.masks.is_empty()
+    }
+
+    /// The first `n` frames.
+    pub fn truncated(&self, n: usize) -> Sequence {
+        let r = &self.rendered;
+        let n = n.min(r.masks.len());
+        Sequence {
+            rendered: Rendered {
+                masks: r.masks[..n].to_vec(),
+                frames: r.frames[..n.min(r.frames.len())].to_vec(),
+                joints: r.joints[..n].to_vec(),
+                activities: r.activities[..n].to_vec(),
+                camera: r.camera,
+                fps: r.fps,
+            },
+            ..self.clone()
+        }
+    }
+}
+
+/// What the evaluation keeps of a tracked frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracked {
+    /// Method (a)'s primitive.
+    pub activity: Option<usize>,
+    /// Method (b)'s primitive.
+    pub progress_activity: Option<usize>,
+    /// Whether a person was seen.
+    pub person: bool,
+    /// World joint positions (empty without a person).
+    pub joints: Vec<DVec3>,
+    /// Best point of the filter of the watched primitive, if one is watched.
+    pub watched_latent: Option<Vec<f64>>,
+}
+
+/// A tracker run over a sequence.
+#[derive(Debug, Clone)]
+pub struct TrackOutput {
+    /// One per frame.
+    pub frames: Vec<Tracked>,
+}
+
+/// Tracks `seq` with a tracker over `set`; with `watch`, records the best
+/// point of that primitive's filter on every frame.
+pub fn track(
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    seq: &Sequence,
+    cfg: &TrackerConfig,
+    watch: Option<usize>,
+) -> Result<TrackOutput> {
+    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.camera, cfg.clone())?;
+    let mut frames = Vec::with_capacity(seq.len());
+    for (i, m) in seq.rendered.masks.iter().enumerate() {
+        let f = t
+            .process(Some(m))
+            .map_err(|e| Error::invalid(format!("{}: frame {i}: {e}", seq.file)))?;
+        let watched_latent = watch.and_then(|k| {
+            t.bank()
+                .filters()
+                .get(k)
+                .and_then(|f| f.best_point())
+                .map(|p| p.to_vec())
+        });
+        frames.push(Tracked {
+            activity: f.activity.activity,
+            progress_activity: f.activity.progress_activity,
+            person: f.person,
+            joints: f.joints,
+            watched_latent,
+        });
+    }
+    Ok(TrackOutput { frames })
+}
+
+/// The figures of one tracked sequence, over its frames after the first
+/// second.
+#[derive(Debug, Clone, Serialize)]
+pub struct TestResult {
+    /// Condition name.
+    pub condition: String,
+    /// The take (or truth file).
+    pub file: String,
+    /// True activity.
+    pub activity: String,
+    /// Style from the file name.
+    pub style: String,
+    /// Whether it came from `--also`.
+    pub also: bool,
+    /// Frames scored (after the first second).
+    pub frames: usize,
+    /// Frames left out at the start.
+    pub warmup: usize,
+    /// Method (a) per-frame accuracy.
+    pub accuracy_a: f64,
+    /// Method (b) per-frame accuracy.
+    pub accuracy_b: f64,
+    /// Method (a)'s most frequent answer.
+    pub majority_a: Option<String>,
+    /// Method (b)'s most frequent answer (frames with none left out).
+    pub majority_b: Option<String>,
+    /// Frames with joint truth and a tracked person.
+    pub joint_frames: usize,
+    /// Mean root-relative joint error (world units, cm for Bandai).
+    pub joint_cm: f64,
+    /// Mean joint error after rigid alignment.
+    pub procrustes_cm: f64,
+    /// Frames on which the tracker saw nobody.
+    pub lost_frames: usize,
+    /// Per-frame tallies of method (a).
+    #[serde(skip)]
+    pub confusion_a: Confusion,
+    /// Per-frame tallies of method (b).
+    #[serde(skip)]
+    pub confusion_b: Confusion,
+}
+
+impl TestResult {
+    /// Scores `out` (tracked from `seq` under `condition`) against the truth.
+    pub fn score(
+        condition: &Condition,
+        seq: &Sequence,
+        out: &[Tracked],
+        names: &[String],
+        joints: &JointSet,
+    ) -> TestResult {
+        let r = &seq.rendered;
+        let mut ca = Confusion::new(names);
+        let mut cb = Confusion::new(names);
+        let (mut right_a, mut right_b, mut frames, mut lost) = (0, 0, 0, 0);
+        let (mut jsum, mut psum, mut jn) = (0.0, 0.0, 0usize);
+        let is = |k: Option<usize>, truth: &str| k.is_some_and(|k| names[k] == truth);
+        for (i, o) in out.iter().enumerate().skip(seq.warmup) {
+            let truth = &r.activities[i];
+            frames += 1;
+            right_a += is(o.activity, truth) as usize;
+            right_b += is(o.progress_activity, truth) as usize;
+            ca.add(truth, o.activity);
+            cb.add(truth, o.progress_activity);
+            if !o.person {
+                lost += 1;
+            } else if !r.joints[i].is_empty() {
+                jsum += joints.root_relative(&r.joints[i], &o.joints);
+                psum += joints.procrustes(&r.joints[i], &o.joints);
+                jn += 1;
+            }
+        }
+        let share = |n: usize| {
+            if frames > 0 {
+                n as f64 / frames as f64
+            } else {
+                f64::NAN
+            }
+        };
+        let mean = |s: f64| if jn > 0 { s / jn as f64 } else { f64::NAN };
+        let tail = || out.iter().skip(seq.warmup);
+        let name = |k: Option<usize>| k.map(|k| names[k].clone());
+        TestResult {
+            condition: condition.name.clone(),
+            file: seq.file.clone(),
+            activity: seq.activity.clone(),
+            style: seq.style.clone(),
+            also: seq.also,
+            frames,
+            warmup: seq.warmup.min(out.len()),
+            accuracy_a: share(right_a),
+            accuracy_b: share(right_b),
+            majority_a: name(majority(tail().map(|o| o.activity))),
+            majority_b: name(majority(tail().map(|o| o.progress_activity))),
+            joint_frames: jn,
+            joint_cm: mean(jsum),
+            procrustes_cm: mean(psum),
+            lost_frames: lost,
+            confusion_a: ca,
+            confusion_b: cb,
+        }
+    }
+}
+
+/// One take tracked with some particle count, against the oracle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepRun {
+    /// Frames scored.
+    pub frames: usize,
+    /// Summed root-relative joint error.
+    pub joint_sum: f64,
+    /// Summed latent distance between the true primitive's best particle
+    /// and the oracle's point.
+    pub latent_sum: f64,
+    /// Frames method (a) got right.
+    pub right_a: usize,
+}
+
+impl SweepRun {
+    /// Scores `out` (tracked from `seq`, watching the oracle's primitive).
+    pub fn score(
+        seq: &Sequence,
+        out: &TrackOutput,
+        oracle: &OracleTest,
+        names: &[String],
+        joints: &JointSet,
+    ) -> SweepRun {
+        let mut s = SweepRun {
+            frames: 0,
+            joint_sum: 0.0,
+            latent_sum: 0.0,
+            right_a: 0,
+        };
+        let r = &seq.rendered;
+        for (i, o) in out.frames.iter().enumerate().skip(seq.warmup) {
+            let (Some(z), Some(of)): (Option<&Vec<f64>>, Option<&OracleFrame>) =
+                (o.watched_latent.as_ref(), oracle.frames.get(i))
+            else {
+                continue;
+            };
+            if !o.person {
+                continue;
+            }
+            s.frames += 1;
+            s.joint_sum += joints.root_relative(&r.joints[i], &o.joints);
+            s.latent_sum += z
+                .iter()
+                .zip(&of.latent)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            s.right_a += o.activity.is_some_and(|k| names[k] == r.activities[i]) as usize;
+        }
+        s
+    }
+}

@@ -1,0 +1,245 @@
+//! `primtrack eval` as the real binary on takes the project generates
+//! itself (no data folder needed): the report's figures add up, the oracle
+//! finds the frames of a learned take, the output does not depend on the
+//! thread count, and bad input fails cleanly without leaving output.
+
+mod common;
+
+use common::{ok, primtrack};
+use primtrack::parametric::{Activity, take};
+use serde_json::Value;
+use std::path::Path;
+
+/// Writes learning takes 0..3 and test takes 50 (held out) of two
+/// activities into `dir`, and learns primitives from 0..3 into `dir/prims`.
+fn setup(dir: &Path) {
+    let mut files = Vec::new();
+    for a in [Activity::WaveLeftHand, Activity::RaiseArms] {
+        for t in [0u64, 1, 2, 50] {
+            let name = format!("{}_normal_{t:03}.bvh", a.name());
+            primtrack::bvh::write(&take(a, t, 2.0, 9).unwrap(), dir.join(&name)).unwrap();
+            if t < 50 {
+                files.push(name);
+            }
+        }
+    }
+    let mut args = vec!["learn", "--out", "prims"];
+    args.extend(files.iter().map(String::as_str));
+    ok(&primtrack(&args, dir));
+}
+
+fn eval(dir: &Path, out: &str, threads: &str) -> std::process::Output {
+    primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "wave-left-hand_normal_050.bvh",
+            "raise-arms_normal_050.bvh",
+            "wave-left-hand_normal_000.bvh",
+            "--also",
+            "raise-arms_normal_001.bvh",
+            "--conditions",
+            "baseline,every-3,noise",
+            "--size",
+            "120x90",
+            "--particles",
+            "20",
+            "--sweep",
+            "4,16",
+            "--sweep-frames",
+            "40",
+            "--timing-frames",
+            "3",
+            "--threads",
+            threads,
+            "--out",
+            out,
+        ],
+        dir,
+    )
+}
+
+fn read(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn report_adds_up_and_does_not_depend_on_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    setup(dir);
+    ok(&eval(dir, "one", "1"));
+    ok(&eval(dir, "two", "2"));
+    for name in [
+        "report.json",
+        "report.md",
+        "oracle_path.png",
+        "particles.png",
+    ] {
+        assert!(dir.join("one").join(name).is_file(), "{name}");
+    }
+    let mut a = read(&dir.join("one/report.json"));
+    let mut b = read(&dir.join("two/report.json"));
+    assert_eq!(a["kind"], "primtrack-eval");
+    a.as_object_mut().unwrap().remove("timing");
+    b.as_object_mut().unwrap().remove("timing");
+    assert_eq!(a, b, "the figures depend on the thread count");
+
+    let conditions: Vec<&str> = a["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(conditions, ["baseline", "every-3", "noise"]);
+    let runs = a["runs"].as_array().unwrap();
+    // Three tests under three conditions, and the extra take once.
+    assert_eq!(runs.len(), 10);
+    for c in a["conditions"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        let mine: Vec<&Value> = runs
+            .iter()
+            .filter(|r| r["condition"] == name && r["also"] == false)
+            .collect();
+        assert_eq!(c["sequences"].as_u64().unwrap() as usize, mine.len());
+        let frames: u64 = mine.iter().map(|r| r["frames"].as_u64().unwrap()).sum();
+        assert_eq!(c["frames"].as_u64().unwrap(), frames, "{name}");
+        let confusion = &c["confusion_a"]["counts"];
+        let total: u64 = confusion
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap())
+            .map(|n| n.as_u64().unwrap())
+            .sum();
+        assert_eq!(total, frames, "{name}");
+        let right: f64 = mine
+            .iter()
+            .map(|r| f(&r["accuracy_a"]) * r["frames"].as_f64().unwrap())
+            .sum();
+        assert!((f(&c["accuracy_a"]) - right / frames as f64).abs() < 1e-9);
+    }
+    // Every third frame leaves a third of the frames.
+    let frames_of = |c: &str, file: &str| {
+        runs.iter()
+            .find(|r| r["condition"] == c && r["file"].as_str().unwrap().ends_with(file))
+            .map(|r| r["frames"].as_u64().unwrap() + r["warmup"].as_u64().unwrap())
+            .unwrap()
+    };
+    let full = frames_of("baseline", "wave-left-hand_normal_050.bvh");
+    assert_eq!(
+        frames_of("every-3", "wave-left-hand_normal_050.bvh"),
+        full.div_ceil(3)
+    );
+
+    // The oracle finds a learned take's frames almost exactly, and a held-out
+    // take's less exactly; the tracker does no better than the oracle.
+    let oracle = &a["oracle"];
+    let tests = oracle["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 3);
+    let err = |file: &str| {
+        f(&tests
+            .iter()
+            .find(|t| t["file"].as_str().unwrap().ends_with(file))
+            .unwrap()["joint_cm"])
+    };
+    let learned = err("wave-left-hand_normal_000.bvh");
+    let held_out = err("wave-left-hand_normal_050.bvh");
+    assert!(learned < held_out, "{learned} vs {held_out}");
+    assert!(learned < 1.0, "oracle on a learned take: {learned} cm");
+    let baseline = &a["conditions"][0];
+    assert!(f(&oracle["joint_cm"]) < f(&baseline["joint_cm"]));
+    let progress = tests[0]["progress"].as_array().unwrap();
+    assert!(progress.iter().all(|p| (0.0..=1.0).contains(&f(p))));
+
+    let sweep: Vec<u64> = a["particles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["particles"].as_u64().unwrap())
+        .collect();
+    assert_eq!(sweep, [4, 16]);
+    let md = std::fs::read_to_string(dir.join("one/report.md")).unwrap();
+    assert!(md.contains("| every-3 |"), "{md}");
+    assert!(md.contains("![particles.png](particles.png)"));
+}
+
+#[test]
+fn bad_input_fails_cleanly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    setup(dir);
+    // A take of another rig.
+    let other = primtrack::body::standard_figure().unwrap();
+    let mut sk = other.clone();
+    sk.skeleton.joints[1].name.push_str("_renamed");
+    primtrack::bvh::write(&sk, dir.join("wave-left-hand_odd_001.bvh")).unwrap();
+    let out = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "wave-left-hand_odd_001.bvh",
+            "--out",
+            "bad",
+        ],
+        dir,
+    );
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("wave-left-hand_odd_001.bvh"), "{err}");
+    assert!(err.contains("skeleton"), "{err}");
+    assert!(!dir.join("bad").exists());
+
+    let out = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "raise-arms_normal_050.bvh",
+            "--conditions",
+            "baseline,upside-down",
+            "--out",
+            "bad",
+        ],
+        dir,
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("upside-down"));
+    assert!(!dir.join("bad").exists());
+
+    // An output folder with something in it is left alone.
+    std::fs::create_dir(dir.join("full")).unwrap();
+    std::fs::write(dir.join("full/keep.txt"), "mine").unwrap();
+    let out = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "raise-arms_normal_050.bvh",
+            "--conditions",
+            "baseline",
+            "--no-oracle",
+            "--max-frames",
+            "5",
+            "--out",
+            "full",
+        ],
+        dir,
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not empty"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("full/keep.txt")).unwrap(),
+        "mine"
+    );
+}
