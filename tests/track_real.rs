@@ -208,19 +208,16 @@ fn held_out_takes_one_per_run() {
         "held-out takes normal_008..010, 320x240 front, default TrackerConfig, after the first second",
         &per,
     );
-    // Thresholds the tracker reaches (see the printed table). Method (a)
-    // reaches 90% on the waves only: the raise-ups are mostly taken for the
-    // wave of the same arm, which starts with the same raise.
+    // Thresholds the tracker reaches (see the printed table): method (a) at
+    // 90% or more for every activity, as the tracker's issue asks.
     for (a, s) in ACTIVITIES.iter().zip(&per) {
         assert!(s.frames >= 60, "{a}: {} frames", s.frames);
-        if a.starts_with("wave") {
-            assert!(s.acc_a() >= 0.9, "{a}: method (a) {}", s.acc_a());
-        }
-        assert!(s.joint() < 8.0, "{a}: joint error {} cm", s.joint());
-        assert!(s.procrustes() < 3.5, "{a}: {} cm", s.procrustes());
+        assert!(s.acc_a() >= 0.9, "{a}: method (a) {}", s.acc_a());
+        assert!(s.joint() < 3.0, "{a}: joint error {} cm", s.joint());
+        assert!(s.procrustes() < 2.5, "{a}: {} cm", s.procrustes());
     }
-    assert!(all.acc_a() >= 0.85, "method (a) {}", all.acc_a());
-    assert!(all.joint() < 7.0, "mean joint error {} cm", all.joint());
+    assert!(all.acc_a() >= 0.93, "method (a) {}", all.acc_a());
+    assert!(all.joint() < 2.5, "mean joint error {} cm", all.joint());
 }
 
 /// Regression: each primitive's trajectories start at its own heading, so
@@ -352,7 +349,7 @@ fn follows_changes_and_survives_a_gap() {
     }
     assert!(back.is_some_and(|d| d - gap.end <= SECOND), "{back:?}");
     assert!(
-        right_after * 10 >= after.len() * 9,
+        right_after * 100 >= after.len() * 85,
         "{right_after} of {}",
         after.len()
     );

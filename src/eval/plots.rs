@@ -111,57 +111,42 @@ fn oracle_progress(report: &EvalReport, path: &Path) -> Result<()> {
     let Some(o) = &report.oracle else {
         return Ok(());
     };
-    let size = (900u32, 380u32);
-    let n = o
-        .tests
-        .iter()
-        .map(|t| t.progress.len())
-        .max()
-        .unwrap_or(1)
-        .max(2);
+    let tests: Vec<_> = o.tests.iter().take(MAX_PANELS).collect();
+    let cols = tests.len().min(3);
+    let rows = tests.len().div_ceil(cols);
+    let panel = (PANEL.0, PANEL.1 * 2 / 3);
+    let size = (panel.0 * cols as u32, panel.1 * rows as u32);
     let mut buf = vec![0u8; size.0 as usize * size.1 as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "oracle: relative progress along its trajectory",
-                (FONT_FAMILY, 16),
-            )
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(40)
-            .build_cartesian_2d(0..n, 0.0..1.0)
-            .map_err(|e| plot_error(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("frame")
-            .y_desc("progress")
-            .label_style((FONT_FAMILY, 11))
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
-        for (k, t) in o.tests.iter().enumerate() {
-            let color = Palette99::pick(k).mix(0.9);
+        for (t, area) in tests.iter().zip(root.split_evenly((rows, cols)).iter()) {
             let name = Path::new(&t.file)
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
+            let n = t.progress.len().max(2);
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{name}: oracle progress"), (FONT_FAMILY, 13))
+                .margin(6)
+                .x_label_area_size(24)
+                .y_label_area_size(32)
+                .build_cartesian_2d(0..n, 0.0..1.0)
+                .map_err(|e| plot_error(path, e))?;
+            chart
+                .configure_mesh()
+                .x_desc("frame")
+                .label_style((FONT_FAMILY, 10))
+                .max_light_lines(1)
+                .draw()
+                .map_err(|e| plot_error(path, e))?;
             chart
                 .draw_series(LineSeries::new(
                     t.progress.iter().copied().enumerate(),
-                    color.stroke_width(2),
+                    BLUE.stroke_width(1),
                 ))
-                .map_err(|e| plot_error(path, e))?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+                .map_err(|e| plot_error(path, e))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT_FAMILY, 10))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| plot_error(path, e))?;
         root.present().map_err(|e| plot_error(path, e))?;
     }
     write_rgb_png(path, size, buf)

@@ -110,6 +110,11 @@ pub struct PositioningConfig {
     pub heading_range_deg: f64,
     /// Heading search step (degrees). Default 15.
     pub heading_step_deg: f64,
+    /// First step of the heading refinement every frame (degrees, halved
+    /// each round like the others; 0 keeps the heading found on
+    /// acquisition). Default 8, about half the acquisition's step, so the
+    /// first round spans its quantization.
+    pub refine_heading_deg: f64,
 }
 
 impl Default for PositioningConfig {
@@ -120,6 +125,7 @@ impl Default for PositioningConfig {
             rounds: 3,
             heading_range_deg: 45.0,
             heading_step_deg: 15.0,
+            refine_heading_deg: 8.0,
         }
     }
 }
@@ -176,6 +182,7 @@ impl Positioner<'_> {
         let eye = self.camera.position();
         let f = self.camera.focal().y;
         let (mut step_px, mut step_s) = (cfg.step_px, cfg.step_scale);
+        let mut step_h = cfg.refine_heading_deg.max(0.0).to_radians();
         for _ in 0..cfg.rounds {
             let mut improved = true;
             let mut guard = 0;
@@ -208,8 +215,28 @@ impl Positioner<'_> {
                     }
                 }
             }
+            let mut turns = 0;
+            while step_h > 0.0 && turns < 4 {
+                turns += 1;
+                let centre = best;
+                for sign in [-1.0, 1.0] {
+                    let cand = Placement {
+                        heading: centre.heading + sign * step_h,
+                        ..centre
+                    };
+                    let sc = self.score(unplaced, &cand);
+                    if sc > best_score {
+                        best_score = sc;
+                        best = cand;
+                    }
+                }
+                if best == centre {
+                    break;
+                }
+            }
             step_px /= 2.0;
             step_s /= 2.0;
+            step_h /= 2.0;
         }
         (best, best_score)
     }

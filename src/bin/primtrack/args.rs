@@ -301,6 +301,10 @@ pub struct TrackArgs {
     /// Frames with fewer foreground pixels count as empty.
     #[arg(long, default_value_t = 20)]
     pub min_pixels: usize,
+    /// First step of the per-frame heading refinement (degrees; 0: keep the
+    /// heading found when the person appears).
+    #[arg(long, default_value_t = 8.0)]
+    pub refine_heading: f64,
 }
 
 /// `primtrack demo`.
@@ -382,4 +386,7 @@ pub struct EvalArgs {
     /// Worker threads (default: all cores). The figures do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// First step of the tracker's per-frame heading refinement (degrees; 0: off).
+    #[arg(long, default_value_t = 8.0)]
+    pub refine_heading: f64,
 }

@@ -47,6 +47,10 @@ fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
     }
     c.tracker.filter.particles = a.particles;
     c.tracker.seed = a.seed;
+    if !(a.refine_heading >= 0.0 && a.refine_heading.is_finite()) {
+        bail!("--refine-heading must be a number of degrees, 0 or more");
+    }
+    c.tracker.positioning.refine_heading_deg = a.refine_heading;
     let preset = Preset::from_name(&a.camera).ok();
     if a.silhouettes.is_none() && preset.is_none() {
         bail!(

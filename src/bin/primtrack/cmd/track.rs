@@ -135,6 +135,10 @@ fn config(a: &TrackArgs) -> anyhow::Result<TrackerConfig> {
     c.alternate = !a.no_alternate;
     c.min_person_pixels = a.min_pixels;
     c.seed = a.seed;
+    if !(a.refine_heading >= 0.0 && a.refine_heading.is_finite()) {
+        bail!("--refine-heading must be a number of degrees, 0 or more");
+    }
+    c.positioning.refine_heading_deg = a.refine_heading;
     Ok(c)
 }
 
