@@ -78,7 +78,7 @@ impl Condition {
     pub fn describe(&self) -> String {
         let mut parts = Vec::new();
         if self.every > 1 {
-            parts.push(format!("every {}th frame", self.every));
+            parts.push(format!("1 frame in {}", self.every));
         }
         parts.push(format!("camera {}", self.camera));
         if self.noise {

@@ -276,7 +276,8 @@ pub struct EvalReport {
     pub settings: Settings,
     /// Per condition, over the test takes.
     pub conditions: Vec<Summary>,
-    /// Baseline, per activity (test and `--also` takes).
+    /// Baseline, per activity: the test takes, then `--also` takes of
+    /// activities no test take has.
     pub activities: Vec<Summary>,
     /// Baseline, per style (test and `--also` takes).
     pub styles: Vec<Summary>,
@@ -330,23 +331,33 @@ impl EvalReport {
             .filter(|s| s.sequences > 0)
             .collect();
         let base: Vec<&TestResult> = runs.iter().filter(|r| r.condition == "baseline").collect();
-        let group = |key: fn(&TestResult) -> &str, what: &str| -> Vec<Summary> {
-            distinct(base.iter().map(|r| key(r)))
-                .iter()
-                .map(|k| {
-                    let rs: Vec<&TestResult> =
-                        base.iter().copied().filter(|r| key(r) == k).collect();
-                    let d = if what == "activity" && !names.contains(k) {
-                        "activity without a primitive".to_string()
-                    } else {
-                        format!("baseline, {what} {k}")
-                    };
-                    Summary::of(k, &d, &rs, &names)
-                })
-                .collect()
-        };
-        let activities = group(|r| r.activity.as_str(), "activity");
-        let styles = group(|r| r.style.as_str(), "style");
+        let group =
+            |rs: &[&TestResult], key: fn(&TestResult) -> &str, what: &str| -> Vec<Summary> {
+                distinct(rs.iter().map(|r| key(r)))
+                    .iter()
+                    .map(|k| {
+                        let mine: Vec<&TestResult> =
+                            rs.iter().copied().filter(|r| key(r) == k).collect();
+                        let d = if what == "activity" && !names.contains(k) {
+                            "activity without a primitive".to_string()
+                        } else {
+                            format!("baseline, {what} {k}")
+                        };
+                        Summary::of(k, &d, &mine, &names)
+                    })
+                    .collect()
+            };
+        // Per activity: the condition tests, then the extra takes' activities
+        // that have none there (whole-body movements, say).
+        let tested: Vec<&TestResult> = base.iter().copied().filter(|r| !r.also).collect();
+        let others: Vec<&TestResult> = base
+            .iter()
+            .copied()
+            .filter(|r| r.also && !tested.iter().any(|t| t.activity == r.activity))
+            .collect();
+        let mut activities = group(&tested, |r| r.activity.as_str(), "activity");
+        activities.extend(group(&others, |r| r.activity.as_str(), "activity"));
+        let styles = group(&base, |r| r.style.as_str(), "style");
         let given = {
             let rs: Vec<&TestResult> = runs.iter().filter(|r| r.condition == "given").collect();
             (!rs.is_empty()).then(|| Summary::of("given", "given silhouettes", &rs, &names))

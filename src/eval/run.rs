@@ -59,7 +59,7 @@ impl Sequence {
             file: path.display().to_string(),
             activity: crate::datasets::activity_of(path),
             style: style_of(path),
-            warmup: rendered.fps.ceil().max(0.0) as usize,
+            warmup: first_second(rendered.fps),
             rendered,
             also: false,
         })
@@ -137,7 +137,7 @@ impl Sequence {
             file: g.truth.display().to_string(),
             activity,
             style: String::new(),
-            warmup: g.fps.ceil().max(0.0) as usize,
+            warmup: first_second(g.fps),
             rendered: Rendered {
                 masks,
                 frames: Vec::new(),
@@ -388,4 +388,10 @@ impl SweepRun {
         }
         s
     }
+}
+
+/// Frames in the first second at `fps`: 30 at 30 fps even when the frame
+/// time is written as 0.0333333 (30.00003 fps).
+fn first_second(fps: f64) -> usize {
+    (fps - 1e-3).ceil().max(0.0) as usize
 }

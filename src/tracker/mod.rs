@@ -4,7 +4,7 @@
 //! 1. **Positioning.** On the first frame (and when the person reappears) the
 //!    silhouette's centre of mass and height place a reference pose facing the
 //!    camera, refined by a heading search; on later frames the previous best
-//!    pose is shifted and scaled around the previous placement
+//!    pose is shifted, scaled and turned around the previous placement
 //!    ([`placement::Positioner::search`]).
 //! 2. **Pose.** A bank of particle filters, one per primitive, each in its
 //!    primitive's latent space ([`crate::particle`]), weighs every particle by
