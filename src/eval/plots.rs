@@ -92,10 +92,15 @@ fn oracle_paths(report: &EvalReport, set: &PrimitiveSet, path: &Path) -> Result<
                     .map_err(|e| plot_error(path, e))?;
                 start += len;
             }
+            // One series per segment: plotters joins the segments of a thick
+            // line with miters, which a path that doubles back (as the
+            // oracle's does) sends across the picture.
             let pts: Vec<(f64, f64)> = t.points.iter().map(|&i| (c(i, 0), c(i, 1))).collect();
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), RED.stroke_width(2)))
-                .map_err(|e| plot_error(path, e))?;
+            for w in pts.windows(2).filter(|w| w[0] != w[1]) {
+                chart
+                    .draw_series(LineSeries::new([w[0], w[1]], RED.stroke_width(2)))
+                    .map_err(|e| plot_error(path, e))?;
+            }
             if let Some(&first) = pts.first() {
                 chart
                     .draw_series(std::iter::once(Circle::new(first, 4, BLUE.filled())))
