@@ -243,3 +243,92 @@ fn bad_input_fails_cleanly() {
         "mine"
     );
 }
+
+#[test]
+fn given_silhouettes_are_scored_against_their_truth() {
+    // Silhouettes from `synth` (two activities in a row) with the camera and
+    // truth it writes: the figures come out per activity, and every frame of
+    // the truth is counted once.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    setup(dir);
+    ok(&primtrack(
+        &[
+            "synth",
+            "wave-left-hand_normal_050.bvh",
+            "raise-arms_normal_050.bvh",
+            "--size",
+            "120x90",
+            "--out",
+            "seq",
+        ],
+        dir,
+    ));
+    let out = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--truth",
+            "seq/truth.jsonl",
+            "--camera",
+            "seq/camera.json",
+            "--particles",
+            "20",
+            "--out",
+            "given",
+        ],
+        dir,
+    );
+    ok(&out);
+    let r = read(&dir.join("given/report.json"));
+    let g = &r["given"];
+    let lines = std::fs::read_to_string(dir.join("seq/truth.jsonl"))
+        .unwrap()
+        .lines()
+        .count() as u64;
+    let warmup = 30;
+    assert_eq!(g["frames"].as_u64().unwrap(), lines - warmup);
+    let truth: Vec<&str> = g["confusion_a"]["truth"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap())
+        .collect();
+    assert_eq!(truth, ["wave-left-hand", "raise-arms"]);
+    assert!(f(&g["joint_cm"]).is_finite());
+    assert!(f(&g["accuracy_a"]) > 0.5, "{}", g["accuracy_a"]);
+    // A truth file that does not match the silhouettes is refused.
+    let short: String = std::fs::read_to_string(dir.join("seq/truth.jsonl"))
+        .unwrap()
+        .lines()
+        .take(5)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("short.jsonl"), short).unwrap();
+    let out = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--truth",
+            "short.jsonl",
+            "--camera",
+            "seq/camera.json",
+            "--out",
+            "bad",
+        ],
+        dir,
+    );
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("short.jsonl") && err.contains("5 lines"),
+        "{err}"
+    );
+    assert!(!dir.join("bad").exists());
+}
