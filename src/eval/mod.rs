@@ -292,12 +292,11 @@ pub fn evaluate(
             )?;
             timed += 1;
             all_right += (names[best.primitive] == seq.activity) as usize;
-            let p = &set.primitives[best.primitive];
-            let mut f = vec![0.0; sk.num_channels()];
-            p.frame_from_latent(p.point(best.point), &mut f);
-            crate::tracker::placement::RootChannels::new(&p.skeleton, p.provenance.up)?
-                .apply(&placements[best.primitive], &mut f);
-            let pose = crate::kinematics::forward_kinematics(&sk, &f);
+            let pose = oracle::placed_pose(
+                &set.primitives[best.primitive],
+                best.point,
+                &placements[best.primitive],
+            )?;
             all_joint += joints.root_relative(&seq.rendered.joints[i], &pose.positions);
         }
         let all_s = t1.elapsed().as_secs_f64();

@@ -43,6 +43,16 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
     })
 }
 
+/// The world pose of stored point `point` of `p` at `placement`.
+pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result<Pose> {
+    let mut f = vec![0.0; p.skeleton.num_channels()];
+    p.frame_from_latent(p.point(point), &mut f);
+    RootChannels::new(&p.skeleton, p.provenance.up)?.apply(placement, &mut f);
+    let mut pose = Pose::default();
+    forward_kinematics_into(&p.skeleton, &f, &mut pose);
+    Ok(pose)
+}
+
 /// The oracle's answer on one frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OracleFrame {
@@ -77,11 +87,7 @@ pub fn oracle_frame(
         .ok_or_else(|| Error::invalid("the oracle needs a primitive"))?;
     let placement = true_placement(p, frame)?;
     let best = exhaustive(single, body, camera, observation, &[placement])?;
-    let mut f = vec![0.0; p.skeleton.num_channels()];
-    p.frame_from_latent(p.point(best.point), &mut f);
-    RootChannels::new(&p.skeleton, p.provenance.up)?.apply(&placement, &mut f);
-    let mut pose = Pose::default();
-    forward_kinematics_into(&p.skeleton, &f, &mut pose);
+    let pose = placed_pose(p, best.point, &placement)?;
     Ok(OracleFrame {
         point: best.point,
         latent: p.point(best.point).to_vec(),
