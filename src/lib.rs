@@ -31,6 +31,8 @@
 //!   recognized activity per frame, by two methods.
 //! - [`tracker`] puts them together: silhouettes in, pose and activity out.
 //! - [`demo`] runs the whole job on generated motion and scores it.
+//! - [`eval`] measures it: held-out takes under several conditions, the
+//!   oracle (exhaustive search), particles against accuracy, real clips.
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod activity;
