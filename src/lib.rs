@@ -18,7 +18,8 @@
 //! - [`video`] streams frames from video files (via `ffmpeg`) and image
 //!   sequences; [`imgproc::foreground::Extractor`] turns them into
 //!   silhouettes against an [`imgproc::background`] model.
-//! - [`fsio`] writes files atomically, so failures never leave half a file.
+//! - [`fsio`] writes files atomically, so failures never leave half a file;
+//!   [`parallel`] spreads work over threads without changing its outcome.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
 //!   [`render`] draws the silhouette a pose would cast; [`likelihood::fast`]
 //!   scores it in the tracker's inner loop; [`scene`] sets up benchmarks;
@@ -50,6 +51,7 @@ pub mod kinematics;
 pub mod likelihood;
 pub mod math;
 pub mod output;
+pub mod parallel;
 pub mod parametric;
 pub mod particle;
 pub mod primitives;

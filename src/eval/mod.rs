@@ -188,25 +188,26 @@ pub fn evaluate(
         conditions.len()
     ));
     let tracking_start = Instant::now();
-    let runs: Vec<(usize, usize, Sequence, TestResult)> = par_map(&jobs, |&(c, t)| {
-        let tk = take(t);
-        let seq = Sequence::render(
-            &tk.path,
-            &tk.bvh,
-            &conditions[c],
-            cfg.size,
-            cfg.max_frames,
-            cfg.tracker.seed,
-            t as u64,
-        )?;
-        let seq = Sequence {
-            also: t >= tests.len(),
-            ..seq
-        };
-        let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
-        let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
-        Ok((c, t, seq, result))
-    })?;
+    let runs: Vec<(usize, usize, Sequence, TestResult)> =
+        crate::parallel::par_map(&jobs, |&(c, t)| {
+            let tk = take(t);
+            let seq = Sequence::render(
+                &tk.path,
+                &tk.bvh,
+                &conditions[c],
+                cfg.size,
+                cfg.max_frames,
+                cfg.tracker.seed,
+                t as u64,
+            )?;
+            let seq = Sequence {
+                also: t >= tests.len(),
+                ..seq
+            };
+            let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
+            let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
+            Ok((c, t, seq, result))
+        })?;
     let tracking_s = tracking_start.elapsed().as_secs_f64();
     let tracked_frames: usize = runs.iter().map(|r| r.2.len()).sum();
 
@@ -325,7 +326,7 @@ pub fn evaluate(
                 .iter()
                 .flat_map(|&n| (0..o.tests.len()).map(move |t| (n, t)))
                 .collect();
-            let rows: Vec<(usize, run::SweepRun)> = par_map(&sjobs, |&(n, t)| {
+            let rows: Vec<(usize, run::SweepRun)> = crate::parallel::par_map(&sjobs, |&(n, t)| {
                 let ot = &o.tests[t];
                 let seq = baseline
                     .iter()
@@ -407,23 +408,6 @@ fn spread(lengths: &[usize], n: usize) -> Vec<(usize, usize)> {
     }
     let n = n.min(all.len());
     (0..n).map(|k| all[k * all.len() / n]).collect()
-}
-
-/// `f` over `items`, in parallel where the `rayon` feature is on; results
-/// in the order of `items`, the first error in that order wins.
-fn par_map<T: Sync, R: Send>(
-    items: &[T],
-    f: impl Fn(&T) -> Result<R> + Sync + Send,
-) -> Result<Vec<R>> {
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        items.par_iter().map(f).collect()
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        items.iter().map(f).collect()
-    }
 }
 
 #[cfg(test)]

@@ -91,7 +91,7 @@ pub fn evaluate(
     let clips: Vec<Clip> =
         serde_json::from_str(&text).map_err(|e| Error::format(&index, e.to_string()))?;
     let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
-    super::par_map(&clips, |c| {
+    crate::parallel::par_map(&clips, |c| {
         let path = dir.join("masks").join(&c.file);
         let strip = Mask::read(&path)?;
         let [w, h] = c.frame_size;

@@ -108,18 +108,9 @@ pub fn learn_set(takes: &[Take], config: &LearnConfig) -> Result<PrimitiveSet> {
         .iter()
         .map(|a| takes.iter().filter(|t| t.activity == *a).collect())
         .collect();
-    #[cfg(feature = "rayon")]
-    let learned: Vec<Result<Primitive>> = {
-        use rayon::prelude::*;
-        groups
-            .par_iter()
-            .map(|g| learn_primitive(g, config))
-            .collect()
-    };
-    #[cfg(not(feature = "rayon"))]
-    let learned: Vec<Result<Primitive>> =
-        groups.iter().map(|g| learn_primitive(g, config)).collect();
-    PrimitiveSet::new(learned.into_iter().collect::<Result<Vec<_>>>()?)
+    PrimitiveSet::new(crate::parallel::par_map(&groups, |g| {
+        learn_primitive(g, config)
+    })?)
 }
 
 /// Errors unless `b` is the same skeleton as `a`.
