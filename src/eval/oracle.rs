@@ -29,9 +29,7 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
     }
     let up = p.provenance.up.unit();
     let root = RootChannels::new(sk, p.provenance.up)?;
-    let mut mean = vec![0.0; sk.num_channels()];
-    p.frame_from_latent(&vec![0.0; p.dims], &mut mean);
-    let f_mean = facing(sk, &forward_kinematics(sk, &mean), up);
+    let f_mean = facing(sk, &forward_kinematics(sk, &p.mean_frame()), up);
     let f_truth = facing(sk, &forward_kinematics(sk, frame), up);
     let heading = match (f_mean, f_truth) {
         (Some(a), Some(b)) => signed_angle(a, b, up),
@@ -135,8 +133,7 @@ mod tests {
             oracle_frame(&set, &body, &camera, &obs, &frame, &pose.positions, &joints).unwrap();
 
         let placement = true_placement(p, &frame).unwrap();
-        let mut mean = vec![0.0; sk.num_channels()];
-        p.frame_from_latent(&vec![0.0; p.dims], &mut mean);
+        let mut mean = p.mean_frame();
         RootChannels::new(sk, p.provenance.up)
             .unwrap()
             .apply(&placement, &mut mean);

@@ -344,6 +344,14 @@ impl Primitive {
         }
     }
 
+    /// The frame of the primitive's mean pose (latent origin), as
+    /// [`Primitive::frame_from_latent`] gives it.
+    pub fn mean_frame(&self) -> Vec<f64> {
+        let mut f = vec![0.0; self.rest.len()];
+        self.frame_from_latent(&vec![0.0; self.dims], &mut f);
+        f
+    }
+
     /// The stored point nearest `z` (`k` values) and its squared distance.
     /// A k-d tree query (no allocation) for `k <= MAX_TREE_DIMS`, else an
     /// exact scan.

@@ -393,10 +393,7 @@ impl Tracker {
     /// The pose used to place the body when tracking (re)starts: the first
     /// primitive's mean pose.
     fn reference_pose(&self) -> Vec<f64> {
-        let p = &self.primitives[0];
-        let mut f = vec![0.0; self.skeleton.num_channels()];
-        p.frame_from_latent(&vec![0.0; p.dims], &mut f);
-        f
+        self.primitives[0].mean_frame()
     }
 
     fn positioner<'a>(
@@ -508,9 +505,7 @@ pub fn preset_camera(
         .primitives
         .first()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
-    let mut frame = vec![0.0; p.skeleton.num_channels()];
-    p.frame_from_latent(&vec![0.0; p.dims], &mut frame);
-    let pose = crate::kinematics::forward_kinematics(&p.skeleton, &frame);
+    let pose = crate::kinematics::forward_kinematics(&p.skeleton, &p.mean_frame());
     let subject = crate::scene::subject_of(&p.skeleton, body, &pose)?;
     Camera::preset(preset, &subject, size.0, size.1)
 }
