@@ -123,6 +123,13 @@ impl Confusion {
     /// Counts one frame whose true label is `truth` and recognized primitive
     /// `got` (an index into the primitives, or none).
     pub fn add(&mut self, truth: &str, got: Option<usize>) {
+        let none = self.recognized.len() - 1;
+        let col = got.filter(|&g| g < none).unwrap_or(none);
+        self.add_cell(truth, col, 1);
+    }
+
+    /// Adds `n` frames to row `truth` (created if new), column `col`.
+    fn add_cell(&mut self, truth: &str, col: usize, n: usize) {
         let row = match self.truth.iter().position(|t| t == truth) {
             Some(r) => r,
             None => {
@@ -131,19 +138,14 @@ impl Confusion {
                 self.truth.len() - 1
             }
         };
-        let none = self.recognized.len() - 1;
-        let col = got.filter(|&g| g < none).unwrap_or(none);
-        self.counts[row][col] += 1;
+        self.counts[row][col] += n;
     }
 
     /// Adds every count of `other` (same columns).
     pub fn merge(&mut self, other: &Confusion) {
         for (t, row) in other.truth.iter().zip(&other.counts) {
             for (c, &n) in row.iter().enumerate() {
-                for _ in 0..n {
-                    let got = (c + 1 < self.recognized.len()).then_some(c);
-                    self.add(t, got);
-                }
+                self.add_cell(t, c, n);
             }
         }
     }
@@ -173,6 +175,12 @@ pub fn majority(labels: impl IntoIterator<Item = Option<usize>>) -> Option<usize
         }
         counts[l] += 1;
     }
+    most_frequent(&counts)
+}
+
+/// The index of the largest of `counts` (ties to the lowest), `None` when
+/// all are zero.
+pub fn most_frequent(counts: &[usize]) -> Option<usize> {
     let best = counts.iter().copied().max().filter(|&m| m > 0)?;
     counts.iter().position(|&c| c == best)
 }
@@ -282,5 +290,7 @@ mod tests {
         assert_eq!(majority([Some(3), Some(1)]), Some(1));
         assert_eq!(majority([None, None]), None);
         assert_eq!(majority(std::iter::empty()), None);
+        assert_eq!(most_frequent(&[0, 2, 2]), Some(1));
+        assert_eq!(most_frequent(&[0, 0]), None);
     }
 }

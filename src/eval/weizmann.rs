@@ -2,6 +2,7 @@
 //! primitives learned from motion capture: which primitive each clip is
 //! taken for, and whether one-hand and two-hand waving are told apart.
 
+use super::metrics::most_frequent;
 use crate::body::BodyModel;
 use crate::camera::Preset;
 use crate::error::{Error, Result};
@@ -125,11 +126,7 @@ pub fn evaluate(
                 counts_b[b] += 1;
             }
         }
-        let top = |c: &[usize]| {
-            let m = c.iter().copied().max().filter(|&m| m > 0)?;
-            c.iter().position(|&x| x == m)
-        };
-        let best = top(&counts);
+        let best = most_frequent(&counts);
         let recognized = best.map(|k| names[k].clone());
         let hands = recognized.as_deref().and_then(hands_of);
         let expected = expected_hands(&c.action);
@@ -148,7 +145,7 @@ pub fn evaluate(
             share: best.map_or(0.0, |k| counts[k] as f64 / scored.max(1) as f64),
             recognized,
             answers,
-            progress_recognized: top(&counts_b).map(|k| names[k].clone()),
+            progress_recognized: most_frequent(&counts_b).map(|k| names[k].clone()),
             hands,
             correct: expected.map(|e| hands == Some(e)),
         })
