@@ -258,15 +258,12 @@ pub struct TrackArgs {
     /// Output folder: frames.jsonl, motion.bvh, activity.png (and overlays/).
     #[arg(long)]
     pub out: PathBuf,
-    /// Particles per primitive.
-    #[arg(long, default_value_t = 100)]
-    pub particles: usize,
-    /// Seed of every random draw.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     /// Worker threads (default: all cores). The output does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The tracker's settings.
+    #[command(flatten)]
+    pub tracker: TrackerArgs,
     /// Ground truth (`truth.jsonl` from `synth`): drawn in activity.png.
     #[arg(long)]
     pub truth: Option<PathBuf>,
@@ -280,31 +277,6 @@ pub struct TrackArgs {
     /// Frames per second of the input (for motion.bvh and the plot).
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
-    /// Resampling: multinomial (the original's) or systematic.
-    #[arg(long, default_value = "multinomial", value_parser = ["multinomial", "systematic"])]
-    pub resampling: String,
-    /// Variance of the bending cone's step along the trajectory (points^2).
-    #[arg(long, default_value_t = 20.0)]
-    pub step_variance: f64,
-    /// Mean forward step of the bending cone (points per frame).
-    #[arg(long, default_value_t = 3.0)]
-    pub step_offset: f64,
-    /// Spread across the trajectory, in mean segment lengths per point of step.
-    #[arg(long, default_value_t = 0.5)]
-    pub cross_scale: f64,
-    /// Time constant of the low-pass filter of method (a), in frames.
-    #[arg(long, default_value_t = 5.0)]
-    pub time_constant: f64,
-    /// Do not search the placement again after each frame's pose estimate.
-    #[arg(long)]
-    pub no_alternate: bool,
-    /// Frames with fewer foreground pixels count as empty.
-    #[arg(long, default_value_t = 20)]
-    pub min_pixels: usize,
-    /// First step of the per-frame heading refinement (degrees; 0: keep the
-    /// heading found when the person appears).
-    #[arg(long, default_value_t = 8.0)]
-    pub refine_heading: f64,
 }
 
 /// `primtrack demo`.
@@ -353,9 +325,9 @@ pub struct EvalArgs {
     /// Most frames used of each take.
     #[arg(long)]
     pub max_frames: Option<usize>,
-    /// Particles per primitive.
-    #[arg(long, default_value_t = 100)]
-    pub particles: usize,
+    /// The tracker's settings.
+    #[command(flatten)]
+    pub tracker: TrackerArgs,
     /// Particle counts of the particles-against-accuracy table, comma-separated ("none" to skip).
     #[arg(long, default_value = "4,10,32,128,1000")]
     pub sweep: String,
@@ -380,13 +352,43 @@ pub struct EvalArgs {
     /// Frames per second of the given silhouettes.
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
-    /// Seed of every random draw.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     /// Worker threads (default: all cores). The figures do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// First step of the tracker's per-frame heading refinement (degrees; 0: off).
+}
+
+/// The tracker's settings, shared by `primtrack track` and `primtrack eval`.
+#[derive(Debug, Args)]
+pub struct TrackerArgs {
+    /// Particles per primitive.
+    #[arg(long, default_value_t = 100)]
+    pub particles: usize,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Resampling: multinomial (the original's) or systematic.
+    #[arg(long, default_value = "multinomial", value_parser = ["multinomial", "systematic"])]
+    pub resampling: String,
+    /// Variance of the bending cone's step along the trajectory (points^2).
+    #[arg(long, default_value_t = 20.0)]
+    pub step_variance: f64,
+    /// Mean forward step of the bending cone (points per frame).
+    #[arg(long, default_value_t = 3.0)]
+    pub step_offset: f64,
+    /// Spread across the trajectory, in mean segment lengths per point of step.
+    #[arg(long, default_value_t = 0.5)]
+    pub cross_scale: f64,
+    /// Time constant of the low-pass filter of method (a), in frames.
+    #[arg(long, default_value_t = 5.0)]
+    pub time_constant: f64,
+    /// Do not search the placement again after each frame's pose estimate.
+    #[arg(long)]
+    pub no_alternate: bool,
+    /// Frames with fewer foreground pixels count as empty.
+    #[arg(long, default_value_t = 20)]
+    pub min_pixels: usize,
+    /// First step of the per-frame heading refinement (degrees; 0: keep the
+    /// heading found when the person appears).
     #[arg(long, default_value_t = 8.0)]
     pub refine_heading: f64,
 }

@@ -28,9 +28,6 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
 }
 
 fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
-    if a.particles == 0 {
-        bail!("--particles must be at least 1");
-    }
     let mut c = EvalConfig {
         tests: a.test.clone(),
         also: a.also.clone(),
@@ -40,17 +37,12 @@ fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
         oracle: !a.no_oracle,
         timing_frames: a.timing_frames,
         weizmann: a.weizmann.clone(),
+        tracker: super::tracker_config(&a.tracker)?,
         ..EvalConfig::default()
     };
     if a.max_frames == Some(0) {
         bail!("--max-frames must be at least 1");
     }
-    c.tracker.filter.particles = a.particles;
-    c.tracker.seed = a.seed;
-    if !(a.refine_heading >= 0.0 && a.refine_heading.is_finite()) {
-        bail!("--refine-heading must be a number of degrees, 0 or more");
-    }
-    c.tracker.positioning.refine_heading_deg = a.refine_heading;
     let preset = Preset::from_name(&a.camera).ok();
     if a.silhouettes.is_none() && preset.is_none() {
         bail!(

@@ -62,3 +62,31 @@ pub(crate) fn with_threads<R: Send>(
     }
     b.build().context("thread pool")?.install(f)
 }
+
+/// The tracker's configuration from its command-line settings.
+pub(crate) fn tracker_config(
+    a: &crate::args::TrackerArgs,
+) -> anyhow::Result<primtrack::tracker::TrackerConfig> {
+    use primtrack::particle::resample::Resampling;
+    let mut c = primtrack::tracker::TrackerConfig::default();
+    if a.particles == 0 {
+        anyhow::bail!("--particles must be at least 1");
+    }
+    c.filter.particles = a.particles;
+    c.filter.resampling = match a.resampling.as_str() {
+        "systematic" => Resampling::Systematic,
+        _ => Resampling::Multinomial,
+    };
+    c.filter.motion.step_variance = a.step_variance;
+    c.filter.motion.offset = a.step_offset;
+    c.filter.motion.cross_scale = a.cross_scale;
+    c.activity.likelihood.time_constant = a.time_constant;
+    c.alternate = !a.no_alternate;
+    c.min_person_pixels = a.min_pixels;
+    c.seed = a.seed;
+    if !(a.refine_heading >= 0.0 && a.refine_heading.is_finite()) {
+        anyhow::bail!("--refine-heading must be a number of degrees, 0 or more");
+    }
+    c.positioning.refine_heading_deg = a.refine_heading;
+    Ok(c)
+}

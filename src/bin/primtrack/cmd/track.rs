@@ -15,9 +15,8 @@ use primtrack::imgproc::background::{BackgroundBuilder, BackgroundStat};
 use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
 use primtrack::imgproc::{Mask, RgbFrame};
 use primtrack::output::jsonl;
-use primtrack::particle::resample::Resampling;
 use primtrack::primitives::PrimitiveSet;
-use primtrack::tracker::{TrackFrame, Tracker, TrackerConfig};
+use primtrack::tracker::{TrackFrame, Tracker};
 use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -118,30 +117,6 @@ fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
     })))
 }
 
-fn config(a: &TrackArgs) -> anyhow::Result<TrackerConfig> {
-    let mut c = TrackerConfig::default();
-    if a.particles == 0 {
-        bail!("--particles must be at least 1");
-    }
-    c.filter.particles = a.particles;
-    c.filter.resampling = match a.resampling.as_str() {
-        "systematic" => Resampling::Systematic,
-        _ => Resampling::Multinomial,
-    };
-    c.filter.motion.step_variance = a.step_variance;
-    c.filter.motion.offset = a.step_offset;
-    c.filter.motion.cross_scale = a.cross_scale;
-    c.activity.likelihood.time_constant = a.time_constant;
-    c.alternate = !a.no_alternate;
-    c.min_person_pixels = a.min_pixels;
-    c.seed = a.seed;
-    if !(a.refine_heading >= 0.0 && a.refine_heading.is_finite()) {
-        bail!("--refine-heading must be a number of degrees, 0 or more");
-    }
-    c.positioning.refine_heading_deg = a.refine_heading;
-    Ok(c)
-}
-
 /// The camera: a file, or a preset placed for the primitives' mean pose
 /// standing at the origin, at the size of the first silhouette.
 fn camera(
@@ -210,7 +185,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         bail!("no frames to track");
     }
     let camera = camera(a, &set, &body, (mask.width, mask.height))?;
-    let cfg = config(a)?;
+    let cfg = super::tracker_config(&a.tracker)?;
     let mut tracker = Tracker::new(set, body, camera, cfg)?;
     let names = tracker.activities().to_vec();
     let truth = a
