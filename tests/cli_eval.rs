@@ -61,6 +61,17 @@ fn eval(dir: &Path, out: &str, threads: &str) -> std::process::Output {
     )
 }
 
+/// Runs `primtrack eval --primitives prims ARGS... --out OUT`, which must
+/// fail; returns its error output.
+fn eval_fails(dir: &Path, args: &[&str], out: &str) -> String {
+    let mut all = vec!["eval", "--primitives", "prims"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", out]);
+    let o = primtrack(&all, dir);
+    assert!(!o.status.success(), "eval {args:?} succeeded");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 fn read(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -180,50 +191,30 @@ fn bad_input_fails_cleanly() {
     let mut sk = other.clone();
     sk.skeleton.joints[1].name.push_str("_renamed");
     primtrack::bvh::write(&sk, dir.join("wave-left-hand_odd_001.bvh")).unwrap();
-    let out = primtrack(
-        &[
-            "eval",
-            "--primitives",
-            "prims",
-            "--test",
-            "wave-left-hand_odd_001.bvh",
-            "--out",
-            "bad",
-        ],
-        dir,
-    );
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = eval_fails(dir, &["--test", "wave-left-hand_odd_001.bvh"], "bad");
     assert!(err.contains("wave-left-hand_odd_001.bvh"), "{err}");
     assert!(err.contains("skeleton"), "{err}");
     assert!(!dir.join("bad").exists());
 
-    let out = primtrack(
+    let err = eval_fails(
+        dir,
         &[
-            "eval",
-            "--primitives",
-            "prims",
             "--test",
             "raise-arms_normal_050.bvh",
             "--conditions",
             "baseline,upside-down",
-            "--out",
-            "bad",
         ],
-        dir,
+        "bad",
     );
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("upside-down"));
+    assert!(err.contains("upside-down"), "{err}");
     assert!(!dir.join("bad").exists());
 
     // An output folder with something in it is left alone.
     std::fs::create_dir(dir.join("full")).unwrap();
     std::fs::write(dir.join("full/keep.txt"), "mine").unwrap();
-    let out = primtrack(
+    let err = eval_fails(
+        dir,
         &[
-            "eval",
-            "--primitives",
-            "prims",
             "--test",
             "raise-arms_normal_050.bvh",
             "--conditions",
@@ -231,13 +222,10 @@ fn bad_input_fails_cleanly() {
             "--no-oracle",
             "--max-frames",
             "5",
-            "--out",
-            "full",
         ],
-        dir,
+        "full",
     );
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not empty"));
+    assert!(err.contains("not empty"), "{err}");
     assert_eq!(
         std::fs::read_to_string(dir.join("full/keep.txt")).unwrap(),
         "mine"
@@ -308,24 +296,18 @@ fn given_silhouettes_are_scored_against_their_truth() {
         .map(|l| format!("{l}\n"))
         .collect();
     std::fs::write(dir.join("short.jsonl"), short).unwrap();
-    let out = primtrack(
+    let err = eval_fails(
+        dir,
         &[
-            "eval",
-            "--primitives",
-            "prims",
             "--silhouettes",
             "seq/silhouettes",
             "--truth",
             "short.jsonl",
             "--camera",
             "seq/camera.json",
-            "--out",
-            "bad",
         ],
-        dir,
+        "bad",
     );
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("short.jsonl") && err.contains("5 lines"),
         "{err}"
