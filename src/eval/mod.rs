@@ -188,36 +188,35 @@ pub fn evaluate(
         conditions.len()
     ));
     let tracking_start = Instant::now();
-    let runs: Vec<(usize, usize, Sequence, TestResult)> =
-        crate::parallel::par_map(&jobs, |&(c, t)| {
-            let tk = take(t);
-            let seq = Sequence::render(
-                &tk.path,
-                &tk.bvh,
-                &conditions[c],
-                cfg.size,
-                cfg.max_frames,
-                cfg.tracker.seed,
-                t as u64,
-            )?;
-            let seq = Sequence {
-                also: t >= tests.len(),
-                ..seq
-            };
-            let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
-            let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
-            Ok((c, t, seq, result))
-        })?;
+    // Only the baseline's test sequences are needed again (oracle, sweep):
+    // the others are dropped once scored, so memory does not grow with the
+    // number of conditions.
+    let runs: Vec<(Option<Sequence>, TestResult)> = crate::parallel::par_map(&jobs, |&(c, t)| {
+        let tk = take(t);
+        let seq = Sequence::render(
+            &tk.path,
+            &tk.bvh,
+            &conditions[c],
+            cfg.size,
+            cfg.max_frames,
+            cfg.tracker.seed,
+            t as u64,
+        )?;
+        let seq = Sequence {
+            also: t >= tests.len(),
+            ..seq
+        };
+        let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
+        let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
+        let keep = c == 0 && t < tests.len();
+        Ok((keep.then_some(seq), result))
+    })?;
     let tracking_s = tracking_start.elapsed().as_secs_f64();
-    let tracked_frames: usize = runs.iter().map(|r| r.2.len()).sum();
-
-    let mut results: Vec<TestResult> = runs.iter().map(|r| r.3.clone()).collect();
+    let tracked_frames: usize = runs.iter().map(|r| r.1.frames + r.1.warmup).sum();
+    let (kept, mut results): (Vec<Option<Sequence>>, Vec<TestResult>) = runs.into_iter().unzip();
 
     // The oracle on the baseline takes whose activity has a primitive.
-    let baseline: Vec<&(usize, usize, Sequence, TestResult)> = runs
-        .iter()
-        .filter(|r| r.0 == 0 && r.1 < tests.len())
-        .collect();
+    let baseline: Vec<Sequence> = kept.into_iter().flatten().collect();
     let mut oracle_report = None;
     let mut sweep = Vec::new();
     let mut timing = Timing {
@@ -237,8 +236,7 @@ pub fn evaluate(
         let mut per_test = Vec::new();
         let mut oracle_frames = 0usize;
         let t0 = Instant::now();
-        for r in &baseline {
-            let seq = &r.2;
+        for seq in &baseline {
             let Some(k) = names.iter().position(|n| *n == seq.activity) else {
                 continue;
             };
@@ -272,11 +270,11 @@ pub fn evaluate(
         let mut all_joint = 0.0;
         let t1 = Instant::now();
         let picks = spread(
-            &baseline.iter().map(|r| r.2.len()).collect::<Vec<usize>>(),
+            &baseline.iter().map(Sequence::len).collect::<Vec<usize>>(),
             cfg.timing_frames,
         );
         for (b, i) in picks {
-            let seq = &baseline[b].2;
+            let seq = &baseline[b];
             let obs =
                 FastObservation::with_config(&seq.rendered.masks[i], &cfg.tracker.likelihood)?;
             let placements: Vec<Placement> = set
@@ -330,8 +328,8 @@ pub fn evaluate(
                 let ot = &o.tests[t];
                 let seq = baseline
                     .iter()
-                    .find(|r| r.2.file == ot.file)
-                    .map(|r| r.2.truncated(cfg.sweep_frames))
+                    .find(|s| s.file == ot.file)
+                    .map(|s| s.truncated(cfg.sweep_frames))
                     .ok_or_else(|| Error::invalid("oracle take not tracked"))?;
                 let mut tc = cfg.tracker.clone();
                 tc.filter.particles = n;
