@@ -6,11 +6,9 @@ use primtrack::imgproc::{Mask, RgbFrame};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// `primtrack ARGS` run in the current folder.
 fn primtrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::primtrack(args, Path::new("."))
 }
 
 /// 20 frames at 10 fps, 64x48: a 12x20 red box sliding right over grey

@@ -6,19 +6,14 @@ mod common;
 use primtrack::camera::Camera;
 use primtrack::imgproc::Mask;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
+/// `primtrack ARGS` run in `dir`.
 fn primtrack(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run primtrack")
+    common::primtrack(args, dir)
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::stderr;
 
 /// A fixture take named like a Bandai file so the activity comes from its name.
 fn fixture(dir: &Path, name: &str) -> String {

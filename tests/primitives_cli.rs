@@ -1,22 +1,19 @@
 //! `primtrack learn` and `primtrack primitives`, run as the real binary in a
 //! temporary folder.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 const WAVE: &str = include_str!("data/wave.bvh");
 
+/// `primtrack ARGS` run in `dir`.
 fn primtrack(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_primtrack"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run primtrack")
+    common::primtrack(args, dir)
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::stderr;
 
 fn setup() -> tempfile::TempDir {
     let tmp = tempfile::tempdir().unwrap();

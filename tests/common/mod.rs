@@ -90,6 +90,11 @@ pub fn primtrack(args: &[&str], dir: &std::path::Path) -> std::process::Output {
         .expect("run primtrack")
 }
 
+/// A run's error output as text.
+pub fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 /// Asserts that a run succeeded, showing its stderr otherwise.
 pub fn ok(out: &std::process::Output) {
     assert!(
