@@ -1,4 +1,6 @@
-//! Activity recognition from a bank of particle filters, by two methods.
+//! Activity recognition from a bank of particle filters, by three methods:
+//! (a) and (b) below, and (c), the motion model of [`phase`], which gives
+//! the answer when the recognizer has one.
 //!
 //! Every frame, the tracker hands over each primitive's best log-likelihood
 //! and its best particle's progress along its trajectory
@@ -31,6 +33,8 @@
 //!
 //! Ties go to the lowest primitive index in both methods, so decisions are
 //! deterministic.
+
+pub mod phase;
 
 use std::collections::VecDeque;
 
@@ -112,13 +116,15 @@ impl Default for ProgressVoteConfig {
     }
 }
 
-/// Parameters of both recognizers.
+/// Parameters of the recognizers.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ActivityConfig {
     /// Method (a).
     pub likelihood: LikelihoodVoteConfig,
     /// Method (b).
     pub progress: ProgressVoteConfig,
+    /// Method (c), the motion model ([`phase`]).
+    pub motion: phase::PhaseConfig,
     /// Frames with no person.
     pub no_person: NoPerson,
 }
@@ -157,7 +163,7 @@ impl ActivityConfig {
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("activity recognition: {what}"))),
-            None => Ok(()),
+            None => self.motion.validate(),
         }
     }
 }
@@ -420,29 +426,43 @@ pub struct Observation<'a> {
     pub log_likelihoods: &'a [f64],
     /// Progress (0..1) of each filter's best particle.
     pub progress: &'a [f64],
+    /// The tracked pose's features for the motion model
+    /// ([`phase::PhaseModel::features`]); `None` leaves the model out.
+    pub pose_features: Option<&'a [f64]>,
 }
 
-/// Both methods' decisions for one frame.
+/// The methods' decisions for one frame.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ActivityFrame {
-    /// Method (a)'s winner; `None` on a frame with no person.
+    /// The answer: the motion model's decision (method (c)) where the
+    /// recognizer has one, else method (a)'s; `None` on a frame with no
+    /// person, and with the motion model when it finds the motion unknown.
     pub activity: Option<usize>,
-    /// Method (a)'s probabilities per primitive (sum 1). On a frame with no
-    /// person: all zero under [`NoPerson::Reset`], the last ones under
-    /// [`NoPerson::Hold`].
+    /// The answer's probabilities per primitive: the motion model's
+    /// posterior (summing to 1 - `unknown`), else method (a)'s. On a frame
+    /// with no person: all zero under [`NoPerson::Reset`], the last ones
+    /// under [`NoPerson::Hold`].
     pub probabilities: Vec<f64>,
+    /// The motion model's probability that no primitive explains the
+    /// motion (0 without the model or its unknown state).
+    pub unknown: f64,
+    /// Method (a)'s winner; `None` with no person.
+    pub likelihood_activity: Option<usize>,
+    /// Method (a)'s probabilities per primitive (sum 1).
+    pub likelihood_probabilities: Vec<f64>,
     /// The progress observed this frame per primitive (NaN with no person).
     pub progress: Vec<f64>,
     /// Method (b)'s recognized primitive, if any; `None` with no person.
     pub progress_activity: Option<usize>,
 }
 
-/// Runs both methods frame by frame.
+/// Runs the methods frame by frame.
 #[derive(Debug, Clone)]
 pub struct ActivityRecognizer {
     config: ActivityConfig,
     likelihood: LikelihoodVote,
     progress: ProgressVote,
+    motion: Option<(std::sync::Arc<phase::PhaseModel>, phase::PhaseFilter)>,
     frame: ActivityFrame,
 }
 
@@ -457,13 +477,35 @@ impl ActivityRecognizer {
             config,
             likelihood: LikelihoodVote::new(n, config.likelihood),
             progress: ProgressVote::new(n, config.progress),
+            motion: None,
             frame: ActivityFrame {
                 activity: None,
                 probabilities: vec![0.0; n],
+                unknown: 0.0,
+                likelihood_activity: None,
+                likelihood_probabilities: vec![0.0; n],
                 progress: vec![f64::NAN; n],
                 progress_activity: None,
             },
         })
+    }
+
+    /// Adds the motion model (method (c)), which then gives the answer.
+    pub fn with_motion_model(mut self, model: std::sync::Arc<phase::PhaseModel>) -> Result<Self> {
+        if model.primitives() != self.frame.progress.len() {
+            return Err(Error::invalid(format!(
+                "activity recognition: a motion model of {} primitives for {}",
+                model.primitives(),
+                self.frame.progress.len()
+            )));
+        }
+        self.motion = Some((model, phase::PhaseFilter::new()));
+        Ok(self)
+    }
+
+    /// The motion model, if any.
+    pub fn motion_model(&self) -> Option<&std::sync::Arc<phase::PhaseModel>> {
+        self.motion.as_ref().map(|(m, _)| m)
     }
 
     /// Feeds one frame (`None`: no person) and returns both decisions.
@@ -479,22 +521,51 @@ impl ActivityRecognizer {
                         o.progress.len()
                     )));
                 }
-                f.activity = self.likelihood.update(o.log_likelihoods);
+                f.likelihood_activity = self.likelihood.update(o.log_likelihoods);
                 f.progress_activity = self.progress.update(o.progress, o.log_likelihoods);
                 f.progress.copy_from_slice(o.progress);
+                f.likelihood_probabilities
+                    .copy_from_slice(self.likelihood.probabilities());
+                match (&mut self.motion, o.pose_features) {
+                    (Some((model, filter)), Some(x)) => {
+                        if x.len() != model.feature_dim() {
+                            return Err(Error::invalid(format!(
+                                "activity recognition: {} pose features for a motion model of {}",
+                                x.len(),
+                                model.feature_dim()
+                            )));
+                        }
+                        let p = filter.update(model, x);
+                        f.activity = p.decision();
+                        f.probabilities.copy_from_slice(&p.primitives);
+                        f.unknown = p.unknown;
+                    }
+                    _ => {
+                        f.activity = f.likelihood_activity;
+                        f.probabilities
+                            .copy_from_slice(self.likelihood.probabilities());
+                        f.unknown = 0.0;
+                    }
+                }
             }
             None => {
                 if self.config.no_person == NoPerson::Reset {
                     self.likelihood.clear();
                     self.progress.clear();
+                    if let Some((_, filter)) = &mut self.motion {
+                        filter.clear();
+                    }
+                    f.probabilities.fill(0.0);
+                    f.unknown = 0.0;
                 }
                 f.activity = None;
+                f.likelihood_activity = None;
                 f.progress_activity = None;
                 f.progress.fill(f64::NAN);
+                f.likelihood_probabilities
+                    .copy_from_slice(self.likelihood.probabilities());
             }
         }
-        f.probabilities
-            .copy_from_slice(self.likelihood.probabilities());
         Ok(&self.frame)
     }
 

@@ -40,6 +40,12 @@ impl AtomicFile {
         })
     }
 
+    /// Where the file is being written until it is committed (what was
+    /// written so far can be read back there after a flush).
+    pub fn path_in_progress(&self) -> &Path {
+        &self.temp
+    }
+
     /// Flushes, syncs and renames the file into place.
     pub fn commit(mut self) -> Result<()> {
         if let Some(w) = self.writer.take() {

@@ -12,6 +12,7 @@ fn obs<'a>(l: &'a [f64], p: &'a [f64]) -> Option<Observation<'a>> {
     Some(Observation {
         log_likelihoods: l,
         progress: p,
+        pose_features: None,
     })
 }
 

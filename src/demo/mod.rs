@@ -214,7 +214,9 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
     let truth_path = seq_dir.join("truth.jsonl");
     let mut truth_file = AtomicFile::create(&truth_path)?;
     let frames_path = dir.join("frames.jsonl");
-    let mut frames_file = AtomicFile::create(&frames_path)?;
+    // Online lines are spooled; frames.jsonl gets them with the offline
+    // answer once the sequence has ended.
+    let mut frames_file = AtomicFile::create(&dir.join("frames.online.jsonl"))?;
     let mut motion = BvhStreamWriter::create(&dir.join("motion.bvh"), sk, 1.0 / FRAME_RATE)?;
     let mut renderer = Renderer::new();
     let mut mask = Mask::new(cfg.size.0, cfg.size.1);
@@ -253,7 +255,20 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
         outcomes.push(FrameOutcome::new(&t, &names, activity, &pose.positions));
     }
     truth_file.commit()?;
-    frames_file.commit()?;
+    frames_file
+        .flush()
+        .map_err(|e| Error::io(&frames_path, e))?;
+    let offline = tracker.offline();
+    jsonl::write_with_offline(
+        frames_file.path_in_progress(),
+        &frames_path,
+        &names,
+        &offline,
+    )?;
+    drop(frames_file);
+    for (o, p) in outcomes.iter_mut().zip(&offline) {
+        o.offline = p.decision().and_then(|k| names.get(k).cloned());
+    }
     motion.finish()?;
     #[cfg(feature = "plot")]
     {

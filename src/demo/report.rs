@@ -15,6 +15,11 @@ use std::path::Path;
 pub struct FrameOutcome {
     /// True activity (name).
     pub truth: String,
+    /// The answer (the motion model, online), if any.
+    pub motion: Option<String>,
+    /// The motion model's offline answer, if any (filled in after the
+    /// sequence).
+    pub offline: Option<String>,
     /// Method (a)'s activity (name), if any.
     pub method_a: Option<String>,
     /// Method (b)'s activity (name), if any.
@@ -30,7 +35,9 @@ impl FrameOutcome {
         let name = |k: Option<usize>| k.and_then(|k| names.get(k).cloned());
         FrameOutcome {
             truth: truth.to_string(),
-            method_a: name(t.activity.activity),
+            motion: name(t.activity.activity),
+            offline: None,
+            method_a: name(t.activity.likelihood_activity),
             method_b: name(t.activity.progress_activity),
             joint_error: t.person.then(|| root_relative_error(joints, &t.joints)),
         }
@@ -71,6 +78,10 @@ pub struct SegmentReport {
     pub start: usize,
     /// Number of frames.
     pub frames: usize,
+    /// The answer (motion model, online) on this activity's frames.
+    pub motion: Accuracy,
+    /// The motion model offline on this activity's frames.
+    pub motion_offline: Accuracy,
     /// Method (a) on this activity's frames.
     pub method_a: Accuracy,
     /// Method (b) on this activity's frames.
@@ -98,6 +109,10 @@ pub struct DemoReport {
     pub height: usize,
     /// Frames tracked.
     pub frames: usize,
+    /// The answer (motion model, online) over the whole sequence.
+    pub motion: Accuracy,
+    /// The motion model offline (whole sequence) over the whole sequence.
+    pub motion_offline: Accuracy,
     /// Method (a) (filtered likelihood vote) over the whole sequence.
     pub method_a: Accuracy,
     /// Method (b) (progress vote) over the whole sequence.
@@ -172,6 +187,8 @@ impl DemoReport {
                 activity: activity.clone(),
                 start,
                 frames: end - start,
+                motion: accuracy(it.clone(), |o| o.motion.as_deref()),
+                motion_offline: accuracy(it.clone(), |o| o.offline.as_deref()),
                 method_a: accuracy(it.clone(), |o| o.method_a.as_deref()),
                 method_b: accuracy(it, |o| o.method_b.as_deref()),
                 joint_error_cm: mean_error(part.iter()),
@@ -188,6 +205,8 @@ impl DemoReport {
             width: cfg.size.0,
             height: cfg.size.1,
             frames: outcomes.len(),
+            motion: accuracy(all.clone(), |o| o.motion.as_deref()),
+            motion_offline: accuracy(all.clone(), |o| o.offline.as_deref()),
             method_a: accuracy(all.clone(), |o| o.method_a.as_deref()),
             method_b: accuracy(all, |o| o.method_b.as_deref()),
             joint_error_cm: mean_error(outcomes.iter()),
@@ -213,7 +232,15 @@ impl DemoReport {
         );
         let _ = writeln!(
             s,
-            "activity accuracy: method (a) {} ({} after the first second of each activity), method (b) {} ({})",
+            "activity accuracy: motion model {} ({} after the first second of each activity), offline {} ({})",
+            pct(self.motion.overall),
+            pct(self.motion.after_first_second),
+            pct(self.motion_offline.overall),
+            pct(self.motion_offline.after_first_second)
+        );
+        let _ = writeln!(
+            s,
+            "method (a) {} ({} after the first second of each activity), method (b) {} ({})",
             pct(self.method_a.overall),
             pct(self.method_a.after_first_second),
             pct(self.method_b.overall),
@@ -253,15 +280,19 @@ impl DemoReport {
         }
         s.push_str(
             "\nPer activity (accuracy in % of its frames; \"later\": after its first second):\n\n\
-             | activity | frames | method (a) | (a) later | method (b) | (b) later | joint error (cm) |\n\
-             |---|---:|---:|---:|---:|---:|---:|\n",
+             | activity | frames | motion | motion later | offline | offline later | method (a) | (a) later | method (b) | (b) later | joint error (cm) |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         );
         for g in &self.segments {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {:.2} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
                 g.activity,
                 g.frames,
+                pct(g.motion.overall),
+                pct(g.motion.after_first_second),
+                pct(g.motion_offline.overall),
+                pct(g.motion_offline.after_first_second),
                 pct(g.method_a.overall),
                 pct(g.method_a.after_first_second),
                 pct(g.method_b.overall),
@@ -270,7 +301,9 @@ impl DemoReport {
             );
         }
         s.push_str(
-            "\nMethod (a): the filtered likelihood of each primitive's filter; method (b): \
+            "\nMotion: the motion model over (primitive, phase) on the tracked 3-D pose, \
+             online (frames up to now); offline: the same over the whole sequence; \
+             method (a): the filtered likelihood of each primitive's filter; method (b): \
              the primitive whose progress moves forward steadily. Joint error: mean over \
              joints of the distance between true and estimated positions, both taken \
              relative to the hips.\n\n\
@@ -297,6 +330,8 @@ mod tests {
     fn o(truth: &str, a: Option<&str>, b: Option<&str>, e: Option<f64>) -> FrameOutcome {
         FrameOutcome {
             truth: truth.into(),
+            motion: a.map(Into::into),
+            offline: b.map(Into::into),
             method_a: a.map(Into::into),
             method_b: b.map(Into::into),
             joint_error: e,

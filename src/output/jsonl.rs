@@ -101,65 +101,124 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
     Ok(out)
 }
 
-/// One line of the tracker's `frames.jsonl` (without newline):
-/// `{"frame": i, "activity": ..., "probabilities": {...}, "progress": {...},
-/// "progress_activity": ..., "joints": {...}, "likelihood": ...}`.
-/// `joints` is `None` on a frame with no person (the key is left out);
-/// non-finite numbers are written as `null`.
-#[allow(clippy::too_many_arguments)]
-pub fn track_line(
-    frame: usize,
-    activity: Option<&str>,
-    names: &[String],
-    probabilities: &[f64],
-    progress: &[f64],
-    progress_activity: Option<&str>,
-    joints: Option<(&[String], &[DVec3])>,
-    likelihood: Option<f64>,
-) -> String {
-    let num = |v: f64| {
-        if v.is_finite() {
-            format!("{:?}", v + 0.0)
-        } else {
-            "null".to_string()
-        }
-    };
-    let opt_str = |s: Option<&str>| match s {
+/// What one line of the tracker's `frames.jsonl` holds; see [`track_line`].
+#[derive(Debug, Clone, Copy)]
+pub struct TrackLine<'a> {
+    /// Frame index.
+    pub frame: usize,
+    /// The answer (the motion model's, online), `None` for unknown or
+    /// nobody.
+    pub activity: Option<&'a str>,
+    /// Primitive names, the keys of every per-primitive map.
+    pub names: &'a [String],
+    /// The answer's probabilities per primitive.
+    pub probabilities: &'a [f64],
+    /// The probability that no primitive explains the motion.
+    pub unknown: f64,
+    /// Method (a)'s answer and probabilities.
+    pub likelihood_activity: Option<&'a str>,
+    /// Method (a)'s probabilities per primitive.
+    pub likelihood_probabilities: &'a [f64],
+    /// Each primitive's best particle's progress.
+    pub progress: &'a [f64],
+    /// Method (b)'s answer.
+    pub progress_activity: Option<&'a str>,
+    /// Joint names and positions; `None` on a frame with no person.
+    pub joints: Option<(&'a [String], &'a [DVec3])>,
+    /// Likelihood of the best particle; `None` with no person.
+    pub likelihood: Option<f64>,
+}
+
+/// A number as JSON: the shortest round-trip text, `null` when not finite.
+fn json_num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:?}", v + 0.0)
+    } else {
+        "null".to_string()
+    }
+}
+
+fn json_opt_str(s: Option<&str>) -> String {
+    match s {
         Some(s) => serde_json::Value::from(s).to_string(),
         None => "null".to_string(),
-    };
-    let map = |values: &[f64]| {
-        let mut m = String::from("{");
-        for (i, (n, v)) in names.iter().zip(values).enumerate() {
-            if i > 0 {
-                m.push_str(", ");
-            }
-            push_json_string(&mut m, n);
-            m.push_str(": ");
-            m.push_str(&num(*v));
+    }
+}
+
+/// `{"name": value, ...}` over `names` and `values`.
+fn json_map(names: &[String], values: &[f64]) -> String {
+    let mut m = String::from("{");
+    for (i, (n, v)) in names.iter().zip(values).enumerate() {
+        if i > 0 {
+            m.push_str(", ");
         }
-        m.push('}');
-        m
-    };
-    let mut s = String::with_capacity(256 + names.len() * 64);
+        push_json_string(&mut m, n);
+        m.push_str(": ");
+        m.push_str(&json_num(*v));
+    }
+    m.push('}');
+    m
+}
+
+/// One line of the tracker's `frames.jsonl` (without newline):
+/// `{"frame": i, "activity": ..., "probabilities": {...}, "progress": {...},
+/// "progress_activity": ..., "unknown": p, "likelihood_activity": ...,
+/// "likelihood_probabilities": {...}, "joints": {...}, "likelihood": ...}`.
+/// `joints` is left out on a frame with no person; non-finite numbers are
+/// written as `null`. [`with_offline`] adds the offline answer.
+pub fn track_line(l: &TrackLine<'_>) -> String {
+    let mut s = String::with_capacity(384 + l.names.len() * 96);
     let _ = write!(
         s,
-        "{{\"frame\": {frame}, \"activity\": {}, \"probabilities\": {}, \"progress\": {}, \"progress_activity\": {}",
-        opt_str(activity),
-        map(probabilities),
-        map(progress),
-        opt_str(progress_activity)
+        "{{\"frame\": {}, \"activity\": {}, \"probabilities\": {}, \"progress\": {}, \"progress_activity\": {}, \"unknown\": {}, \"likelihood_activity\": {}, \"likelihood_probabilities\": {}",
+        l.frame,
+        json_opt_str(l.activity),
+        json_map(l.names, l.probabilities),
+        json_map(l.names, l.progress),
+        json_opt_str(l.progress_activity),
+        json_num(l.unknown),
+        json_opt_str(l.likelihood_activity),
+        json_map(l.names, l.likelihood_probabilities),
     );
-    if let Some((jn, jp)) = joints {
+    if let Some((jn, jp)) = l.joints {
         s.push_str(", \"joints\": ");
         push_joints_object(&mut s, jn, jp);
     }
     let _ = write!(
         s,
         ", \"likelihood\": {}}}",
-        likelihood.map(num).unwrap_or_else(|| "null".to_string())
+        l.likelihood
+            .map(json_num)
+            .unwrap_or_else(|| "null".to_string())
     );
     s
+}
+
+/// `line` (a [`track_line`]) with the offline answer added before its
+/// closing brace: `"activity_offline": ..., "probabilities_offline": {...},
+/// "unknown_offline": p`; `posterior` is empty on a frame with nobody.
+pub fn with_offline(
+    line: &str,
+    names: &[String],
+    posterior: &crate::activity::phase::Posterior,
+) -> String {
+    let body = line.trim_end().strip_suffix('}').unwrap_or(line);
+    let name = posterior
+        .decision()
+        .and_then(|k| names.get(k))
+        .map(String::as_str);
+    let (probs, unknown) = if posterior.primitives.is_empty() {
+        ("null".to_string(), "null".to_string())
+    } else {
+        (
+            json_map(names, &posterior.primitives),
+            json_num(posterior.unknown),
+        )
+    };
+    format!(
+        "{body}, \"activity_offline\": {}, \"probabilities_offline\": {probs}, \"unknown_offline\": {unknown}}}",
+        json_opt_str(name)
+    )
 }
 
 /// [`track_line`] for a tracked frame: `names` are the primitives' activity
@@ -170,14 +229,39 @@ pub fn track_frame_line(
     joint_names: &[String],
 ) -> String {
     let name = |k: Option<usize>| k.and_then(|k| names.get(k)).map(String::as_str);
-    track_line(
-        t.frame,
-        name(t.activity.activity),
+    let a = &t.activity;
+    track_line(&TrackLine {
+        frame: t.frame,
+        activity: name(a.activity),
         names,
-        &t.activity.probabilities,
-        &t.activity.progress,
-        name(t.activity.progress_activity),
-        t.person.then_some((joint_names, t.joints.as_slice())),
-        t.person.then_some(t.likelihood),
-    )
+        probabilities: &a.probabilities,
+        unknown: a.unknown,
+        likelihood_activity: name(a.likelihood_activity),
+        likelihood_probabilities: &a.likelihood_probabilities,
+        progress: &a.progress,
+        progress_activity: name(a.progress_activity),
+        joints: t.person.then_some((joint_names, t.joints.as_slice())),
+        likelihood: t.person.then_some(t.likelihood),
+    })
+}
+
+/// Writes `target` (atomically) from the [`track_line`]s in `online`, each
+/// with its frame's offline answer from `offline` ([`with_offline`]; a line
+/// beyond `offline` gets an empty one).
+pub fn write_with_offline(
+    online: &Path,
+    target: &Path,
+    names: &[String],
+    offline: &[crate::activity::phase::Posterior],
+) -> Result<()> {
+    use std::io::Write as _;
+    let f = std::fs::File::open(online).map_err(|e| Error::io(online, e))?;
+    let mut out = crate::fsio::AtomicFile::create(target)?;
+    let none = crate::activity::phase::Posterior::default();
+    for (i, line) in std::io::BufReader::new(f).lines().enumerate() {
+        let line = line.map_err(|e| Error::io(online, e))?;
+        let p = offline.get(i).unwrap_or(&none);
+        writeln!(out, "{}", with_offline(&line, names, p)).map_err(|e| Error::io(target, e))?;
+    }
+    out.commit()
 }

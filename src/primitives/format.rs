@@ -86,6 +86,10 @@ struct ProvMeta {
     up: String,
     heading_joint: String,
     start_heading: f64,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    trajectory_seconds: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    trajectory_takes: Vec<u32>,
 }
 
 /// Sets written before `min_dims` was recorded used the plain variance rule.
@@ -282,6 +286,8 @@ impl PrimitiveSet {
                     up: pr.up.name().to_string(),
                     heading_joint: pr.heading_joint.clone(),
                     start_heading: pr.start_heading,
+                    trajectory_seconds: pr.trajectory_seconds.clone(),
+                    trajectory_takes: pr.trajectory_takes.clone(),
                 },
                 arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
             });
@@ -348,6 +354,8 @@ impl PrimitiveSet {
                     .ok_or_else(|| Error::format(&path, format!("up axis {:?}", pv.up)))?,
                 heading_joint: pv.heading_joint.clone(),
                 start_heading: pv.start_heading,
+                trajectory_seconds: pv.trajectory_seconds.clone(),
+                trajectory_takes: pv.trajectory_takes.clone(),
             };
             let parts = PrimitiveParts {
                 activity: m.activity.clone(),
@@ -364,6 +372,37 @@ impl PrimitiveSet {
             };
             let p =
                 Primitive::from_parts(parts).map_err(|e| Error::format(&path, e.to_string()))?;
+            let secs = &p.provenance.trajectory_seconds;
+            if !secs.is_empty()
+                && (secs.len() != m.trajectories
+                    || secs.iter().any(|s| !(s.is_finite() && *s > 0.0)))
+            {
+                return Err(Error::format(
+                    &path,
+                    format!(
+                        "primitive {}: trajectory_seconds must hold one positive duration per trajectory ({})",
+                        m.activity, m.trajectories
+                    ),
+                ));
+            }
+            let takes = &p.provenance.trajectory_takes;
+            if !takes.is_empty()
+                && (takes.len() != m.trajectories
+                    || takes.windows(2).any(|w| w[1] < w[0])
+                    || takes
+                        .iter()
+                        .any(|&t| t as usize >= p.provenance.files.len()))
+            {
+                return Err(Error::format(
+                    &path,
+                    format!(
+                        "primitive {}: trajectory_takes must name one of its {} files for each of its {} trajectories, in order",
+                        m.activity,
+                        p.provenance.files.len(),
+                        m.trajectories
+                    ),
+                ));
+            }
             if p.num_trajectories() != m.trajectories {
                 return Err(Error::format(
                     &path,

@@ -84,19 +84,17 @@ pub struct Take {
 }
 
 /// Learns one primitive per activity in `takes`, in order of first
-/// appearance. All takes must share one skeleton (same joints, channels and
-/// offsets).
+/// appearance. The set's skeleton is the first take's; every other take must
+/// have the same joints, parents and channel layout, whatever its OFFSETs
+/// (another actor or capture session of the same rig): joint angles carry
+/// over from one to the other.
 pub fn learn_set(takes: &[Take], config: &LearnConfig) -> Result<PrimitiveSet> {
     let first = takes
         .first()
         .ok_or_else(|| Error::invalid("no takes to learn from"))?;
+    let skeleton = set_skeleton(&first.bvh, config.up);
     for t in takes {
-        check_same_skeleton(
-            &first.bvh.skeleton,
-            &first.source,
-            &t.bvh.skeleton,
-            &t.source,
-        )?;
+        check_same_skeleton(&skeleton, &first.source, &t.bvh.skeleton, &t.source)?;
     }
     let mut activities: Vec<&str> = Vec::new();
     for t in takes {
@@ -109,38 +107,83 @@ pub fn learn_set(takes: &[Take], config: &LearnConfig) -> Result<PrimitiveSet> {
         .map(|a| takes.iter().filter(|t| t.activity == *a).collect())
         .collect();
     PrimitiveSet::new(crate::parallel::par_map(&groups, |g| {
-        learn_primitive(g, config)
+        learn_on(&skeleton, g, config)
     })?)
 }
 
-/// Errors unless `b` is the same skeleton as `a`.
+/// The skeleton a set is learned on: `bvh`'s, except that each joint of the
+/// root chain (from the root down while a joint has one child) that has
+/// position channels stands where the take's first frame puts it along the
+/// vertical `up`, and at 0 across the ground. Position channels override the
+/// OFFSET, so exporters leave stale values there (some Bandai takes hold a
+/// capture origin 4 m away), and decoded poses, which put every joint at its
+/// OFFSET, would stand wherever that is.
+pub fn set_skeleton(bvh: &Bvh, up: Axis) -> Skeleton {
+    let mut sk = bvh.skeleton.clone();
+    let first = bvh.motion.frames().next();
+    let mut j = 0;
+    while j < sk.joints.len() {
+        let joint = &mut sk.joints[j];
+        let mut o = joint.offset.to_array();
+        let mut moves = false;
+        for (k, c) in joint.channels.iter().enumerate() {
+            if c.is_rotation() {
+                continue;
+            }
+            moves = true;
+            if let Some(v) = first.and_then(|f| f.get(joint.first_channel + k)) {
+                o[c.axis()] = *v;
+            }
+        }
+        if moves {
+            for (a, x) in o.iter_mut().enumerate() {
+                if a != up.index() {
+                    *x = 0.0;
+                }
+            }
+            joint.offset = glam::DVec3::from_array(o);
+        }
+        let mut kids = sk.children(j);
+        match (kids.next(), kids.next()) {
+            (Some(k), None) => j = k,
+            _ => break,
+        }
+    }
+    sk
+}
+
+/// Errors unless `b` has the joints, parents and channels of `a` (offsets
+/// may differ).
 pub(crate) fn check_same_skeleton(
     a: &Skeleton,
     a_name: &str,
     b: &Skeleton,
     b_name: &str,
 ) -> Result<()> {
-    if a == b {
+    if a.same_topology(b) {
         return Ok(());
     }
-    let what = if !a.same_topology(b) {
-        "joints or channels differ"
-    } else {
-        "joint offsets differ"
-    };
     Err(Error::invalid(format!(
-        "{b_name}: skeleton differs from {a_name} ({what}); a primitive set needs one skeleton"
+        "{b_name}: skeleton differs from {a_name} (joints, parents or channels differ); \
+         a primitive set needs one rig"
     )))
 }
 
 /// Learns the primitive of one activity from its takes (same activity and
-/// skeleton).
+/// rig), on the first take's [`set_skeleton`].
 pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitive> {
+    let first = takes
+        .first()
+        .ok_or_else(|| Error::invalid("no takes to learn from"))?;
+    learn_on(&set_skeleton(&first.bvh, config.up), takes, config)
+}
+
+/// Learns the primitive of one activity from its takes on `skeleton`.
+fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Result<Primitive> {
     config.check()?;
     let first = takes
         .first()
         .ok_or_else(|| Error::invalid("no takes to learn from"))?;
-    let skeleton = &first.bvh.skeleton;
     let activity = first.activity.clone();
     for t in takes {
         check_same_skeleton(skeleton, &first.source, &t.bvh.skeleton, &t.source)?;
@@ -160,7 +203,8 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
 
     // Cut every take.
     let mut parts = Vec::new();
-    for t in takes {
+    let mut trajectory_takes = Vec::new();
+    for (ti, t) in takes.iter().enumerate() {
         let m = &t.bvh.motion;
         let frames = m.num_frames();
         if frames < 2 {
@@ -182,6 +226,7 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
             config.segmentation,
         ) {
             parts.push((m, range));
+            trajectory_takes.push(ti as u32);
         }
     }
     if parts.is_empty() {
@@ -198,6 +243,10 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
     // The first trajectory's start fixes the Euler representation (which of
     // the two solutions, which multiple of 2*pi) for all the others.
     let mut reference: Option<Vec<f64>> = None;
+    let trajectory_seconds: Vec<f64> = parts
+        .iter()
+        .map(|(m, (s, e))| (e - s) as f64 * m.frame_time)
+        .collect();
     for (ti, (m, (s, e))) in parts.iter().enumerate() {
         let v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
         if reference.is_none() {
@@ -261,6 +310,8 @@ pub fn learn_primitive(takes: &[&Take], config: &LearnConfig) -> Result<Primitiv
             up: config.up,
             heading_joint: skeleton.joints[ex.heading_joint()].name.clone(),
             start_heading,
+            trajectory_seconds,
+            trajectory_takes,
         },
     })
 }

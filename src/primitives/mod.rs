@@ -27,7 +27,7 @@ mod trajectory;
 
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
-pub use learn::{DEFAULT_MIN_DIMS, LearnConfig, Take, learn_primitive, learn_set};
+pub use learn::{DEFAULT_MIN_DIMS, LearnConfig, Take, learn_primitive, learn_set, set_skeleton};
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
@@ -62,6 +62,15 @@ pub struct Provenance {
     pub heading_joint: String,
     /// Heading (radians, about `up`) at which every trajectory starts.
     pub start_heading: f64,
+    /// How long each trajectory took in its take, in seconds (first to last
+    /// frame), in trajectory order: how fast the motion goes along it. Empty
+    /// for sets written before it was recorded.
+    pub trajectory_seconds: Vec<f64>,
+    /// The take (index into `files`) each trajectory was cut from, in
+    /// trajectory order; a take's trajectories are consecutive and in time
+    /// order (lead-in, cycles, lead-out). Empty for sets written before it
+    /// was recorded.
+    pub trajectory_takes: Vec<u32>,
 }
 
 /// One activity's motion primitive. Points are stored trajectory by

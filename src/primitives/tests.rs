@@ -285,13 +285,32 @@ fn projection_prefers_the_primitive_of_the_motion() {
 }
 
 #[test]
-fn learn_rejects_mixed_skeletons() {
+fn learn_rejects_mixed_rigs() {
     let mut t = takes();
-    t[1].bvh.skeleton.joints[2].offset.y += 1.0;
+    t[1].bvh.skeleton.joints[2].name.push('x');
     let e = learn_set(&t, &LearnConfig::default())
         .unwrap_err()
         .to_string();
     assert!(e.contains("skeleton differs") && e.contains("b_0"), "{e}");
+}
+
+#[test]
+fn learn_joins_takes_whose_offsets_differ() {
+    let t = takes();
+    let plain = learn_set(&t, &LearnConfig::default()).unwrap();
+    let mut other = t.clone();
+    for tk in &mut other[1..] {
+        tk.bvh.skeleton.joints[2].offset.y += 1.0;
+    }
+    let joined = learn_set(&other, &LearnConfig::default()).unwrap();
+    // The set's skeleton is the first take's, and the angles carry over.
+    assert_eq!(
+        joined.skeleton(),
+        Some(&set_skeleton(&t[0].bvh, crate::math::Axis::Y))
+    );
+    for (a, b) in plain.primitives.iter().zip(&joined.primitives) {
+        assert_eq!(a.points, b.points);
+    }
 }
 
 #[test]

@@ -326,15 +326,18 @@ impl AngleExtractor {
 /// - `whole`: one range over the whole take.
 /// - `window:N`: `m = max(1, round(frames / N))` equal consecutive parts;
 ///   neighbours share their boundary frame.
-/// - `auto`: the normalized autocorrelation of the mean-removed signal,
+/// - `auto`: the normalized autocorrelation of the signal's mean-removed
+///   frame-to-frame change `x_t`,
 ///   `r(tau) = mean_t(x_t . x_{t+tau}) / mean_t(x_t . x_t)`, is searched for
 ///   its first local maximum above [`AUTO_MIN_CORRELATION`] with a period
-///   `P` between [`AUTO_MIN_PERIOD_S`] and half the take. Without one the
-///   take stays whole. With one, the take is cut into full cycles
-///   `[o + iP, o + (i+1)P]`, where the offset `o < P` minimizes the summed
-///   joint-angle speed at the cut frames (cuts fall where the body is
-///   calmest); the partial cycles before the first and after the last cut
-///   are left out.
+///   `P` between [`AUTO_MIN_PERIOD_S`] and half the take (the change, not the
+///   angles themselves: a wave's one-off raise and lower would otherwise
+///   outweigh its swings). Without one the take stays whole. With one, the
+///   take is cut into full cycles `[o + iP, o + (i+1)P]`, where the offset
+///   `o < P` minimizes the summed joint-angle speed at the cut frames (cuts
+///   fall where the body is calmest). What comes before the first cycle and
+///   after the last (the arm going up before waving, and down after) becomes
+///   a trajectory of its own when it lasts at least [`AUTO_MIN_PERIOD_S`].
 pub fn cut(
     signal: &[f64],
     dim: usize,
@@ -381,10 +384,24 @@ pub fn cut(
                     }
                 }
                 let o = best.0;
-                (0..)
+                let cycles: Vec<(usize, usize)> = (0..)
                     .map(|i| (o + i * p, o + (i + 1) * p))
                     .take_while(|&(_, e)| e < frames)
-                    .collect()
+                    .collect();
+                let min_end = ((AUTO_MIN_PERIOD_S * frame_rate).ceil() as usize).max(1);
+                let mut out = Vec::with_capacity(cycles.len() + 2);
+                if let Some(&(s, _)) = cycles.first()
+                    && s >= min_end
+                {
+                    out.push((0, s));
+                }
+                out.extend_from_slice(&cycles);
+                if let Some(&(_, e)) = cycles.last()
+                    && frames - 1 - e >= min_end
+                {
+                    out.push((e, frames - 1));
+                }
+                out
             }
         },
     }
@@ -392,19 +409,25 @@ pub fn cut(
 
 /// The period (frames) that `auto` segmentation cuts at, if any.
 pub fn period(signal: &[f64], dim: usize, frames: usize, frame_rate: f64) -> Option<usize> {
-    if dim == 0 || frames < 4 {
+    if dim == 0 || frames < 5 || !(frame_rate.is_finite() && frame_rate > 0.0) {
         return None;
     }
+    // Frame-to-frame change, one row fewer than the signal.
+    let rows = frames - 1;
+    let change: Vec<f64> = (0..rows)
+        .flat_map(|t| (0..dim).map(move |c| signal[(t + 1) * dim + c] - signal[t * dim + c]))
+        .collect();
     let mut mean = vec![0.0; dim];
-    for row in signal.chunks_exact(dim) {
+    for row in change.chunks_exact(dim) {
         for (m, v) in mean.iter_mut().zip(row) {
-            *m += v / frames as f64;
+            *m += v / rows as f64;
         }
     }
-    let x: Vec<f64> = signal
+    let x: Vec<f64> = change
         .chunks_exact(dim)
         .flat_map(|row| row.iter().zip(&mean).map(|(v, m)| v - m))
         .collect();
+    let frames = rows;
     let r = |tau: usize| -> f64 {
         let n = frames - tau;
         let s: f64 = (0..n)
@@ -420,7 +443,9 @@ pub fn period(signal: &[f64], dim: usize, frames: usize, frame_rate: f64) -> Opt
     if r0 <= 0.0 {
         return None;
     }
-    let lo = ((AUTO_MIN_PERIOD_S * frame_rate).ceil() as usize).max(2);
+    let lo = (AUTO_MIN_PERIOD_S * frame_rate)
+        .ceil()
+        .clamp(2.0, frames as f64) as usize;
     let hi = frames / 2;
     if lo + 1 >= hi {
         return None;
@@ -496,11 +521,51 @@ mod tests {
             .collect();
         assert_eq!(period(&sig, 2, frames, 30.0), Some(p));
         let cuts = cut(&sig, 2, frames, 30.0, Segmentation::Auto);
-        assert_eq!(cuts.len(), (frames - 1 - cuts[0].0) / p);
-        assert!(
-            cuts.windows(2)
-                .all(|w| w[0].1 == w[1].0 && w[0].1 - w[0].0 == p)
-        );
+        // Consecutive, covering the take from end to end when the partial
+        // cycles at the ends last long enough (9 frames at 30 fps).
+        assert!(cuts.windows(2).all(|w| w[0].1 == w[1].0));
+        let cycles: Vec<_> = cuts.iter().filter(|(s, e)| e - s == p).collect();
+        assert_eq!(cycles.len(), (frames - 1 - cycles[0].0) / p);
+        let (first, last) = (cuts[0], cuts[cuts.len() - 1]);
+        assert!(first.0 == 0 || first.1 - first.0 == p);
+        assert!(last.1 == frames - 1 || last.1 - last.0 == p);
+        assert!(first.0 == 0 || cycles[0].0 < 9);
+    }
+
+    #[test]
+    fn a_wave_between_a_raise_and_a_lower_is_cut_into_cycles() {
+        // Up over 40 frames, 6 swings of 20 frames, down over 40 frames.
+        let (up, p, n) = (40usize, 20usize, 6usize);
+        let frames = 2 * up + p * n;
+        let sig: Vec<f64> = (0..frames)
+            .flat_map(|t| {
+                let lift = if t < up {
+                    t as f64 / up as f64
+                } else if t < up + p * n {
+                    1.0
+                } else {
+                    (frames - 1 - t) as f64 / up as f64
+                };
+                let swing = if (up..up + p * n).contains(&t) {
+                    0.3 * (TAU * (t - up) as f64 / p as f64).sin()
+                } else {
+                    0.0
+                };
+                [3.0 * lift, swing]
+            })
+            .collect();
+        assert_eq!(period(&sig, 2, frames, 30.0), Some(p));
+        let cuts = cut(&sig, 2, frames, 30.0, Segmentation::Auto);
+        assert_eq!(cuts[0].0, 0);
+        assert_eq!(cuts[cuts.len() - 1].1, frames - 1);
+        assert!(cuts.iter().filter(|(s, e)| e - s == p).count() >= n - 1);
+    }
+
+    #[test]
+    fn a_tiny_frame_time_finds_no_period() {
+        let sig: Vec<f64> = (0..100).map(|t| (t as f64 * 0.3).sin()).collect();
+        assert_eq!(period(&sig, 1, 100, 1e20), None);
+        assert_eq!(cut(&sig, 1, 100, 1e20, Segmentation::Auto), vec![(0, 99)]);
     }
 
     #[test]

@@ -29,6 +29,7 @@
 
 pub mod placement;
 
+use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
@@ -179,6 +180,9 @@ pub struct Tracker {
     config: TrackerConfig,
     bank: FilterBank<Arc<Primitive>>,
     recognizer: ActivityRecognizer,
+    /// The motion model's features of every frame's pose (`None`: nobody),
+    /// for the offline pass.
+    history: Vec<Option<Vec<f64>>>,
     work: Vec<Work>,
     placement: Option<Placement>,
     /// The previous best pose, unplaced (root channels as decoded).
@@ -206,13 +210,19 @@ impl Tracker {
         let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
         let h0 = primitives[0].provenance.start_heading;
-        let heading_offsets = primitives
+        let heading_offsets: Vec<f64> = primitives
             .iter()
             .map(|p| h0 - p.provenance.start_heading)
             .collect();
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
-        let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?;
+        let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
+        let decode = |k: usize, z: &[f64], frame: &mut [f64]| {
+            decode_turned(refs[k], &root, heading_offsets[k], z, frame)
+        };
+        let motion = PhaseModel::new(&refs, &skeleton, &decode, config.activity.motion)?;
+        let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
+            .with_motion_model(Arc::new(motion))?;
         let work = vec![Work::default(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
         Ok(Tracker {
@@ -226,6 +236,7 @@ impl Tracker {
             config,
             bank,
             recognizer,
+            history: Vec::new(),
             work,
             placement: None,
             previous: None,
@@ -265,12 +276,25 @@ impl Tracker {
     /// primitive's poses do; [`placement::RootChannels::apply`] then places
     /// it. `frame` must hold the skeleton's channel count.
     pub fn decode(&self, k: usize, z: &[f64], frame: &mut [f64]) {
-        self.primitives[k].frame_from_latent(z, frame);
-        let turn = Placement {
-            position: self.root.position(frame),
-            heading: self.heading_offsets[k],
+        decode_turned(
+            &self.primitives[k],
+            &self.root,
+            self.heading_offsets[k],
+            z,
+            frame,
+        );
+    }
+
+    /// The motion model's offline answer for every frame so far
+    /// (forward-backward over the whole sequence,
+    /// [`crate::activity::phase::smooth`]); empty posteriors on frames with
+    /// nobody.
+    pub fn offline(&self) -> Vec<Posterior> {
+        let Some(model) = self.recognizer.motion_model() else {
+            return vec![Posterior::default(); self.history.len()];
         };
-        self.root.apply(&turn, frame);
+        let frames: Vec<Option<&[f64]>> = self.history.iter().map(|h| h.as_deref()).collect();
+        crate::activity::phase::smooth(model, &frames)
     }
 
     /// The filter bank (for inspecting particles).
@@ -300,6 +324,7 @@ impl Tracker {
             // No person: forget the placement, so tracking starts afresh
             // when they return.
             self.placement = None;
+            self.history.push(None);
             let activity = self.recognizer.update(None)?.clone();
             return Ok(TrackFrame {
                 frame: index,
@@ -361,12 +386,16 @@ impl Tracker {
         self.placement = Some(placement);
         self.previous = Some(unplaced.clone());
 
+        // 4. Activity, with the motion model seeing the unplaced pose.
+        let mut pose = Pose::default();
+        let mut features = Vec::new();
+        if let Some(m) = self.recognizer.motion_model() {
+            forward_kinematics_into(&self.skeleton, &unplaced, &mut pose);
+            m.features(&pose, &mut features);
+        }
         let mut channels = unplaced;
         self.root.apply(&placement, &mut channels);
-        let mut pose = Pose::default();
         forward_kinematics_into(&self.skeleton, &channels, &mut pose);
-
-        // 4. Activity.
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
         let progress: Vec<f64> = self.bank.best_progress().collect();
         let activity = self
@@ -374,8 +403,11 @@ impl Tracker {
             .update(Some(Observation {
                 log_likelihoods: &log_likelihoods,
                 progress: &progress,
+                pose_features: (!features.is_empty()).then_some(features.as_slice()),
             }))?
             .clone();
+        self.history
+            .push((!features.is_empty()).then_some(features));
         Ok(TrackFrame {
             frame: index,
             activity,
@@ -490,6 +522,17 @@ impl Tracker {
             .collect();
         self.bank.step(frame, &mut likelihoods)
     }
+}
+
+/// Decodes latent point `z` of `p` into an unplaced frame turned by `turn`
+/// radians about the up axis (see [`Tracker::decode`]).
+fn decode_turned(p: &Primitive, root: &RootChannels, turn: f64, z: &[f64], frame: &mut [f64]) {
+    p.frame_from_latent(z, frame);
+    let turn = Placement {
+        position: root.position(frame),
+        heading: turn,
+    };
+    root.apply(&turn, frame);
 }
 
 /// A preset camera for a tracker of `set` when nothing tells where the

@@ -391,4 +391,23 @@ pub struct TrackerArgs {
     /// heading found when the person appears).
     #[arg(long, default_value_t = 8.0)]
     pub refine_heading: f64,
+    /// Motion model: spread of the pose observation, as a share of the
+    /// figure's height.
+    #[arg(long, default_value_t = 0.05)]
+    pub pose_sd: f64,
+    /// Motion model: RMS joint distance (share of the figure's height) at
+    /// which "unknown" explains a pose as well as a primitive does; 0 turns
+    /// "unknown" off.
+    #[arg(long, default_value_t = 0.12)]
+    pub unknown_distance: f64,
+    /// Motion model: slowest and fastest speed along a trajectory, relative
+    /// to the learned one.
+    #[arg(long, default_value_t = 0.5)]
+    pub speed_min: f64,
+    /// See --speed-min.
+    #[arg(long, default_value_t = 2.0)]
+    pub speed_max: f64,
+    /// Motion model: probability per frame of switching activity.
+    #[arg(long, default_value_t = 0.001)]
+    pub switch_prob: f64,
 }

@@ -88,5 +88,12 @@ pub(crate) fn tracker_config(
         anyhow::bail!("--refine-heading must be a number of degrees, 0 or more");
     }
     c.positioning.refine_heading_deg = a.refine_heading;
+    let m = &mut c.activity.motion;
+    m.pose_sd = a.pose_sd;
+    m.unknown_distance = (a.unknown_distance != 0.0).then_some(a.unknown_distance);
+    m.speed_min = a.speed_min;
+    m.speed_max = a.speed_max;
+    m.switch_prob = a.switch_prob;
+    c.activity.validate()?;
     Ok(c)
 }

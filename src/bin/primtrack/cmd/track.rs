@@ -185,7 +185,9 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         bail!("no frames to track");
     }
     let camera = camera(a, &set, &body, (mask.width, mask.height))?;
-    let cfg = super::tracker_config(&a.tracker)?;
+    let mut cfg = super::tracker_config(&a.tracker)?;
+    cfg.activity.motion.fps = a.fps;
+    cfg.activity.validate()?;
     let mut tracker = Tracker::new(set, body, camera, cfg)?;
     let names = tracker.activities().to_vec();
     let truth = a
@@ -203,8 +205,11 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     } else {
         None
     };
+    // Online lines are spooled here; frames.jsonl gets them with the
+    // offline answer once the sequence has ended.
+    let spool_path = a.out.join("frames.online.jsonl");
     let mut out = Outputs {
-        frames: primtrack::fsio::AtomicFile::create(&frames_path)?,
+        frames: primtrack::fsio::AtomicFile::create(&spool_path)?,
         frames_path,
         motion: BvhStreamWriter::create(&a.out.join("motion.bvh"), &skeleton, 1.0 / a.fps)?,
         overlays,
@@ -240,14 +245,21 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     // Whatever happened, complete what was written.
     let Outputs {
-        frames,
+        mut frames,
         frames_path,
         motion,
         ..
     } = out;
     frames
-        .commit()
+        .flush()
         .with_context(|| frames_path.display().to_string())?;
+    jsonl::write_with_offline(
+        frames.path_in_progress(),
+        &frames_path,
+        &names,
+        &tracker.offline(),
+    )?;
+    drop(frames);
     motion.finish()?;
     #[cfg(feature = "plot")]
     primtrack::output::activity_plot::plot_activity(

@@ -1,0 +1,672 @@
+//! Method (c), recognition by the motion: a hidden Markov model over
+//! (primitive, phase), observed through the tracked 3-D pose.
+//!
+//! A wave and a raise of the same arm pass through the same poses; what
+//! tells them apart is how the pose moves over time. Every trajectory a
+//! primitive was learned from is a chain of states, resampled so that at the
+//! take's own pace the motion advances [`PhaseConfig::states_per_frame`]
+//! states a frame. Each frame a state moves forward by a uniformly drawn
+//! number of states, covering speeds from [`PhaseConfig::speed_min`] to
+//! [`PhaseConfig::speed_max`] times the learned one, so the model can neither
+//! stand still nor run back: a wave explained by a raise's chain has to
+//! climb, hold and lower at the raise's pace, and swinging cannot be
+//! matched by going back and forth along it. At the end of a trajectory the
+//! motion goes on where its take went on: after a lead-in (the arm going up
+//! before waving) come cycles; after a cycle, another cycle or the lead-out;
+//! after a lead-out or a whole take, a new lead-in or take. With probability
+//! [`PhaseConfig::switch_prob`] a frame switches to any other model.
+//!
+//! The observation is the tracked pose itself, unplaced (root at the rest
+//! position, facing as the primitives' decoded poses do): every joint's
+//! position relative to the heading joint, compared with each state's by
+//! their mean squared joint distance `d2`, with likelihood
+//! `exp(-d2 / (2 sd^2))` for `sd` = [`PhaseConfig::pose_sd`] times the
+//! figure's height. The joint path does not depend on the camera.
+//!
+//! One more state stands for **unknown**: a motion none of the primitives
+//! explains. It keeps itself with the same switching probability and sees
+//! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
+//! the primitives' best chains stay farther than that, unknown wins.
+//!
+//! [`PhaseFilter`] runs the forward recursion frame by frame (online: each
+//! answer uses only frames up to now). [`smooth`] runs forward-backward over
+//! a whole sequence (offline), with the forward messages kept at
+//! checkpoints only, so memory grows with the sequence as its features do.
+//! Both work in the linear domain, normalized every frame.
+
+use crate::bvh::Skeleton;
+use crate::error::{Error, Result};
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::primitives::Primitive;
+
+/// Writes the unplaced frame of primitive `k`'s latent point `z` into
+/// `frame`, as the tracker decodes it.
+pub type Decode<'a> = dyn Fn(usize, &[f64], &mut [f64]) + 'a;
+
+/// Parameters of the motion model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseConfig {
+    /// Frames per second of the tracked sequence (the pace is learned in
+    /// seconds). Default 30.
+    pub fps: f64,
+    /// Spread of the pose observation, as a share of the figure's height
+    /// (RMS joint distance). Default 0.05 (8 cm on a 165 cm figure).
+    pub pose_sd: f64,
+    /// Slowest speed along a trajectory, relative to the learned one.
+    /// Default 0.5.
+    pub speed_min: f64,
+    /// Fastest speed, relative to the learned one. Default 2.
+    pub speed_max: f64,
+    /// States a frame at the learned speed. Default 2, so the slowest speed
+    /// still moves one state a frame.
+    pub states_per_frame: usize,
+    /// Probability per frame of switching to another model. Default 0.001.
+    pub switch_prob: f64,
+    /// RMS joint distance, as a share of the figure's height, at which the
+    /// unknown state explains a pose as well as a primitive's state does;
+    /// `None` leaves the unknown state out. Default 0.12.
+    pub unknown_distance: Option<f64>,
+}
+
+impl Default for PhaseConfig {
+    fn default() -> Self {
+        PhaseConfig {
+            fps: 30.0,
+            pose_sd: 0.05,
+            speed_min: 0.5,
+            speed_max: 2.0,
+            states_per_frame: 2,
+            switch_prob: 1e-3,
+            unknown_distance: Some(0.12),
+        }
+    }
+}
+
+impl PhaseConfig {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<()> {
+        let finite_pos = |x: f64| x.is_finite() && x > 0.0;
+        let checks = [
+            (finite_pos(self.fps), "fps must be finite and > 0"),
+            (finite_pos(self.pose_sd), "pose_sd must be finite and > 0"),
+            (
+                finite_pos(self.speed_min),
+                "speed_min must be finite and > 0",
+            ),
+            (
+                self.speed_max.is_finite() && self.speed_max >= self.speed_min,
+                "speed_max must be finite and >= speed_min",
+            ),
+            (
+                (1..=64).contains(&self.states_per_frame),
+                "states_per_frame must be in 1..=64",
+            ),
+            (
+                (0.0..1.0).contains(&self.switch_prob),
+                "switch_prob must be in [0, 1)",
+            ),
+            (
+                self.unknown_distance.is_none_or(finite_pos),
+                "unknown_distance must be finite and > 0",
+            ),
+        ];
+        match checks.iter().find(|(ok, _)| !ok) {
+            Some((_, what)) => Err(Error::invalid(format!("motion model: {what}"))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Where a trajectory sat in its take, which decides what may follow it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    /// The take's only trajectory.
+    Whole,
+    /// The first of several (a lead-in).
+    First,
+    /// Neither first nor last (a cycle).
+    Middle,
+    /// The last of several (a lead-out).
+    Last,
+}
+
+impl Role {
+    const ALL: [Role; 4] = [Role::Whole, Role::First, Role::Middle, Role::Last];
+
+    fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The roles that may follow this one, given which roles exist.
+    fn successors(self, has_middle: bool) -> &'static [Role] {
+        match self {
+            Role::First if has_middle => &[Role::Middle],
+            Role::First => &[Role::Last],
+            Role::Middle => &[Role::Middle, Role::Last],
+            Role::Last | Role::Whole => &[Role::First, Role::Whole],
+        }
+    }
+}
+
+/// One primitive's chains of states.
+#[derive(Debug, Clone)]
+struct Chains {
+    /// First state (global index) of each trajectory, and one past the last.
+    bounds: Vec<usize>,
+    /// Role of each trajectory.
+    roles: Vec<Role>,
+    /// Per role, the first states of the trajectories that may follow it.
+    entries: [Vec<usize>; 4],
+}
+
+/// The states and transitions built from a primitive set.
+#[derive(Debug, Clone)]
+pub struct PhaseModel {
+    config: PhaseConfig,
+    /// Features per state (`F` values each), state-major.
+    features: Vec<f64>,
+    dim: usize,
+    chains: Vec<Chains>,
+    states: usize,
+    /// Smallest and largest step, in states per frame.
+    steps: (usize, usize),
+    /// Figure height the distances are measured against (file units).
+    height: f64,
+    heading_joint: usize,
+}
+
+/// Joint positions relative to the heading joint, `3 x joints` values.
+fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
+    out.clear();
+    let o = pose.positions[heading_joint];
+    for p in &pose.positions {
+        out.extend_from_slice(&(*p - o).to_array());
+    }
+}
+
+impl PhaseModel {
+    /// The model of `primitives` (all on `skeleton`), whose decoded poses
+    /// `decode(k, z, frame)` writes as the tracker places them.
+    pub fn new(
+        primitives: &[&Primitive],
+        skeleton: &Skeleton,
+        decode: &Decode<'_>,
+        config: PhaseConfig,
+    ) -> Result<PhaseModel> {
+        config.validate()?;
+        let first = primitives
+            .first()
+            .ok_or_else(|| Error::invalid("motion model: no primitives"))?;
+        let heading_joint = skeleton
+            .joints
+            .iter()
+            .position(|j| j.name == first.provenance.heading_joint)
+            .unwrap_or(0);
+        let up = first.provenance.up.index();
+        let mut frame = vec![0.0; skeleton.num_channels()];
+        let mut pose = Pose::default();
+        let mut point_features = Vec::new();
+        let mut f = Vec::new();
+        let mut features = Vec::new();
+        let mut chains = Vec::with_capacity(primitives.len());
+        let mut height: f64 = 0.0;
+        let spf = config.states_per_frame as f64;
+        for (k, p) in primitives.iter().enumerate() {
+            let mut bounds = vec![features.len() / (3 * skeleton.joints.len()).max(1)];
+            let mut roles = Vec::new();
+            let takes = &p.provenance.trajectory_takes;
+            let mut start = 0usize;
+            for t in 0..p.num_trajectories() {
+                let len = p.trajectory_len(t);
+                // Decode every stored point of the trajectory once.
+                point_features.clear();
+                for i in start..start + len {
+                    decode(k, p.point(i), &mut frame);
+                    forward_kinematics_into(skeleton, &frame, &mut pose);
+                    if k == 0 && i == 0 {
+                        let ys = pose.positions.iter().map(|v| v.to_array()[up]);
+                        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                            (a.min(y), b.max(y))
+                        });
+                        height = hi - lo;
+                    }
+                    features_into(&pose, heading_joint, &mut f);
+                    point_features.extend_from_slice(&f);
+                }
+                let dim = f.len();
+                // Seconds the trajectory lasted; sets without the record
+                // are taken to hold 30 points a second.
+                let secs = p
+                    .provenance
+                    .trajectory_seconds
+                    .get(t)
+                    .copied()
+                    .unwrap_or((len.max(2) - 1) as f64 / 30.0);
+                let n = ((secs * config.fps * spf).round() as usize + 1).clamp(3, 100_000);
+                for s in 0..n {
+                    let u = s as f64 * (len - 1) as f64 / (n - 1) as f64;
+                    let i0 = (u.floor() as usize).min(len - 1);
+                    let i1 = (i0 + 1).min(len - 1);
+                    let w = u - i0 as f64;
+                    let a = &point_features[i0 * dim..(i0 + 1) * dim];
+                    let b = &point_features[i1 * dim..(i1 + 1) * dim];
+                    features.extend(a.iter().zip(b).map(|(x, y)| x + w * (y - x)));
+                }
+                bounds.push(bounds[bounds.len() - 1] + n);
+                let take = |t: usize| takes.get(t).copied();
+                let first_of_take = t == 0 || take(t - 1) != take(t) || takes.is_empty();
+                let last_of_take =
+                    t + 1 == p.num_trajectories() || take(t + 1) != take(t) || takes.is_empty();
+                roles.push(match (first_of_take, last_of_take) {
+                    (true, true) => Role::Whole,
+                    (true, false) => Role::First,
+                    (false, true) => Role::Last,
+                    (false, false) => Role::Middle,
+                });
+                start += len;
+            }
+            let has_middle = roles.contains(&Role::Middle);
+            let entries = Role::ALL.map(|r| {
+                let next = r.successors(has_middle);
+                roles
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, q)| next.contains(q))
+                    .map(|(t, _)| bounds[t])
+                    .collect::<Vec<usize>>()
+            });
+            chains.push(Chains {
+                bounds,
+                roles,
+                entries,
+            });
+        }
+        let dim = 3 * skeleton.joints.len();
+        if !(height.is_finite() && height > 0.0) {
+            return Err(Error::invalid(
+                "motion model: the first primitive's pose has no height",
+            ));
+        }
+        let lo = ((config.speed_min * spf).floor() as usize).max(1);
+        let hi = ((config.speed_max * spf).ceil() as usize).max(lo);
+        Ok(PhaseModel {
+            config,
+            states: features.len() / dim.max(1),
+            features,
+            dim,
+            chains,
+            steps: (lo, hi),
+            height,
+            heading_joint,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &PhaseConfig {
+        &self.config
+    }
+
+    /// Number of primitives.
+    pub fn primitives(&self) -> usize {
+        self.chains.len()
+    }
+
+    /// Number of primitive states (the unknown state not counted).
+    pub fn states(&self) -> usize {
+        self.states
+    }
+
+    /// Values in a pose's features.
+    pub fn feature_dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The features of `pose` (a pose of the primitives' skeleton, unplaced).
+    pub fn features(&self, pose: &Pose, out: &mut Vec<f64>) {
+        features_into(pose, self.heading_joint, out);
+    }
+
+    fn has_unknown(&self) -> bool {
+        self.config.unknown_distance.is_some()
+    }
+
+    /// Entries of a message: the states, then the unknown state if any.
+    fn len(&self) -> usize {
+        self.states + self.has_unknown() as usize
+    }
+
+    /// Models a switch may go to (primitives and unknown).
+    fn models(&self) -> usize {
+        self.chains.len() + self.has_unknown() as usize
+    }
+
+    fn uniform(&self) -> Vec<f64> {
+        let mut m = vec![0.0; self.len()];
+        let per_model = 1.0 / self.models() as f64;
+        for c in &self.chains {
+            let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
+            m[b..e].fill(per_model / (e - b) as f64);
+        }
+        if self.has_unknown() {
+            m[self.states] = per_model;
+        }
+        m
+    }
+
+    /// Observation likelihoods of `x`, scaled so the largest is 1.
+    fn observe(&self, x: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        let sd = self.config.pose_sd * self.height;
+        let joints = (self.dim / 3).max(1) as f64;
+        let scale = 1.0 / (2.0 * sd * sd * joints);
+        out.extend(self.features.chunks_exact(self.dim).map(|g| {
+            let d2: f64 = g.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+            -d2 * scale
+        }));
+        if let Some(u) = self.config.unknown_distance {
+            out.push(-(u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd));
+        }
+        let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for v in out.iter_mut() {
+            *v = (*v - m).exp();
+        }
+    }
+
+    /// One step of the chain, forward: `out = T^T a`.
+    fn predict(&self, a: &[f64], out: &mut [f64]) {
+        let (lo, hi) = self.steps;
+        let w = 1.0 / (hi - lo + 1) as f64;
+        let eps = self.config.switch_prob;
+        let total: f64 = a.iter().sum();
+        let per_model = eps * total / self.models() as f64;
+        out.fill(0.0);
+        for c in &self.chains {
+            let mut leaving = [0.0f64; 4];
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let (b, e) = (win[0], win[1]);
+                // out[s] gets w * a[s - d] for d in lo..=hi, s - d >= b: a
+                // sliding sum over a window of the source.
+                let mut acc = 0.0;
+                for s in b..e {
+                    if s >= b + lo {
+                        acc += a[s - lo];
+                    }
+                    if s > b + hi {
+                        acc -= a[s - hi - 1];
+                    }
+                    out[s] = (1.0 - eps) * w * acc;
+                }
+                // What steps past the end: from s, the steps d with s + d >= e.
+                let mut gone = 0.0;
+                for (s, &v) in a.iter().enumerate().take(e).skip(b) {
+                    let past = (hi + 1).saturating_sub((e - s).max(lo));
+                    gone += v * past as f64;
+                }
+                leaving[c.roles[t].index()] += (1.0 - eps) * w * gone;
+            }
+            for r in Role::ALL {
+                let to = &c.entries[r.index()];
+                if leaving[r.index()] > 0.0 && !to.is_empty() {
+                    let share = leaving[r.index()] / to.len() as f64;
+                    for &s in to {
+                        out[s] += share;
+                    }
+                }
+            }
+            let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
+            let each = per_model / (e - b) as f64;
+            for v in &mut out[b..e] {
+                *v += each;
+            }
+        }
+        if self.has_unknown() {
+            let u = self.states;
+            out[u] = (1.0 - eps) * a[u] + per_model;
+        }
+    }
+
+    /// One step of the chain, backward: `out = T v`.
+    fn pull(&self, v: &[f64], out: &mut [f64]) {
+        let (lo, hi) = self.steps;
+        let w = 1.0 / (hi - lo + 1) as f64;
+        let eps = self.config.switch_prob;
+        // The switch lands on each model's states evenly.
+        let mut switched = 0.0;
+        for c in &self.chains {
+            let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
+            switched += v[b..e].iter().sum::<f64>() / (e - b) as f64;
+        }
+        if self.has_unknown() {
+            switched += v[self.states];
+        }
+        let switched = eps * switched / self.models() as f64;
+        for c in &self.chains {
+            let entry: [f64; 4] = Role::ALL.map(|r| {
+                let to = &c.entries[r.index()];
+                if to.is_empty() {
+                    0.0
+                } else {
+                    to.iter().map(|&s| v[s]).sum::<f64>() / to.len() as f64
+                }
+            });
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let (b, e) = (win[0], win[1]);
+                let past_value = entry[c.roles[t].index()];
+                // out[s] = w * sum_{d=lo..=hi} (v[s + d] inside, else entry).
+                for s in b..e {
+                    let mut acc = 0.0;
+                    for d in lo..=hi {
+                        acc += if s + d < e { v[s + d] } else { past_value };
+                    }
+                    out[s] = (1.0 - eps) * w * acc + switched;
+                }
+            }
+        }
+        if self.has_unknown() {
+            let u = self.states;
+            out[u] = (1.0 - eps) * v[u] + switched;
+        }
+    }
+
+    /// Sums a message per primitive (and unknown), normalized to 1.
+    fn posterior(&self, m: &[f64]) -> Posterior {
+        let mut primitives: Vec<f64> = self
+            .chains
+            .iter()
+            .map(|c| m[c.bounds[0]..c.bounds[c.bounds.len() - 1]].iter().sum())
+            .collect();
+        let mut unknown = if self.has_unknown() {
+            m[self.states]
+        } else {
+            0.0
+        };
+        let total: f64 = primitives.iter().sum::<f64>() + unknown;
+        if total > 0.0 && total.is_finite() {
+            for p in &mut primitives {
+                *p /= total;
+            }
+            unknown /= total;
+        }
+        Posterior {
+            primitives,
+            unknown,
+        }
+    }
+}
+
+/// Posterior probabilities of one frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Posterior {
+    /// Per primitive.
+    pub primitives: Vec<f64>,
+    /// Of the unknown state (0 without one). With the primitives' it sums
+    /// to 1.
+    pub unknown: f64,
+}
+
+impl Posterior {
+    /// The most probable primitive, `None` when unknown is more probable
+    /// than every primitive (ties to the lowest index).
+    pub fn decision(&self) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        for (k, &p) in self.primitives.iter().enumerate() {
+            if best.is_none_or(|b| p > self.primitives[b]) {
+                best = Some(k);
+            }
+        }
+        best.filter(|&k| self.primitives[k] >= self.unknown && self.primitives[k] > 0.0)
+    }
+}
+
+/// Normalizes `m` to sum 1 (leaves it if its sum is not positive).
+fn normalize(m: &mut [f64]) {
+    let s: f64 = m.iter().sum();
+    if s > 0.0 && s.is_finite() {
+        for v in m.iter_mut() {
+            *v /= s;
+        }
+    }
+}
+
+/// The forward recursion, one frame at a time.
+#[derive(Debug, Clone)]
+pub struct PhaseFilter {
+    alpha: Option<Vec<f64>>,
+    scratch: Vec<f64>,
+    obs: Vec<f64>,
+}
+
+impl PhaseFilter {
+    /// A filter with no frame seen.
+    pub fn new() -> Self {
+        PhaseFilter {
+            alpha: None,
+            scratch: Vec::new(),
+            obs: Vec::new(),
+        }
+    }
+
+    /// Feeds one frame's features and returns the posterior given the
+    /// frames so far.
+    pub fn update(&mut self, model: &PhaseModel, x: &[f64]) -> Posterior {
+        model.observe(x, &mut self.obs);
+        let mut a = match self.alpha.take() {
+            None => model.uniform(),
+            Some(prev) => {
+                self.scratch.resize(model.len(), 0.0);
+                model.predict(&prev, &mut self.scratch);
+                std::mem::replace(&mut self.scratch, prev)
+            }
+        };
+        for (v, o) in a.iter_mut().zip(&self.obs) {
+            *v *= o;
+        }
+        normalize(&mut a);
+        let p = model.posterior(&a);
+        self.alpha = Some(a);
+        p
+    }
+
+    /// Forgets every frame.
+    pub fn clear(&mut self) {
+        self.alpha = None;
+    }
+}
+
+impl Default for PhaseFilter {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Frames between the forward messages [`smooth`] keeps.
+const CHECKPOINT: usize = 32;
+
+/// Offline posteriors of a sequence of features (`None`: no person, which
+/// starts the model afresh, as the online filter does under
+/// [`super::NoPerson::Reset`]); one per frame, empty for frames with nobody.
+pub fn smooth(model: &PhaseModel, frames: &[Option<&[f64]>]) -> Vec<Posterior> {
+    let mut out = vec![Posterior::default(); frames.len()];
+    let mut start = 0;
+    while start < frames.len() {
+        if frames[start].is_none() {
+            start += 1;
+            continue;
+        }
+        let end = (start..frames.len())
+            .find(|&t| frames[t].is_none())
+            .unwrap_or(frames.len());
+        let run: Vec<&[f64]> = frames[start..end].iter().flatten().copied().collect();
+        for (t, p) in smooth_run(model, &run).into_iter().enumerate() {
+            out[start + t] = p;
+        }
+        start = end;
+    }
+    out
+}
+
+/// Forward-backward over frames that all show a person.
+fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
+    let n = model.len();
+    let mut obs = Vec::new();
+    let mut scratch = vec![0.0; n];
+    // Forward, keeping every CHECKPOINT-th message.
+    let mut checkpoints: Vec<Vec<f64>> = Vec::new();
+    let forward = |a: Option<&[f64]>, x: &[f64], obs: &mut Vec<f64>, out: &mut Vec<f64>| {
+        match a {
+            None => *out = model.uniform(),
+            Some(prev) => {
+                out.resize(n, 0.0);
+                model.predict(prev, out);
+            }
+        }
+        model.observe(x, obs);
+        for (v, o) in out.iter_mut().zip(obs.iter()) {
+            *v *= o;
+        }
+        normalize(out);
+    };
+    let mut a = Vec::new();
+    for (t, x) in frames.iter().enumerate() {
+        let prev = (t > 0).then(|| std::mem::take(&mut a));
+        forward(prev.as_deref(), x, &mut obs, &mut a);
+        if t % CHECKPOINT == 0 {
+            checkpoints.push(a.clone());
+        }
+    }
+    // Backward, segment by segment from the end, recomputing each segment's
+    // forward messages from its checkpoint.
+    let mut out = vec![Posterior::default(); frames.len()];
+    let mut beta = vec![1.0; n];
+    let mut segment: Vec<Vec<f64>> = Vec::with_capacity(CHECKPOINT);
+    for (c, cp) in checkpoints.iter().enumerate().rev() {
+        let s = c * CHECKPOINT;
+        let e = (s + CHECKPOINT).min(frames.len());
+        segment.clear();
+        segment.push(cp.clone());
+        for x in &frames[s + 1..e] {
+            let mut next = Vec::new();
+            forward(segment.last().map(|v| v.as_slice()), x, &mut obs, &mut next);
+            segment.push(next);
+        }
+        for t in (s..e).rev() {
+            let alpha = &segment[t - s];
+            let mut g: Vec<f64> = alpha.iter().zip(&beta).map(|(x, y)| x * y).collect();
+            normalize(&mut g);
+            out[t] = model.posterior(&g);
+            if t > 0 {
+                // beta_{t-1} = T (obs_t * beta_t).
+                model.observe(frames[t], &mut obs);
+                for ((sv, o), b) in scratch.iter_mut().zip(&obs).zip(&beta) {
+                    *sv = o * b;
+                }
+                model.pull(&scratch, &mut beta);
+                normalize(&mut beta);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,213 @@
+//! The motion model against a dense-matrix reference, and its decisions on
+//! the built-in parametric motions.
+
+use super::*;
+use crate::kinematics::forward_kinematics;
+use crate::parametric::{Activity, take};
+use crate::primitives::{LearnConfig, PrimitiveSet, Take, learn_set};
+use crate::rng::stream;
+use rand::RngExt;
+
+fn set_of(activities: &[Activity]) -> PrimitiveSet {
+    let takes: Vec<Take> = activities
+        .iter()
+        .flat_map(|&a| {
+            (0..3).map(move |t| Take {
+                activity: a.name().to_string(),
+                source: format!("{}_{t}", a.name()),
+                bvh: take(a, t, 4.0, 7).unwrap(),
+            })
+        })
+        .collect();
+    learn_set(&takes, &LearnConfig::default()).unwrap()
+}
+
+fn model_of(set: &PrimitiveSet, config: PhaseConfig) -> PhaseModel {
+    let prims: Vec<&Primitive> = set.primitives.iter().collect();
+    let decode = |k: usize, z: &[f64], frame: &mut [f64]| prims[k].frame_from_latent(z, frame);
+    PhaseModel::new(&prims, set.skeleton().unwrap(), &decode, config).unwrap()
+}
+
+/// The dense transition matrix, row s = where state s goes.
+fn dense(model: &PhaseModel) -> Vec<Vec<f64>> {
+    let n = model.len();
+    (0..n)
+        .map(|s| {
+            let mut unit = vec![0.0; n];
+            unit[s] = 1.0;
+            let mut row = vec![0.0; n];
+            model.predict(&unit, &mut row);
+            row
+        })
+        .collect()
+}
+
+fn small_model() -> PhaseModel {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    model_of(
+        &set,
+        PhaseConfig {
+            fps: 3.0,
+            ..Default::default()
+        },
+    )
+}
+
+#[test]
+fn transitions_keep_the_mass_and_pull_is_their_transpose() {
+    let model = small_model();
+    let t = dense(&model);
+    let n = model.len();
+    assert!(n > 20 && n < 2000, "{n} states");
+    for (s, row) in t.iter().enumerate() {
+        let sum: f64 = row.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-12, "state {s}: row sums to {sum}");
+        assert!(row.iter().all(|&v| v >= 0.0));
+    }
+    let mut rng = stream(3, &[1]);
+    let v: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+    let mut pulled = vec![0.0; n];
+    model.pull(&v, &mut pulled);
+    for (s, row) in t.iter().enumerate() {
+        let reference: f64 = row.iter().zip(&v).map(|(a, b)| a * b).sum();
+        assert!((pulled[s] - reference).abs() < 1e-12, "state {s}");
+    }
+}
+
+#[test]
+fn a_chain_only_moves_forward_at_the_allowed_speeds() {
+    let model = small_model();
+    let t = dense(&model);
+    let (lo, hi) = model.steps;
+    let c = &model.chains[0];
+    let (b, e) = (c.bounds[0], c.bounds[1]);
+    let s = b;
+    let eps = model.config.switch_prob;
+    for (to, &p) in t[s].iter().enumerate() {
+        if (b..e).contains(&to) && to >= s + lo && to <= s + hi && to < e {
+            assert!(p > (1.0 - eps) / (hi - lo + 1) as f64 * 0.999, "{to}: {p}");
+        } else {
+            // Only the switch reaches anything else from a trajectory's
+            // first state (it does not reach the trajectory's end).
+            assert!(p < eps, "{to}: {p}");
+        }
+    }
+}
+
+/// Forward-backward with every message kept, on the dense matrix.
+fn reference_smooth(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
+    let t = dense(model);
+    let n = model.len();
+    let mut obs = Vec::new();
+    let mut alphas = Vec::new();
+    for (i, x) in frames.iter().enumerate() {
+        let mut a = if i == 0 {
+            model.uniform()
+        } else {
+            let prev: &Vec<f64> = &alphas[i - 1];
+            (0..n)
+                .map(|to| (0..n).map(|s| prev[s] * t[s][to]).sum())
+                .collect()
+        };
+        model.observe(x, &mut obs);
+        for (v, o) in a.iter_mut().zip(&obs) {
+            *v *= o;
+        }
+        normalize(&mut a);
+        alphas.push(a);
+    }
+    let mut beta = vec![1.0; n];
+    let mut out = vec![Posterior::default(); frames.len()];
+    for i in (0..frames.len()).rev() {
+        let mut g: Vec<f64> = alphas[i].iter().zip(&beta).map(|(a, b)| a * b).collect();
+        normalize(&mut g);
+        out[i] = model.posterior(&g);
+        model.observe(frames[i], &mut obs);
+        let mut next: Vec<f64> = (0..n)
+            .map(|s| (0..n).map(|to| t[s][to] * obs[to] * beta[to]).sum())
+            .collect();
+        normalize(&mut next);
+        beta = next;
+    }
+    out
+}
+
+/// Features of every `every`-th frame of `bvh`, with the root chain put at
+/// the set skeleton's rest position.
+fn features_of(
+    model: &PhaseModel,
+    set: &PrimitiveSet,
+    bvh: &crate::bvh::Bvh,
+    every: usize,
+) -> Vec<Vec<f64>> {
+    let sk = set.skeleton().unwrap();
+    bvh.motion
+        .frames()
+        .step_by(every)
+        .map(|f| {
+            let mut frame = f.to_vec();
+            for j in &sk.joints {
+                for (k, c) in j.channels.iter().enumerate() {
+                    if !c.is_rotation() {
+                        frame[j.first_channel + k] = j.offset.to_array()[c.axis()];
+                    }
+                }
+            }
+            let pose = forward_kinematics(sk, &frame);
+            let mut x = Vec::new();
+            model.features(&pose, &mut x);
+            x
+        })
+        .collect()
+}
+
+#[test]
+fn smoothing_with_checkpoints_equals_the_dense_reference() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let model = model_of(
+        &set,
+        PhaseConfig {
+            fps: 3.0,
+            ..Default::default()
+        },
+    );
+    let wave = take(Activity::WaveLeftHand, 9, 30.0, 7).unwrap();
+    let xs = features_of(&model, &set, &wave, 10);
+    assert!(xs.len() > 2 * CHECKPOINT + 5, "{} frames", xs.len());
+    let frames: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
+    let reference = reference_smooth(&model, &frames);
+    let with_gap: Vec<Option<&[f64]>> = frames.iter().map(|&x| Some(x)).collect();
+    let fast = smooth(&model, &with_gap);
+    for (i, (a, b)) in fast.iter().zip(&reference).enumerate() {
+        for (x, y) in a.primitives.iter().zip(&b.primitives) {
+            assert!((x - y).abs() < 1e-9, "frame {i}: {x} vs {y}");
+        }
+        assert!((a.unknown - b.unknown).abs() < 1e-9);
+    }
+    // Online: the forward filter's last answer is the smoother's last.
+    let mut f = PhaseFilter::new();
+    let last = frames.iter().map(|x| f.update(&model, x)).last().unwrap();
+    for (x, y) in last.primitives.iter().zip(&fast[fast.len() - 1].primitives) {
+        assert!((x - y).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_gap_starts_the_smoother_afresh() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let model = model_of(&set, PhaseConfig::default());
+    let wave = take(Activity::WaveLeftHand, 9, 2.0, 7).unwrap();
+    let xs = features_of(&model, &set, &wave, 1);
+    let (a, b) = xs.split_at(xs.len() / 2);
+    let mut frames: Vec<Option<&[f64]>> = a.iter().map(|x| Some(x.as_slice())).collect();
+    frames.push(None);
+    frames.extend(b.iter().map(|x| Some(x.as_slice())));
+    let out = smooth(&model, &frames);
+    assert_eq!(out.len(), xs.len() + 1);
+    assert!(out[a.len()].primitives.is_empty());
+    let alone = smooth(
+        &model,
+        &b.iter().map(|x| Some(x.as_slice())).collect::<Vec<_>>(),
+    );
+    assert_eq!(&out[a.len() + 1..], &alone[..]);
+}
