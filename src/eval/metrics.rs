@@ -155,13 +155,111 @@ impl Confusion {
         self.counts.iter().flatten().sum()
     }
 
-    /// Frames whose recognized label equals the true one.
+    /// Frames recognized right: as their true label, or, where the true
+    /// label has no primitive, as nothing (unknown).
     pub fn correct(&self) -> usize {
+        let none = self.recognized.len() - 1;
         self.truth
             .iter()
             .zip(&self.counts)
-            .filter_map(|(t, row)| self.recognized.iter().position(|r| r == t).map(|c| row[c]))
+            .map(|(t, row)| {
+                let col = self.recognized[..none]
+                    .iter()
+                    .position(|r| r == t)
+                    .unwrap_or(none);
+                row[col]
+            })
             .sum()
+    }
+}
+
+/// Bins of the reliability table, by the answer's probability.
+pub const CALIBRATION_BINS: usize = 10;
+
+/// How well per-frame probabilities are calibrated: the Brier score (mean
+/// over frames of the summed squared difference between the probabilities,
+/// unknown's last, and the one-hot truth) and a reliability table (frames
+/// binned by the largest probability: how often that answer was right).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Calibration {
+    /// Frames counted (frames with probabilities).
+    pub frames: usize,
+    /// Summed squared error.
+    pub brier_sum: f64,
+    /// Per bin `[i/10, (i+1)/10)`: frames.
+    pub bin_frames: [usize; CALIBRATION_BINS],
+    /// Per bin: frames whose most probable answer was right.
+    pub bin_right: [usize; CALIBRATION_BINS],
+    /// Per bin: summed largest probability.
+    pub bin_confidence: [f64; CALIBRATION_BINS],
+}
+
+impl Calibration {
+    /// Counts one frame: `probabilities` per primitive then unknown's (empty:
+    /// nothing to count), `truth` the true primitive (`None`: an activity
+    /// without one, whose right answer is unknown).
+    pub fn add(&mut self, probabilities: &[f64], truth: Option<usize>) {
+        let Some(n) = probabilities.len().checked_sub(1) else {
+            return;
+        };
+        let truth = truth.filter(|&k| k < n).unwrap_or(n);
+        let mut best = 0;
+        for (i, &p) in probabilities.iter().enumerate() {
+            if p > probabilities[best] {
+                best = i;
+            }
+        }
+        let err: f64 = probabilities
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                let y = if i == truth { 1.0 } else { 0.0 };
+                (p - y) * (p - y)
+            })
+            .sum();
+        let conf = probabilities[best];
+        let bin = ((conf * CALIBRATION_BINS as f64) as usize).min(CALIBRATION_BINS - 1);
+        self.frames += 1;
+        self.brier_sum += err;
+        self.bin_frames[bin] += 1;
+        self.bin_right[bin] += (best == truth) as usize;
+        self.bin_confidence[bin] += conf;
+    }
+
+    /// Adds every count of `other`.
+    pub fn merge(&mut self, other: &Calibration) {
+        self.frames += other.frames;
+        self.brier_sum += other.brier_sum;
+        for i in 0..CALIBRATION_BINS {
+            self.bin_frames[i] += other.bin_frames[i];
+            self.bin_right[i] += other.bin_right[i];
+            self.bin_confidence[i] += other.bin_confidence[i];
+        }
+    }
+
+    /// Mean Brier score (NaN with no frames).
+    pub fn brier(&self) -> f64 {
+        if self.frames == 0 {
+            f64::NAN
+        } else {
+            self.brier_sum / self.frames as f64
+        }
+    }
+
+    /// Expected calibration error: the frame-weighted mean over bins of
+    /// |accuracy - mean confidence|.
+    pub fn expected_error(&self) -> f64 {
+        if self.frames == 0 {
+            return f64::NAN;
+        }
+        (0..CALIBRATION_BINS)
+            .filter(|&i| self.bin_frames[i] > 0)
+            .map(|i| {
+                let n = self.bin_frames[i] as f64;
+                (self.bin_right[i] as f64 / n - self.bin_confidence[i] / n).abs() * n
+            })
+            .sum::<f64>()
+            / self.frames as f64
     }
 }
 

@@ -3,7 +3,7 @@
 //! the runs; none is typed in.
 
 use super::condition::Condition;
-use super::metrics::Confusion;
+use super::metrics::{CALIBRATION_BINS, Calibration, Confusion};
 use super::oracle::OracleFrame;
 use super::run::{SweepRun, TestResult};
 use super::weizmann::WeizmannClip;
@@ -162,6 +162,17 @@ pub struct Summary {
     pub sequences: usize,
     /// Frames scored.
     pub frames: usize,
+    /// The answer's (motion model, online) per-frame accuracy; unknown is
+    /// the right answer for an activity without a primitive.
+    pub accuracy: f64,
+    /// The offline answer's per-frame accuracy.
+    pub accuracy_offline: f64,
+    /// Share of frames answered unknown, online.
+    pub unknown_share: f64,
+    /// Share of frames answered unknown, offline.
+    pub unknown_share_offline: f64,
+    /// Share of sequences whose most frequent online answer is right.
+    pub sequence_accuracy: f64,
     /// Method (a) per-frame accuracy.
     pub accuracy_a: f64,
     /// Method (b) per-frame accuracy.
@@ -180,17 +191,41 @@ pub struct Summary {
     pub confusion_a: Confusion,
     /// Method (b)'s confusion matrix (frames).
     pub confusion_b: Confusion,
+    /// The online answer's confusion matrix (frames).
+    pub confusion: Confusion,
+    /// The offline answer's confusion matrix (frames).
+    pub confusion_offline: Confusion,
+    /// Calibration of the online probabilities.
+    pub calibration: Calibration,
+    /// Calibration of the offline probabilities.
+    pub calibration_offline: Calibration,
+    /// Mean Brier score of the online probabilities.
+    pub brier: f64,
+    /// Mean Brier score of the offline probabilities.
+    pub brier_offline: f64,
 }
 
 impl Summary {
     fn of(name: &str, description: &str, results: &[&TestResult], names: &[String]) -> Summary {
         let mut ca = Confusion::new(names);
         let mut cb = Confusion::new(names);
+        let mut cm = Confusion::new(names);
+        let mut co = Confusion::new(names);
+        let mut cal = Calibration::default();
+        let mut cal_off = Calibration::default();
         let (mut jn, mut js, mut ps, mut lost) = (0usize, 0.0, 0.0, 0);
-        let (mut sa, mut sb) = (0usize, 0usize);
+        let (mut sa, mut sb, mut sm) = (0usize, 0usize, 0usize);
+        let (mut unk, mut unk_off) = (0.0, 0.0);
         for r in results {
             ca.merge(&r.confusion_a);
             cb.merge(&r.confusion_b);
+            cm.merge(&r.confusion);
+            co.merge(&r.confusion_offline);
+            cal.merge(&r.calibration);
+            cal_off.merge(&r.calibration_offline);
+            unk += r.unknown_share * r.frames as f64;
+            unk_off += r.unknown_share_offline * r.frames as f64;
+            sm += (r.majority.as_deref() == Some(r.activity.as_str())) as usize;
             if r.joint_frames > 0 {
                 jn += r.joint_frames;
                 js += r.joint_cm * r.joint_frames as f64;
@@ -207,6 +242,15 @@ impl Summary {
             description: description.to_string(),
             sequences: results.len(),
             frames,
+            accuracy: ratio(cm.correct(), frames),
+            accuracy_offline: ratio(co.correct(), frames),
+            unknown_share: if frames > 0 { unk / frames as f64 } else { f64::NAN },
+            unknown_share_offline: if frames > 0 {
+                unk_off / frames as f64
+            } else {
+                f64::NAN
+            },
+            sequence_accuracy: ratio(sm, results.len()),
             accuracy_a: ratio(ca.correct(), frames),
             accuracy_b: ratio(cb.correct(), frames),
             sequence_accuracy_a: ratio(sa, results.len()),
@@ -216,6 +260,12 @@ impl Summary {
             lost_frames: lost,
             confusion_a: ca,
             confusion_b: cb,
+            confusion: cm,
+            confusion_offline: co,
+            brier: cal.brier(),
+            brier_offline: cal_off.brier(),
+            calibration: cal,
+            calibration_offline: cal_off,
         }
     }
 }
@@ -410,7 +460,9 @@ impl EvalReport {
         if let Some(b) = self.conditions.first() {
             let _ = writeln!(
                 s,
-                "baseline: method (a) {:.1}%, method (b) {:.1}%, joint error {:.2} cm ({:.2} after Procrustes), {} frames",
+                "baseline: online {:.1}%, offline {:.1}%, method (a) {:.1}%, method (b) {:.1}%, joint error {:.2} cm ({:.2} after Procrustes), {} frames",
+                100.0 * b.accuracy,
+                100.0 * b.accuracy_offline,
                 100.0 * b.accuracy_a,
                 100.0 * b.accuracy_b,
                 b.joint_cm,
@@ -530,7 +582,11 @@ impl EvalReport {
             let _ = writeln!(m);
         }
         if let Some(b) = self.conditions.first() {
+            let _ = writeln!(m, "## Calibration (baseline)\n");
+            calibration_table(&mut m, b);
             let _ = writeln!(m, "## Baseline confusion (frames)\n");
+            confusion_table(&mut m, "The answer (motion model, online)", &b.confusion);
+            confusion_table(&mut m, "Offline (motion model, whole sequence)", &b.confusion_offline);
             confusion_table(&mut m, "Method (a), likelihood vote", &b.confusion_a);
             confusion_table(&mut m, "Method (b), progress vote", &b.confusion_b);
         }
@@ -547,30 +603,40 @@ impl EvalReport {
                 .filter(|c| c.correct == Some(true))
                 .count();
             let judged = self.weizmann.iter().filter(|c| c.correct.is_some()).count();
+            let right_off = self
+                .weizmann
+                .iter()
+                .filter(|c| c.correct_offline == Some(true))
+                .count();
             let _ = writeln!(
                 m,
-                "One-hand against two-hand waving: {right} of {judged} wave clips right (most frequent method (a) answer after the first second).\n"
+                "One-hand against two-hand waving: {right} of {judged} wave clips right online, {right_off} offline (most frequent answer after the first second, unknown left out).\n"
             );
             let _ = writeln!(
                 m,
-                "| clip | action | frames | most frequent (a) | its share | hands | right |"
+                "| clip | action | frames | most frequent online | its share | unknown online | offline | unknown offline | method (a) | hands | right |"
             );
-            let _ = writeln!(m, "|---|---|---:|---|---:|---|---|");
+            let _ = writeln!(m, "|---|---|---:|---|---:|---:|---|---:|---|---|---|");
+            let yes = |c: Option<bool>| match c {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "-",
+            };
             for c in &self.weizmann {
                 let _ = writeln!(
                     m,
-                    "| {} | {} | {} | {} | {:.0}% | {} | {} |",
+                    "| {} | {} | {} | {} | {:.0}% | {:.0}% | {} | {:.0}% | {} | {} | {} |",
                     c.file,
                     c.action,
                     c.frames,
                     c.recognized.as_deref().unwrap_or("none"),
                     100.0 * c.share,
+                    100.0 * c.unknown_share,
+                    c.recognized_offline.as_deref().unwrap_or("none"),
+                    100.0 * c.unknown_share_offline,
+                    c.recognized_a.as_deref().unwrap_or("none"),
                     c.hands.unwrap_or("-"),
-                    match c.correct {
-                        Some(true) => "yes",
-                        Some(false) => "no",
-                        None => "-",
-                    }
+                    yes(c.correct)
                 );
             }
             let _ = writeln!(m);
@@ -613,23 +679,68 @@ fn pct(x: f64) -> String {
 fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
     let _ = writeln!(
         m,
-        "| {what} | what | sequences | frames | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm |"
+        "| {what} | what | sequences | frames | online | offline | unknown (online) | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm |"
     );
-    let _ = writeln!(m, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        m,
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
     for s in rows {
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
             s.name,
             s.description,
             s.sequences,
             s.frames,
+            pct(s.accuracy),
+            pct(s.accuracy_offline),
+            pct(s.unknown_share),
             pct(s.accuracy_a),
             pct(s.accuracy_b),
             pct(s.sequence_accuracy_a),
             pct(s.sequence_accuracy_b),
             s.joint_cm,
             s.procrustes_cm
+        );
+    }
+    let _ = writeln!(m);
+}
+
+fn calibration_table(m: &mut String, s: &Summary) {
+    let _ = writeln!(
+        m,
+        "Brier score (mean over frames of the squared distance between the probabilities, unknown included, and the truth; 0 is perfect, 2 the worst): online {:.3}, offline {:.3}. Expected calibration error: online {:.3}, offline {:.3}. Reliability: frames binned by the answer's probability, and how often the answer was right.\n",
+        s.brier,
+        s.brier_offline,
+        s.calibration.expected_error(),
+        s.calibration_offline.expected_error()
+    );
+    let _ = writeln!(
+        m,
+        "| probability | frames (online) | mean probability | right | frames (offline) | mean probability | right |"
+    );
+    let _ = writeln!(m, "|---|---:|---:|---:|---:|---:|---:|");
+    for i in 0..CALIBRATION_BINS {
+        let cell = |c: &Calibration| {
+            let n = c.bin_frames[i];
+            if n == 0 {
+                "0 | - | -".to_string()
+            } else {
+                format!(
+                    "{n} | {:.2} | {}",
+                    c.bin_confidence[i] / n as f64,
+                    pct(c.bin_right[i] as f64 / n as f64)
+                )
+            }
+        };
+        let _ = writeln!(
+            m,
+            "| {:.1}-{:.1} | {} | {} |",
+            i as f64 / CALIBRATION_BINS as f64,
+            (i + 1) as f64 / CALIBRATION_BINS as f64,
+            cell(&s.calibration),
+            cell(&s.calibration_offline)
         );
     }
     let _ = writeln!(m);

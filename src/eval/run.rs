@@ -3,7 +3,7 @@
 
 use super::Given;
 use super::condition::{Condition, Rendered, render};
-use super::metrics::{Confusion, JointSet, majority};
+use super::metrics::{Calibration, Confusion, JointSet, majority};
 use super::oracle::OracleFrame;
 use super::report::OracleTest;
 use crate::body::BodyModel;
@@ -183,6 +183,17 @@ impl Sequence {
 pub struct Tracked {
     /// Method (a)'s primitive.
     pub activity: Option<usize>,
+    /// The tracker's answer (the motion model online); `None`: unknown or
+    /// nobody.
+    pub motion: Option<usize>,
+    /// Its probabilities per primitive, then unknown's (empty with nobody).
+    pub motion_probabilities: Vec<f64>,
+    /// The motion model's offline answer.
+    pub offline: Option<usize>,
+    /// Its probabilities per primitive, then unknown's (empty with nobody).
+    pub offline_probabilities: Vec<f64>,
+    /// The motion model's features of the frame's pose (`None`: nobody).
+    pub features: Option<Vec<f64>>,
     /// Method (b)'s primitive.
     pub progress_activity: Option<usize>,
     /// Whether a person was seen.
@@ -209,7 +220,9 @@ pub fn track(
     cfg: &TrackerConfig,
     watch: Option<usize>,
 ) -> Result<TrackOutput> {
-    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.camera, cfg.clone())?;
+    let mut cfg = cfg.clone();
+    cfg.activity.motion.fps = seq.rendered.fps;
+    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.camera, cfg)?;
     let mut frames = Vec::with_capacity(seq.len());
     for (i, m) in seq.rendered.masks.iter().enumerate() {
         let f = t
@@ -222,13 +235,30 @@ pub fn track(
                 .and_then(|f| f.best_point())
                 .map(|p| p.to_vec())
         });
+        let mut motion_probabilities = Vec::new();
+        if f.person {
+            motion_probabilities.extend_from_slice(&f.activity.probabilities);
+            motion_probabilities.push(f.activity.unknown);
+        }
         frames.push(Tracked {
-            activity: f.activity.activity,
+            activity: f.activity.likelihood_activity,
+            motion: f.activity.activity,
+            motion_probabilities,
+            offline: None,
+            offline_probabilities: Vec::new(),
+            features: t.last_features().map(|x| x.to_vec()),
             progress_activity: f.activity.progress_activity,
             person: f.person,
             joints: f.joints,
             watched_latent,
         });
+    }
+    for (o, p) in frames.iter_mut().zip(t.offline()) {
+        o.offline = p.decision();
+        if !p.primitives.is_empty() {
+            o.offline_probabilities = p.primitives.clone();
+            o.offline_probabilities.push(p.unknown);
+        }
     }
     Ok(TrackOutput { frames })
 }
@@ -255,6 +285,20 @@ pub struct TestResult {
     pub accuracy_a: f64,
     /// Method (b) per-frame accuracy.
     pub accuracy_b: f64,
+    /// The answer's (motion model, online) per-frame accuracy; on a take of
+    /// an activity without a primitive, its share of frames answered
+    /// unknown.
+    pub accuracy: f64,
+    /// The same for the offline answer.
+    pub accuracy_offline: f64,
+    /// Share of frames the online answer calls unknown.
+    pub unknown_share: f64,
+    /// Share of frames the offline answer calls unknown.
+    pub unknown_share_offline: f64,
+    /// The online answer's most frequent value.
+    pub majority: Option<String>,
+    /// The offline answer's most frequent value.
+    pub majority_offline: Option<String>,
     /// Method (a)'s most frequent answer.
     pub majority_a: Option<String>,
     /// Method (b)'s most frequent answer (frames with none left out).
@@ -273,6 +317,18 @@ pub struct TestResult {
     /// Per-frame tallies of method (b).
     #[serde(skip)]
     pub confusion_b: Confusion,
+    /// Per-frame tallies of the online answer.
+    #[serde(skip)]
+    pub confusion: Confusion,
+    /// Per-frame tallies of the offline answer.
+    #[serde(skip)]
+    pub confusion_offline: Confusion,
+    /// How well the online probabilities are calibrated.
+    #[serde(skip)]
+    pub calibration: Calibration,
+    /// The same for the offline probabilities.
+    #[serde(skip)]
+    pub calibration_offline: Calibration,
 }
 
 impl TestResult {
@@ -287,6 +343,11 @@ impl TestResult {
         let r = &seq.rendered;
         let mut ca = Confusion::new(names);
         let mut cb = Confusion::new(names);
+        let mut cm = Confusion::new(names);
+        let mut co = Confusion::new(names);
+        let mut cal = Calibration::default();
+        let mut cal_off = Calibration::default();
+        let (mut unknown, mut unknown_off) = (0usize, 0usize);
         let (mut right_a, mut right_b, mut frames, mut lost) = (0, 0, 0, 0);
         let (mut jsum, mut psum, mut jn) = (0.0, 0.0, 0usize);
         let is = |k: Option<usize>, truth: &str| k.is_some_and(|k| names[k] == truth);
@@ -297,6 +358,13 @@ impl TestResult {
             right_b += is(o.progress_activity, truth) as usize;
             ca.add(truth, o.activity);
             cb.add(truth, o.progress_activity);
+            cm.add(truth, o.motion);
+            co.add(truth, o.offline);
+            let truth_k = names.iter().position(|n| n == truth);
+            cal.add(&o.motion_probabilities, truth_k);
+            cal_off.add(&o.offline_probabilities, truth_k);
+            unknown += (o.person && o.motion.is_none()) as usize;
+            unknown_off += (o.person && o.offline.is_none()) as usize;
             if !o.person {
                 lost += 1;
             } else if !r.joints[i].is_empty() {
@@ -325,6 +393,12 @@ impl TestResult {
             warmup: seq.warmup.min(out.len()),
             accuracy_a: share(right_a),
             accuracy_b: share(right_b),
+            accuracy: share(cm.correct()),
+            accuracy_offline: share(co.correct()),
+            unknown_share: share(unknown),
+            unknown_share_offline: share(unknown_off),
+            majority: name(majority(tail().map(|o| o.motion))),
+            majority_offline: name(majority(tail().map(|o| o.offline))),
             majority_a: name(majority(tail().map(|o| o.activity))),
             majority_b: name(majority(tail().map(|o| o.progress_activity))),
             joint_frames: jn,
@@ -333,6 +407,10 @@ impl TestResult {
             lost_frames: lost,
             confusion_a: ca,
             confusion_b: cb,
+            confusion: cm,
+            confusion_offline: co,
+            calibration: cal,
+            calibration_offline: cal_off,
         }
     }
 }

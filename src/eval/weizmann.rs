@@ -36,12 +36,22 @@ pub struct WeizmannClip {
     pub person: u32,
     /// Frames in the clip.
     pub frames: usize,
-    /// Method (a)'s most frequent answer after the first second.
+    /// The answer's (motion model, online) most frequent primitive after
+    /// the first second (frames answered unknown left out).
     pub recognized: Option<String>,
     /// Its share of those frames.
     pub share: f64,
-    /// Method (a)'s answers after the first second: primitive and share of frames.
+    /// The online answers after the first second: primitive and share of
+    /// frames.
     pub answers: Vec<(String, f64)>,
+    /// Share of frames after the first second answered unknown, online.
+    pub unknown_share: f64,
+    /// The offline answer's most frequent primitive.
+    pub recognized_offline: Option<String>,
+    /// Share of frames answered unknown offline.
+    pub unknown_share_offline: f64,
+    /// Method (a)'s most frequent answer.
+    pub recognized_a: Option<String>,
     /// Method (b)'s most frequent answer (frames with none left out).
     pub progress_recognized: Option<String>,
     /// `"one"` or `"two"` hands, as the recognized primitive's name says
@@ -49,6 +59,8 @@ pub struct WeizmannClip {
     pub hands: Option<&'static str>,
     /// Whether that matches the action (waves only).
     pub correct: Option<bool>,
+    /// The same for the offline answer.
+    pub correct_offline: Option<bool>,
 }
 
 fn hands_of(name: &str) -> Option<&'static str> {
@@ -106,10 +118,14 @@ pub fn evaluate(
             ));
         }
         let camera = preset_camera(set, body, Preset::Front, (w, h))?;
-        let mut t = Tracker::new(set.clone(), body.clone(), camera, cfg.clone())?;
+        let mut cfg = cfg.clone();
+        cfg.activity.motion.fps = FPS;
+        let mut t = Tracker::new(set.clone(), body.clone(), camera, cfg)?;
         let warmup = FPS as usize;
         let mut counts = vec![0usize; names.len()];
+        let mut counts_a = vec![0usize; names.len()];
         let mut counts_b = vec![0usize; names.len()];
+        let mut unknown = 0usize;
         let mut scored = 0usize;
         for k in 0..c.frames {
             let f = t
@@ -119,13 +135,27 @@ pub fn evaluate(
                 continue;
             }
             scored += 1;
-            if let Some(a) = f.activity.activity {
-                counts[a] += 1;
+            match f.activity.activity {
+                Some(a) => counts[a] += 1,
+                None => unknown += f.person as usize,
+            }
+            if let Some(a) = f.activity.likelihood_activity {
+                counts_a[a] += 1;
             }
             if let Some(b) = f.activity.progress_activity {
                 counts_b[b] += 1;
             }
         }
+        let mut counts_off = vec![0usize; names.len()];
+        let mut unknown_off = 0usize;
+        for p in t.offline().iter().skip(warmup) {
+            match p.decision() {
+                Some(a) => counts_off[a] += 1,
+                None => unknown_off += !p.primitives.is_empty() as usize,
+            }
+        }
+        let offline = most_frequent(&counts_off).map(|k| names[k].clone());
+        let hands_off = offline.as_deref().and_then(hands_of);
         let best = most_frequent(&counts);
         let recognized = best.map(|k| names[k].clone());
         let hands = recognized.as_deref().and_then(hands_of);
@@ -145,9 +175,14 @@ pub fn evaluate(
             share: best.map_or(0.0, |k| counts[k] as f64 / scored.max(1) as f64),
             recognized,
             answers,
+            unknown_share: unknown as f64 / scored.max(1) as f64,
+            recognized_offline: offline,
+            unknown_share_offline: unknown_off as f64 / scored.max(1) as f64,
+            recognized_a: most_frequent(&counts_a).map(|k| names[k].clone()),
             progress_recognized: most_frequent(&counts_b).map(|k| names[k].clone()),
             hands,
             correct: expected.map(|e| hands == Some(e)),
+            correct_offline: expected.map(|e| hands_off == Some(e)),
         })
     })
 }

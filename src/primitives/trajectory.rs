@@ -556,8 +556,10 @@ mod tests {
             .collect();
         assert_eq!(period(&sig, 2, frames, 30.0), Some(p));
         let cuts = cut(&sig, 2, frames, 30.0, Segmentation::Auto);
+        // What comes before the first cycle is a trajectory of its own; an
+        // end shorter than 0.3 s (9 frames) is left out.
         assert_eq!(cuts[0].0, 0);
-        assert_eq!(cuts[cuts.len() - 1].1, frames - 1);
+        assert!(cuts[cuts.len() - 1].1 + 9 >= frames - 1, "{cuts:?}");
         assert!(cuts.iter().filter(|(s, e)| e - s == p).count() >= n - 1);
     }
 

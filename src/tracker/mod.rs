@@ -285,6 +285,12 @@ impl Tracker {
         );
     }
 
+    /// The motion model's features of the last frame's pose (`None` when
+    /// it showed nobody, or before the first frame).
+    pub fn last_features(&self) -> Option<&[f64]> {
+        self.history.last().and_then(|h| h.as_deref())
+    }
+
     /// The motion model's offline answer for every frame so far
     /// (forward-backward over the whole sequence,
     /// [`crate::activity::phase::smooth`]); empty posteriors on frames with
