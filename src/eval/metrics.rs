@@ -363,6 +363,28 @@ mod tests {
     }
 
     #[test]
+    fn calibration_of_a_perfect_and_a_hedging_answer() {
+        let mut c = Calibration::default();
+        c.add(&[1.0, 0.0, 0.0], Some(0));
+        c.add(&[0.0, 0.0, 1.0], None);
+        assert_eq!(c.brier(), 0.0);
+        assert_eq!(c.expected_error(), 0.0);
+        assert_eq!(c.bin_right[CALIBRATION_BINS - 1], 2);
+        // Half on the truth, half on another: (0.5^2 + 0.5^2) = 0.5.
+        let mut h = Calibration::default();
+        h.add(&[0.5, 0.5, 0.0], Some(1));
+        assert!((h.brier() - 0.5).abs() < 1e-12);
+        // Its answer (the first of the tie) is wrong at probability 0.5.
+        assert_eq!(h.bin_frames[5], 1);
+        assert_eq!(h.bin_right[5], 0);
+        assert!((h.expected_error() - 0.5).abs() < 1e-12);
+        h.merge(&c);
+        assert_eq!(h.frames, 3);
+        h.add(&[], Some(0));
+        assert_eq!(h.frames, 3);
+    }
+
+    #[test]
     fn confusion_counts_and_merges() {
         let names = vec!["a".to_string(), "b".to_string()];
         let mut c = Confusion::new(&names);
@@ -372,14 +394,15 @@ mod tests {
         c.add("kick", None);
         c.add("kick", Some(0));
         assert_eq!(c.total(), 5);
-        assert_eq!(c.correct(), 2);
+        // Right: a as a, b as b, and kick (no primitive) as nothing.
+        assert_eq!(c.correct(), 3);
         assert_eq!(c.counts[2], vec![1, 0, 1]);
         let mut d = Confusion::new(&names);
         d.add("b", Some(0));
         d.merge(&c);
         assert_eq!(d.truth, vec!["b", "a", "kick"]);
         assert_eq!(d.total(), 6);
-        assert_eq!(d.correct(), 2);
+        assert_eq!(d.correct(), 3);
     }
 
     #[test]

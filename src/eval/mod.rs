@@ -11,12 +11,14 @@
 //! reads the real clips.
 
 pub mod condition;
+pub mod cv;
 pub mod metrics;
 pub mod oracle;
 #[cfg(feature = "plot")]
 pub mod plots;
 pub mod report;
 pub mod run;
+pub mod unknown;
 pub mod weizmann;
 
 use crate::body::BodyModel;
@@ -191,7 +193,8 @@ pub fn evaluate(
     // Only the baseline's test sequences are needed again (oracle, sweep):
     // the others are dropped once scored, so memory does not grow with the
     // number of conditions.
-    let runs: Vec<(Option<Sequence>, TestResult)> = crate::parallel::par_map(&jobs, |&(c, t)| {
+    type Run = (Option<Sequence>, TestResult, Option<unknown::Recorded>);
+    let runs: Vec<Run> = crate::parallel::par_map(&jobs, |&(c, t)| {
         let tk = take(t);
         let seq = Sequence::render(
             &tk.path,
@@ -208,12 +211,36 @@ pub fn evaluate(
         };
         let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
         let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
+        let recorded = (c == 0).then(|| unknown::Recorded {
+            truth: seq.rendered.activities.clone(),
+            features: out.frames.iter().map(|f| f.features.clone()).collect(),
+            warmup: seq.warmup,
+            fps: seq.rendered.fps,
+        });
         let keep = c == 0 && t < tests.len();
-        Ok((keep.then_some(seq), result))
+        Ok((keep.then_some(seq), result, recorded))
     })?;
     let tracking_s = tracking_start.elapsed().as_secs_f64();
     let tracked_frames: usize = runs.iter().map(|r| r.1.frames + r.1.warmup).sum();
-    let (kept, mut results): (Vec<Option<Sequence>>, Vec<TestResult>) = runs.into_iter().unzip();
+    let mut kept = Vec::with_capacity(runs.len());
+    let mut results = Vec::with_capacity(runs.len());
+    let mut recorded = Vec::new();
+    for (k, r, rec) in runs {
+        kept.push(k);
+        results.push(r);
+        recorded.extend(rec);
+    }
+    // The unknown threshold, where some take has no primitive to find.
+    let unknown_sweep = if recorded
+        .iter()
+        .any(|r| r.truth.iter().any(|a| !names.contains(a)))
+    {
+        log("unknown threshold sweep");
+        unknown::sweep(set, &cfg.tracker.activity.motion, &recorded)?
+    } else {
+        Vec::new()
+    };
+    drop(recorded);
 
     // The oracle on the baseline takes whose activity has a primitive.
     let baseline: Vec<Sequence> = kept.into_iter().flatten().collect();
@@ -371,6 +398,7 @@ pub fn evaluate(
         oracle_report,
         sweep,
         weizmann,
+        unknown_sweep,
         timing,
     ))
 }

@@ -6,6 +6,7 @@ use super::condition::Condition;
 use super::metrics::{CALIBRATION_BINS, Calibration, Confusion};
 use super::oracle::OracleFrame;
 use super::run::{SweepRun, TestResult};
+use super::unknown::UnknownRow;
 use super::weizmann::WeizmannClip;
 use super::{EvalConfig, REPORT_KIND};
 use crate::error::{Error, Result};
@@ -244,7 +245,11 @@ impl Summary {
             frames,
             accuracy: ratio(cm.correct(), frames),
             accuracy_offline: ratio(co.correct(), frames),
-            unknown_share: if frames > 0 { unk / frames as f64 } else { f64::NAN },
+            unknown_share: if frames > 0 {
+                unk / frames as f64
+            } else {
+                f64::NAN
+            },
             unknown_share_offline: if frames > 0 {
                 unk_off / frames as f64
             } else {
@@ -341,6 +346,9 @@ pub struct EvalReport {
     pub particles: Vec<SweepRow>,
     /// Weizmann clips.
     pub weizmann: Vec<WeizmannClip>,
+    /// The unknown threshold swept over the baseline runs (when some take
+    /// has no primitive).
+    pub unknown_sweep: Vec<UnknownRow>,
     /// Times (the only machine-dependent part).
     pub timing: Timing,
 }
@@ -366,6 +374,7 @@ impl EvalReport {
         oracle: Option<OracleReport>,
         particles: Vec<SweepRow>,
         weizmann: Vec<WeizmannClip>,
+        unknown_sweep: Vec<UnknownRow>,
         timing: Timing,
     ) -> EvalReport {
         let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
@@ -440,6 +449,7 @@ impl EvalReport {
             oracle,
             particles,
             weizmann,
+            unknown_sweep,
             timing,
         }
     }
@@ -586,7 +596,11 @@ impl EvalReport {
             calibration_table(&mut m, b);
             let _ = writeln!(m, "## Baseline confusion (frames)\n");
             confusion_table(&mut m, "The answer (motion model, online)", &b.confusion);
-            confusion_table(&mut m, "Offline (motion model, whole sequence)", &b.confusion_offline);
+            confusion_table(
+                &mut m,
+                "Offline (motion model, whole sequence)",
+                &b.confusion_offline,
+            );
             confusion_table(&mut m, "Method (a), likelihood vote", &b.confusion_a);
             confusion_table(&mut m, "Method (b), progress vote", &b.confusion_b);
         }
@@ -637,6 +651,32 @@ impl EvalReport {
                     c.recognized_a.as_deref().unwrap_or("none"),
                     c.hands.unwrap_or("-"),
                     yes(c.correct)
+                );
+            }
+            let _ = writeln!(m);
+        }
+        if !self.unknown_sweep.is_empty() {
+            let _ = writeln!(m, "## Unknown: the threshold swept\n");
+            let _ = writeln!(
+                m,
+                "The motion model run again over the baseline runs' poses. Distance: the RMS joint distance (share of the figure's height) at which \"unknown\" explains a pose as well as a primitive does. Accuracy on takes of the vocabulary; rejection: share of frames of takes without a primitive answered unknown.\n"
+            );
+            let _ = writeln!(
+                m,
+                "| distance | frames | accuracy online | accuracy offline | frames without a primitive | rejection online | rejection offline |"
+            );
+            let _ = writeln!(m, "|---:|---:|---:|---:|---:|---:|---:|");
+            for r in &self.unknown_sweep {
+                let _ = writeln!(
+                    m,
+                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    r.distance.map_or("none".to_string(), |d| format!("{d}")),
+                    r.in_vocabulary_frames,
+                    pct(r.accuracy),
+                    pct(r.accuracy_offline),
+                    r.out_of_vocabulary_frames,
+                    pct(r.rejection),
+                    pct(r.rejection_offline)
                 );
             }
             let _ = writeln!(m);

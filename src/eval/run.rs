@@ -35,13 +35,7 @@ pub struct Sequence {
     pub also: bool,
 }
 
-fn style_of(path: &Path) -> String {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    stem.split('_').nth(1).unwrap_or("").to_string()
-}
+use super::cv::style_of;
 
 impl Sequence {
     /// `bvh` (read from `path`) rendered under `condition`.

@@ -209,18 +209,11 @@ impl Tracker {
         let root = RootChannels::new(&skeleton, up)?;
         let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
-        let h0 = primitives[0].provenance.start_heading;
-        let heading_offsets: Vec<f64> = primitives
-            .iter()
-            .map(|p| h0 - p.provenance.start_heading)
-            .collect();
+        let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
+        let heading_offsets = heading_offsets(&refs);
+        let motion = build_motion_model(&refs, &skeleton, &root, &config.activity.motion)?;
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
-        let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
-        let decode = |k: usize, z: &[f64], frame: &mut [f64]| {
-            decode_turned(refs[k], &root, heading_offsets[k], z, frame)
-        };
-        let motion = PhaseModel::new(&refs, &skeleton, &decode, config.activity.motion)?;
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
             .with_motion_model(Arc::new(motion))?;
         let work = vec![Work::default(); primitives.len()];
@@ -528,6 +521,46 @@ impl Tracker {
             .collect();
         self.bank.step(frame, &mut likelihoods)
     }
+}
+
+/// The turn (radians about the up axis) that makes each primitive's decoded
+/// poses face as the first primitive's do.
+fn heading_offsets(primitives: &[&Primitive]) -> Vec<f64> {
+    let h0 = primitives
+        .first()
+        .map_or(0.0, |p| p.provenance.start_heading);
+    primitives
+        .iter()
+        .map(|p| h0 - p.provenance.start_heading)
+        .collect()
+}
+
+fn build_motion_model(
+    primitives: &[&Primitive],
+    skeleton: &Skeleton,
+    root: &RootChannels,
+    config: &crate::activity::phase::PhaseConfig,
+) -> Result<PhaseModel> {
+    let offsets = heading_offsets(primitives);
+    let decode = |k: usize, z: &[f64], frame: &mut [f64]| {
+        decode_turned(primitives[k], root, offsets[k], z, frame)
+    };
+    PhaseModel::new(primitives, skeleton, &decode, *config)
+}
+
+/// The motion model a tracker of `set` builds with `config`: the same
+/// states and features, for running it again over features a tracker
+/// recorded ([`Tracker::last_features`]).
+pub fn motion_model(
+    set: &PrimitiveSet,
+    config: &crate::activity::phase::PhaseConfig,
+) -> Result<PhaseModel> {
+    let skeleton = set
+        .skeleton()
+        .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
+    let root = RootChannels::new(skeleton, set.primitives[0].provenance.up)?;
+    let refs: Vec<&Primitive> = set.primitives.iter().collect();
+    build_motion_model(&refs, skeleton, &root, config)
 }
 
 /// Decodes latent point `z` of `p` into an unplaced frame turned by `turn`

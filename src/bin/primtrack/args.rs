@@ -299,9 +299,19 @@ pub struct DemoArgs {
 /// `primtrack eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Primitive set written by `primtrack learn`.
-    #[arg(long)]
-    pub primitives: PathBuf,
+    /// Primitive set written by `primtrack learn` (not with --cv, which
+    /// learns its own).
+    #[arg(long, required_unless_present = "cv", conflicts_with = "cv")]
+    pub primitives: Option<PathBuf>,
+    /// Cross-validation: "styles" learns from every style but one and tests
+    /// on that one, for each style; --test then gives every take of the
+    /// vocabulary, in every style.
+    #[arg(long, value_parser = ["styles"])]
+    pub cv: Option<String>,
+    /// With --cv: takes never learned from, tested in their style's split
+    /// and in a last split learned from every style.
+    #[arg(long, num_args = 1.., requires = "cv")]
+    pub held_out: Vec<PathBuf>,
     /// Held-out BVH takes, rendered and tracked under every condition.
     #[arg(long, num_args = 1..)]
     pub test: Vec<PathBuf>,

@@ -16,10 +16,26 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
 }
 
 fn eval(a: &EvalArgs) -> anyhow::Result<()> {
-    let set = PrimitiveSet::load(&a.primitives)?;
-    let cfg = config(a, &set)?;
     let start = Instant::now();
     let log = |s: &str| eprintln!("[{:6.1} s] {s}", start.elapsed().as_secs_f64());
+    let Some(primitives) = &a.primitives else {
+        if a.silhouettes.is_some() {
+            bail!("--silhouettes needs --primitives (not --cv)");
+        }
+        let cv = primtrack::eval::cv::CvConfig {
+            takes: a.test.clone(),
+            held_out: a.held_out.clone(),
+            learn: Default::default(),
+        };
+        let cfg = config(a, None)?;
+        let report = primtrack::eval::cv::evaluate_cv(&cv, &cfg, &log)?;
+        report.write(&a.out)?;
+        println!("{}", report.summary());
+        println!("report: {}", a.out.join("report.md").display());
+        return Ok(());
+    };
+    let set = PrimitiveSet::load(primitives)?;
+    let cfg = config(a, Some(&set))?;
     let report = primtrack::eval::evaluate(&set, &cfg, &log)?;
     primtrack::eval::write(&report, &set, &a.out)?;
     println!("{}", report.summary());
@@ -27,7 +43,7 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
+fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig> {
     let mut c = EvalConfig {
         tests: a.test.clone(),
         also: a.also.clone(),
@@ -80,6 +96,7 @@ fn config(a: &EvalArgs, set: &PrimitiveSet) -> anyhow::Result<EvalConfig> {
             bail!("{}: no silhouette images", dir.display());
         }
         let first = primtrack::imgproc::Mask::read(&masks[0])?;
+        let set = set.context("--silhouettes needs --primitives")?;
         let camera = match preset {
             Some(p) => {
                 let body = BodyModel::new(set.skeleton().context("the primitive set is empty")?);
