@@ -97,24 +97,30 @@ fn track(set: &PrimitiveSet, r: &Rendered, cfg: &TrackerConfig) -> Vec<TrackFram
 #[derive(Debug, Clone, Copy, Default)]
 struct Score {
     frames: usize,
+    /// Frames the answer (the motion model, online) got right.
+    right: usize,
     right_a: usize,
     right_b: usize,
     joint_cm: f64,
     procrustes_cm: f64,
-    /// Frames on which method (a) chose each primitive.
-    chosen_a: [usize; ACTIVITIES.len()],
+    /// Frames on which the answer chose each primitive.
+    chosen: [usize; ACTIVITIES.len()],
 }
 
 impl Score {
     fn add(&mut self, o: &Score) {
         self.frames += o.frames;
+        self.right += o.right;
         self.right_a += o.right_a;
         self.right_b += o.right_b;
         self.joint_cm += o.joint_cm;
         self.procrustes_cm += o.procrustes_cm;
-        for (a, b) in self.chosen_a.iter_mut().zip(o.chosen_a) {
+        for (a, b) in self.chosen.iter_mut().zip(o.chosen) {
             *a += b;
         }
+    }
+    fn acc(&self) -> f64 {
+        self.right as f64 / self.frames as f64
     }
     fn acc_a(&self) -> f64 {
         self.right_a as f64 / self.frames as f64
@@ -137,10 +143,11 @@ fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
         s.frames += 1;
         let truth = &r.activities[i];
         let is = |k: Option<usize>| k.is_some_and(|k| &activities[k] == truth);
-        s.right_a += is(o.activity.activity) as usize;
+        s.right += is(o.activity.activity) as usize;
+        s.right_a += is(o.activity.likelihood_activity) as usize;
         s.right_b += is(o.activity.progress_activity) as usize;
         if let Some(k) = o.activity.activity {
-            s.chosen_a[k] += 1;
+            s.chosen[k] += 1;
         }
         assert!(o.person, "frame {i}: person lost");
         s.joint_cm += js.root_relative(&r.joints[i], &o.joints);
@@ -172,26 +179,28 @@ fn held_out(set: &PrimitiveSet, dir: &Path, cfg: &TrackerConfig) -> Vec<Score> {
 fn print_table(title: &str, per: &[Score]) -> Score {
     println!("\n{title}");
     println!(
-        "{:<22} {:>6} {:>8} {:>8} {:>10} {:>14}   method (a) chose (frames, in the order of the rows)",
-        "activity", "frames", "acc (a)", "acc (b)", "joint cm", "procrustes cm"
+        "{:<22} {:>6} {:>8} {:>8} {:>8} {:>10} {:>14}   the answer chose (frames, in the order of the rows)",
+        "activity", "frames", "answer", "acc (a)", "acc (b)", "joint cm", "procrustes cm"
     );
     let mut all = Score::default();
     for (a, s) in ACTIVITIES.iter().zip(per) {
         all.add(s);
         println!(
-            "{a:<22} {:>6} {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}   {:?}",
+            "{a:<22} {:>6} {:>7.1}% {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}   {:?}",
             s.frames,
+            100.0 * s.acc(),
             100.0 * s.acc_a(),
             100.0 * s.acc_b(),
             s.joint(),
             s.procrustes(),
-            s.chosen_a
+            s.chosen
         );
     }
     println!(
-        "{:<22} {:>6} {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}",
+        "{:<22} {:>6} {:>7.1}% {:>7.1}% {:>7.1}% {:>10.2} {:>14.2}",
         "all",
         all.frames,
+        100.0 * all.acc(),
         100.0 * all.acc_a(),
         100.0 * all.acc_b(),
         all.joint(),
@@ -208,15 +217,15 @@ fn held_out_takes_one_per_run() {
         "held-out takes normal_008..010, 320x240 front, default TrackerConfig, after the first second",
         &per,
     );
-    // Thresholds the tracker reaches (see the printed table): method (a) at
+    // Thresholds the tracker reaches (see the printed table): the answer at
     // 90% or more for every activity, as the tracker's issue asks.
     for (a, s) in ACTIVITIES.iter().zip(&per) {
         assert!(s.frames >= 60, "{a}: {} frames", s.frames);
-        assert!(s.acc_a() >= 0.9, "{a}: method (a) {}", s.acc_a());
+        assert!(s.acc() >= 0.9, "{a}: the answer {}", s.acc());
         assert!(s.joint() < 3.0, "{a}: joint error {} cm", s.joint());
         assert!(s.procrustes() < 2.5, "{a}: {} cm", s.procrustes());
     }
-    assert!(all.acc_a() >= 0.93, "method (a) {}", all.acc_a());
+    assert!(all.acc() >= 0.93, "the answer {}", all.acc());
     assert!(all.joint() < 2.5, "mean joint error {} cm", all.joint());
 }
 
@@ -298,7 +307,7 @@ fn follows_changes_and_survives_a_gap() {
     println!("\nthree activities in a row ({} frames)", out.len());
     println!(
         "{:<44} {:>6} {:>14} {:>14}",
-        "change", "frame", "delay (a)", "delay (b)"
+        "change", "frame", "delay", "delay (b)"
     );
     let delay = |from: usize, b: bool| {
         (from..out.len()).find(|&i| {
@@ -339,7 +348,7 @@ fn follows_changes_and_survives_a_gap() {
         show(delay(gap.end, true), gap.end)
     );
     println!(
-        "after the gap: method (a) right on {right_after} of {} frames",
+        "after the gap: the answer right on {right_after} of {} frames",
         after.len()
     );
     // Thresholds reached (see the printed table): every change within one

@@ -66,6 +66,14 @@ pub struct PhaseConfig {
     /// unknown state explains a pose as well as a primitive's state does;
     /// `None` leaves the unknown state out. Default 0.12.
     pub unknown_distance: Option<f64>,
+    /// Silhouette fit ([`crate::tracker::TrackFrame::fit`]) above which the
+    /// unknown state gains on the primitives: its log-likelihood rises by
+    /// `(fit^2 - unknown_fit^2) / (2 fit_sd^2)`. `None`: the fit is not
+    /// used. Default 0.005 (under a pixel of mean outline distance at 170
+    /// pixels tall, beyond the pixels' own error).
+    pub unknown_fit: Option<f64>,
+    /// Spread of the fit in that term. Default 0.002.
+    pub fit_sd: f64,
 }
 
 impl Default for PhaseConfig {
@@ -78,6 +86,8 @@ impl Default for PhaseConfig {
             states_per_frame: 2,
             switch_prob: 1e-3,
             unknown_distance: Some(0.12),
+            unknown_fit: Some(0.005),
+            fit_sd: 0.002,
         }
     }
 }
@@ -109,6 +119,11 @@ impl PhaseConfig {
                 self.unknown_distance.is_none_or(finite_pos),
                 "unknown_distance must be finite and > 0",
             ),
+            (
+                self.unknown_fit.is_none_or(finite_pos),
+                "unknown_fit must be finite and > 0",
+            ),
+            (finite_pos(self.fit_sd), "fit_sd must be finite and > 0"),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("motion model: {what}"))),
@@ -316,14 +331,18 @@ impl PhaseModel {
         self.states
     }
 
-    /// Values in a pose's features.
+    /// Values in a frame's features: the pose's, then the fit.
     pub fn feature_dim(&self) -> usize {
-        self.dim
+        self.dim + 1
     }
 
-    /// The features of `pose` (a pose of the primitives' skeleton, unplaced).
-    pub fn features(&self, pose: &Pose, out: &mut Vec<f64>) {
+    /// The features of a frame: `pose` (a pose of the primitives' skeleton,
+    /// unplaced) and `fit`, how well it fits the silhouette
+    /// ([`crate::tracker::TrackFrame::fit`]; NaN when unknown, which leaves
+    /// it out).
+    pub fn features(&self, pose: &Pose, fit: f64, out: &mut Vec<f64>) {
         features_into(pose, self.heading_joint, out);
+        out.push(fit);
     }
 
     fn has_unknown(&self) -> bool {
@@ -356,15 +375,26 @@ impl PhaseModel {
     /// Observation likelihoods of `x`, scaled so the largest is 1.
     fn observe(&self, x: &[f64], out: &mut Vec<f64>) {
         out.clear();
+        let (pose, fit) = x.split_at(self.dim.min(x.len()));
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
         out.extend(self.features.chunks_exact(self.dim).map(|g| {
-            let d2: f64 = g.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+            let d2: f64 = g.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum();
             -d2 * scale
         }));
         if let Some(u) = self.config.unknown_distance {
-            out.push(-(u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd));
+            let mut o = -(u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd);
+            // A pose the silhouette does not support is evidence for unknown:
+            // the tracked pose always comes from some primitive, so it alone
+            // cannot leave the vocabulary.
+            if let (Some(&f), Some(f0)) = (fit.first(), self.config.unknown_fit)
+                && f.is_finite()
+            {
+                let s = self.config.fit_sd;
+                o += (f * f - f0 * f0) / (2.0 * s * s);
+            }
+            out.push(o);
         }
         let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         for v in out.iter_mut() {

@@ -659,18 +659,19 @@ impl EvalReport {
             let _ = writeln!(m, "## Unknown: the threshold swept\n");
             let _ = writeln!(
                 m,
-                "The motion model run again over the baseline runs' poses. Distance: the RMS joint distance (share of the figure's height) at which \"unknown\" explains a pose as well as a primitive does. Accuracy on takes of the vocabulary; rejection: share of frames of takes without a primitive answered unknown.\n"
+                "The motion model run again over the baseline runs' poses and fits. Distance: the RMS joint distance (share of the figure's height) at which \"unknown\" explains a pose as well as a primitive does; fit: the silhouette fit above which unknown gains. Accuracy on takes of the vocabulary; rejection: share of frames of takes without a primitive answered unknown.\n"
             );
             let _ = writeln!(
                 m,
-                "| distance | frames | accuracy online | accuracy offline | frames without a primitive | rejection online | rejection offline |"
+                "| distance | fit | frames | accuracy online | accuracy offline | frames without a primitive | rejection online | rejection offline |"
             );
-            let _ = writeln!(m, "|---:|---:|---:|---:|---:|---:|---:|");
+            let _ = writeln!(m, "|---:|---:|---:|---:|---:|---:|---:|---:|");
             for r in &self.unknown_sweep {
                 let _ = writeln!(
                     m,
-                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} | {} |",
                     r.distance.map_or("none".to_string(), |d| format!("{d}")),
+                    r.fit.map_or("none".to_string(), |d| format!("{d}")),
                     r.in_vocabulary_frames,
                     pct(r.accuracy),
                     pct(r.accuracy_offline),

@@ -9,8 +9,13 @@ use crate::error::Result;
 use crate::primitives::PrimitiveSet;
 use serde::Serialize;
 
-/// The unknown distances swept (shares of the figure's height).
-pub const DISTANCES: [f64; 7] = [0.06, 0.08, 0.1, 0.12, 0.15, 0.2, 0.3];
+/// The unknown distances swept (shares of the figure's height), at the
+/// configured fit threshold.
+pub const DISTANCES: [f64; 4] = [0.06, 0.08, 0.12, 0.2];
+
+/// The fit thresholds swept ([`PhaseConfig::unknown_fit`]), at the
+/// configured distance.
+pub const FITS: [f64; 8] = [0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.008, 0.012];
 
 /// What a baseline run recorded for the sweep.
 #[derive(Debug, Clone)]
@@ -25,11 +30,13 @@ pub struct Recorded {
     pub fps: f64,
 }
 
-/// One value of the threshold.
+/// One setting of the thresholds.
 #[derive(Debug, Clone, Serialize)]
 pub struct UnknownRow {
     /// The unknown distance; `None`: no unknown state.
     pub distance: Option<f64>,
+    /// The fit threshold; `None`: the fit is not used.
+    pub fit: Option<f64>,
     /// Scored frames of activities with a primitive.
     pub in_vocabulary_frames: usize,
     /// Their accuracy, online.
@@ -91,9 +98,15 @@ pub fn sweep(
     runs: &[Recorded],
 ) -> Result<Vec<UnknownRow>> {
     let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
-    let values: Vec<Option<f64>> = DISTANCES.iter().map(|&d| Some(d)).chain([None]).collect();
+    let mut values: Vec<(Option<f64>, Option<f64>)> = DISTANCES
+        .iter()
+        .map(|&d| (Some(d), config.unknown_fit))
+        .collect();
+    values.extend(FITS.iter().map(|&f| (config.unknown_distance, Some(f))));
+    values.push((config.unknown_distance, None));
+    values.push((None, None));
     let mut rows = Vec::with_capacity(values.len());
-    for distance in values {
+    for (distance, fit) in values {
         let mut fps: Vec<f64> = runs.iter().map(|r| r.fps).collect();
         fps.sort_by(f64::total_cmp);
         fps.dedup();
@@ -103,6 +116,7 @@ pub fn sweep(
                 let c = PhaseConfig {
                     fps: f,
                     unknown_distance: distance,
+                    unknown_fit: fit,
                     ..*config
                 };
                 crate::tracker::motion_model(set, &c).map(|m| (f, m))
@@ -125,6 +139,7 @@ pub fn sweep(
         let ratio = |a: usize, b: usize| if b > 0 { a as f64 / b as f64 } else { f64::NAN };
         rows.push(UnknownRow {
             distance,
+            fit,
             in_vocabulary_frames: t[0],
             accuracy: ratio(t[1], t[0]),
             accuracy_offline: ratio(t[2], t[0]),
@@ -167,7 +182,7 @@ mod tests {
                 .frames()
                 .map(|f| {
                     let mut x = Vec::new();
-                    model.features(&forward_kinematics(sk, f), &mut x);
+                    model.features(&forward_kinematics(sk, f), f64::NAN, &mut x);
                     Some(x)
                 })
                 .collect();
@@ -183,7 +198,7 @@ mod tests {
             record(Activity::WaveLeftHand, "wave-left-hand"),
         ];
         let rows = sweep(&set, &PhaseConfig::default(), &runs).unwrap();
-        assert_eq!(rows.len(), DISTANCES.len() + 1);
+        assert_eq!(rows.len(), DISTANCES.len() + FITS.len() + 2);
         let none = rows.iter().find(|r| r.distance.is_none()).unwrap();
         assert_eq!(none.rejection, 0.0);
         assert_eq!(none.rejection_offline, 0.0);

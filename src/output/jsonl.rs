@@ -127,6 +127,9 @@ pub struct TrackLine<'a> {
     pub joints: Option<(&'a [String], &'a [DVec3])>,
     /// Likelihood of the best particle; `None` with no person.
     pub likelihood: Option<f64>,
+    /// The best pose's silhouette fit, whatever the image size
+    /// ([`crate::tracker::TrackFrame::fit`]); `None` with no person.
+    pub fit: Option<f64>,
 }
 
 /// A number as JSON: the shortest round-trip text, `null` when not finite.
@@ -184,12 +187,12 @@ pub fn track_line(l: &TrackLine<'_>) -> String {
         s.push_str(", \"joints\": ");
         push_joints_object(&mut s, jn, jp);
     }
+    let null = || "null".to_string();
     let _ = write!(
         s,
-        ", \"likelihood\": {}}}",
-        l.likelihood
-            .map(json_num)
-            .unwrap_or_else(|| "null".to_string())
+        ", \"likelihood\": {}, \"fit\": {}}}",
+        l.likelihood.map(json_num).unwrap_or_else(null),
+        l.fit.map(json_num).unwrap_or_else(null)
     );
     s
 }
@@ -242,6 +245,7 @@ pub fn track_frame_line(
         progress_activity: name(a.progress_activity),
         joints: t.person.then_some((joint_names, t.joints.as_slice())),
         likelihood: t.person.then_some(t.likelihood),
+        fit: t.person.then_some(t.fit),
     })
 }
 

@@ -70,6 +70,12 @@ impl Manifold for Primitive {
     }
 }
 
+/// Mean outline distance (pixels) that [`TrackFrame::fit`] forgives: a
+/// silhouette drawn in pixels is off by about half a pixel however right
+/// the pose, which at 64 pixels tall would otherwise weigh as much as a
+/// poor fit at 240.
+pub const FIT_ALLOWANCE_PX: f64 = 0.5;
+
 /// Every setting of the tracker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackerConfig {
@@ -123,6 +129,12 @@ pub struct TrackFrame {
     pub joints: Vec<DVec3>,
     /// Likelihood L = 1 / (cost + eps) of the best particle.
     pub likelihood: f64,
+    /// How well the best pose fits the silhouette, whatever the image size:
+    /// the chamfer cost over twice the silhouette's area (about the mean
+    /// distance, in pixels, between the two outlines' pixels), less
+    /// [`FIT_ALLOWANCE_PX`], divided by the silhouette's height in pixels.
+    /// 0 is a fit as good as pixels allow; NaN with no person.
+    pub fit: f64,
     /// Best log-likelihood per primitive.
     pub log_likelihoods: Vec<f64>,
     /// The placement used.
@@ -334,6 +346,7 @@ impl Tracker {
                 channels: Vec::new(),
                 joints: Vec::new(),
                 likelihood: 0.0,
+                fit: f64::NAN,
                 log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
                 placement: None,
             });
@@ -385,12 +398,16 @@ impl Tracker {
         self.placement = Some(placement);
         self.previous = Some(unplaced.clone());
 
+        let cost = ((-log_l).exp() - self.config.likelihood.eps).max(0.0);
+        let height = (moments.rows.1 - moments.rows.0).max(1) as f64;
+        let fit = (cost / (2.0 * moments.area.max(1) as f64) - FIT_ALLOWANCE_PX).max(0.0) / height;
+
         // 4. Activity, with the motion model seeing the unplaced pose.
         let mut pose = Pose::default();
         let mut features = Vec::new();
         if let Some(m) = self.recognizer.motion_model() {
             forward_kinematics_into(&self.skeleton, &unplaced, &mut pose);
-            m.features(&pose, &mut features);
+            m.features(&pose, fit, &mut features);
         }
         let mut channels = unplaced;
         self.root.apply(&placement, &mut channels);
@@ -416,6 +433,7 @@ impl Tracker {
             channels,
             joints: pose.positions,
             likelihood: log_l.exp(),
+            fit,
             log_likelihoods,
             placement: Some(placement),
         })

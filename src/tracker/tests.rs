@@ -113,22 +113,26 @@ fn recognizes_activities_and_follows_the_pose() {
     let s = scenario(false);
     let out = run(&s, config());
     let names: Vec<String> = ACTS.iter().map(|a| a.name().to_string()).collect();
-    // Method (a), after the first second (30 frames) of each activity.
-    let mut right = 0;
-    let mut total = 0;
+    // The answer (motion model) and method (a), after the first second (30
+    // frames) of each activity.
+    let (mut right, mut right_a, mut total) = (0, 0, 0);
     for (i, (o, t)) in out.iter().zip(&s.truth).enumerate() {
         let Some((act, _)) = t else { continue };
         if i % 90 < 30 {
             continue;
         }
         total += 1;
-        if o.activity.activity.map(|k| &names[k]) == Some(act) {
-            right += 1;
-        }
+        right += (o.activity.activity.map(|k| &names[k]) == Some(act)) as usize;
+        right_a += (o.activity.likelihood_activity.map(|k| &names[k]) == Some(act)) as usize;
     }
     let acc = right as f64 / total as f64;
+    let acc_a = right_a as f64 / total as f64;
     let err = joint_error(&s, &out);
-    assert!(acc >= 0.9, "method (a) accuracy {acc}");
+    assert!(
+        acc >= 0.9,
+        "motion model accuracy {acc} (method (a) {acc_a})"
+    );
+    assert!(acc_a >= 0.9, "method (a) accuracy {acc_a}");
     assert!(err < 8.0, "mean root-relative joint error {err} cm");
 }
 

@@ -155,7 +155,7 @@ fn features_of(
             }
             let pose = forward_kinematics(sk, &frame);
             let mut x = Vec::new();
-            model.features(&pose, &mut x);
+            model.features(&pose, f64::NAN, &mut x);
             x
         })
         .collect()
@@ -210,4 +210,38 @@ fn a_gap_starts_the_smoother_afresh() {
         &b.iter().map(|x| Some(x.as_slice())).collect::<Vec<_>>(),
     );
     assert_eq!(&out[a.len() + 1..], &alone[..]);
+}
+
+#[test]
+fn a_pose_the_silhouette_does_not_support_turns_to_unknown() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let model = model_of(&set, PhaseConfig::default());
+    // The wave primitive's own poses, its trajectories one after another
+    // at the learned pace (2 states a frame).
+    let c = &model.chains[0];
+    let poses: Vec<&[f64]> = c
+        .bounds
+        .windows(2)
+        .flat_map(|w| (w[0]..w[1]).step_by(2))
+        .map(|s| &model.features[s * model.dim..(s + 1) * model.dim])
+        .collect();
+    assert!(poses.len() > 60);
+    let run = |fit: f64| {
+        let mut f = PhaseFilter::new();
+        let mut last = Posterior::default();
+        for p in &poses {
+            let mut x = p.to_vec();
+            x.push(fit);
+            last = f.update(&model, &x);
+        }
+        last
+    };
+    let (good, bad, none) = (run(0.0), run(0.05), run(f64::NAN));
+    // A wave that fits: the wave, sure of it; the same poses that do not fit
+    // the image: unknown; no fit at all: the poses alone decide.
+    assert_eq!(good.decision(), Some(0), "{good:?}");
+    assert!(good.unknown < 0.01, "{good:?}");
+    assert_eq!(bad.decision(), None, "{bad:?}");
+    assert!(bad.unknown > 0.99, "{bad:?}");
+    assert_eq!(none.decision(), Some(0), "{none:?}");
 }

@@ -417,6 +417,14 @@ pub struct TrackerArgs {
     /// See --speed-min.
     #[arg(long, default_value_t = 2.0)]
     pub speed_max: f64,
+    /// Motion model: silhouette fit (mean outline distance over the
+    /// silhouette's height) above which "unknown" gains on the primitives;
+    /// 0 leaves the fit out.
+    #[arg(long, default_value_t = 0.005)]
+    pub unknown_fit: f64,
+    /// Motion model: spread of the fit in that comparison.
+    #[arg(long, default_value_t = 0.002)]
+    pub fit_sd: f64,
     /// Motion model: probability per frame of switching activity.
     #[arg(long, default_value_t = 0.001)]
     pub switch_prob: f64,

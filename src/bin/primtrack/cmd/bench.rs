@@ -1,6 +1,7 @@
 //! `primtrack bench [--json]`: this machine's throughput figures in one run.
 
 use crate::args::BenchArgs;
+use anyhow::Context;
 use primtrack::datasets::BANDAI_ACTIVITIES;
 use primtrack::imgproc::foreground::benchmark_fps;
 use primtrack::likelihood::fast::{FastObservation, FastScorer};
@@ -147,6 +148,12 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         walls.push((track_key(n), t.elapsed().as_secs_f64()));
     }
 
+    // The motion model alone, per frame, on the held-out take's true poses
+    // (its cost does not depend on the poses): one thread's CPU time.
+    let t = Instant::now();
+    let motion = motion_model_cost(&ts)?;
+    walls.push(("motion_model", t.elapsed().as_secs_f64()));
+
     // Exhaustive search over every stored point, one frame, true placement.
     let t = Instant::now();
     let frame = ts.frames.len() / 2;
@@ -234,6 +241,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "learn_points": learn_points,
             "quick": a.quick,
             "total_s": total_s,
+            "motion_model_states": motion.0,
+            "motion_model_cpu_ms_per_frame": motion.1.map(|c| c * 1e3),
+            "motion_model_offline_cpu_ms_per_frame": motion.2.map(|c| c * 1e3),
         });
         for (k, r) in &by_size {
             v[k] = json!(r.round());
@@ -302,6 +312,44 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         println!("wall s: {} (total {total_s:.1})", w.join(", "));
     }
     Ok(())
+}
+
+/// The motion model's states, and its CPU seconds per frame online (the
+/// forward step) and offline (forward-backward), on one thread.
+fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<(usize, Option<f64>, Option<f64>)> {
+    use primtrack::activity::phase::{PhaseConfig, PhaseFilter, smooth};
+    let model = primtrack::tracker::motion_model(&ts.primitives, &PhaseConfig::default())?;
+    let sk = ts
+        .primitives
+        .skeleton()
+        .context("the primitive set is empty")?;
+    let features: Vec<Vec<f64>> = ts
+        .frames
+        .iter()
+        .map(|f| {
+            let mut x = Vec::new();
+            model.features(
+                &primtrack::kinematics::forward_kinematics(sk, f),
+                f64::NAN,
+                &mut x,
+            );
+            x
+        })
+        .collect();
+    let per = |ns: Option<(u64, u64)>| match ns {
+        Some((a, b)) if b > a => Some((b - a) as f64 * 1e-9 / features.len().max(1) as f64),
+        _ => None,
+    };
+    let c0 = thread_cpu_ns();
+    let mut f = PhaseFilter::new();
+    for x in &features {
+        std::hint::black_box(f.update(&model, x));
+    }
+    let c1 = thread_cpu_ns();
+    let frames: Vec<Option<&[f64]>> = features.iter().map(|x| Some(x.as_slice())).collect();
+    std::hint::black_box(smooth(&model, &frames));
+    let c2 = thread_cpu_ns();
+    Ok((model.states(), per(c0.zip(c1)), per(c1.zip(c2))))
 }
 
 /// JSON key of the tracker's frames/s at `n` particles per primitive.

@@ -91,6 +91,8 @@ pub(crate) fn tracker_config(
     let m = &mut c.activity.motion;
     m.pose_sd = a.pose_sd;
     m.unknown_distance = (a.unknown_distance != 0.0).then_some(a.unknown_distance);
+    m.unknown_fit = (a.unknown_fit != 0.0).then_some(a.unknown_fit);
+    m.fit_sd = a.fit_sd;
     m.speed_min = a.speed_min;
     m.speed_max = a.speed_max;
     m.switch_prob = a.switch_prob;
