@@ -78,17 +78,31 @@ fn track_writes_frames_motion_and_plot() {
         "progress_activity",
         "joints",
         "likelihood",
+        "unknown",
+        "likelihood_activity",
+        "likelihood_probabilities",
+        "fit",
+        "activity_offline",
+        "probabilities_offline",
+        "unknown_offline",
     ] {
         assert!(f.get(key).is_some(), "missing {key} in {f}");
     }
-    let p: f64 = f["probabilities"]
-        .as_object()
-        .unwrap()
-        .values()
-        .map(|v| v.as_f64().unwrap())
-        .sum();
-    assert!((p - 1.0).abs() < 1e-9);
-    // Method (a) follows the truth on most frames after the first second.
+    let sum = |k: &str| -> f64 {
+        f[k].as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_f64().unwrap())
+            .sum()
+    };
+    // The answer's probabilities and unknown's make 1, online and offline;
+    // method (a)'s make 1 on their own.
+    let u = f["unknown"].as_f64().unwrap();
+    assert!((sum("probabilities") + u - 1.0).abs() < 1e-9);
+    let u_off = f["unknown_offline"].as_f64().unwrap();
+    assert!((sum("probabilities_offline") + u_off - 1.0).abs() < 1e-9);
+    assert!((sum("likelihood_probabilities") - 1.0).abs() < 1e-9);
+    // The answer follows the truth on most frames after the first second.
     let right = frames
         .iter()
         .zip(&truth)

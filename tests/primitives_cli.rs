@@ -108,12 +108,28 @@ fn fixed_dims_option() {
 }
 
 #[test]
-fn mismatched_skeletons_fail_and_write_nothing() {
+fn takes_whose_offsets_differ_join_one_set() {
     let tmp = setup();
     let d = tmp.path();
     std::fs::write(
         d.join("walk_x.bvh"),
         WAVE.replacen("OFFSET 0 20 0", "OFFSET 0 21 0", 1),
+    )
+    .unwrap();
+    let o = primtrack(d, &["learn", "--out", "set", "other.bvh", "walk_x.bvh"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = primtrack(d, &["primitives", "set", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["primitives"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn mismatched_skeletons_fail_and_write_nothing() {
+    let tmp = setup();
+    let d = tmp.path();
+    std::fs::write(
+        d.join("walk_x.bvh"),
+        WAVE.replacen("JOINT Head", "JOINT Skull", 1),
     )
     .unwrap();
     let o = primtrack(d, &["learn", "--out", "set", "other.bvh", "walk_x.bvh"]);
