@@ -579,19 +579,10 @@ impl PhaseFilter {
     /// Feeds one frame's features and returns the posterior given the
     /// frames so far.
     pub fn update(&mut self, model: &PhaseModel, x: &[f64]) -> Posterior {
-        model.observe(x, &mut self.obs);
-        let mut a = match self.alpha.take() {
-            None => model.uniform(),
-            Some(prev) => {
-                self.scratch.resize(model.len(), 0.0);
-                model.predict(&prev, &mut self.scratch);
-                std::mem::replace(&mut self.scratch, prev)
-            }
-        };
-        for (v, o) in a.iter_mut().zip(&self.obs) {
-            *v *= o;
-        }
-        normalize(&mut a);
+        let prev = self.alpha.take();
+        forward_step(model, prev.as_deref(), x, &mut self.obs, &mut self.scratch);
+        // The new message is in scratch; the old one's buffer becomes scratch.
+        let a = std::mem::replace(&mut self.scratch, prev.unwrap_or_default());
         let p = model.posterior(&a);
         self.alpha = Some(a);
         p
@@ -607,6 +598,30 @@ impl Default for PhaseFilter {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// One step of the forward recursion: `out` = the message after frame
+/// features `x`, from the previous message `prev` (`None`: the first frame,
+/// from the uniform prior); `obs` is scratch.
+fn forward_step(
+    model: &PhaseModel,
+    prev: Option<&[f64]>,
+    x: &[f64],
+    obs: &mut Vec<f64>,
+    out: &mut Vec<f64>,
+) {
+    match prev {
+        None => *out = model.uniform(),
+        Some(prev) => {
+            out.resize(model.len(), 0.0);
+            model.predict(prev, out);
+        }
+    }
+    model.observe(x, obs);
+    for (v, o) in out.iter_mut().zip(obs.iter()) {
+        *v *= o;
+    }
+    normalize(out);
 }
 
 /// Frames between the forward messages [`smooth`] keeps.
@@ -643,18 +658,7 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
     // Forward, keeping every CHECKPOINT-th message.
     let mut checkpoints: Vec<Vec<f64>> = Vec::new();
     let forward = |a: Option<&[f64]>, x: &[f64], obs: &mut Vec<f64>, out: &mut Vec<f64>| {
-        match a {
-            None => *out = model.uniform(),
-            Some(prev) => {
-                out.resize(n, 0.0);
-                model.predict(prev, out);
-            }
-        }
-        model.observe(x, obs);
-        for (v, o) in out.iter_mut().zip(obs.iter()) {
-            *v *= o;
-        }
-        normalize(out);
+        forward_step(model, a, x, obs, out)
     };
     let mut a = Vec::new();
     for (t, x) in frames.iter().enumerate() {

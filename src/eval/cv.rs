@@ -8,7 +8,7 @@
 //! `wave-left-hand_normal_008.bvh`). A style's split is tested on its
 //! held-out takes when it has any, else on all its takes.
 
-use super::report::{EvalReport, Summary};
+use super::report::{EvalReport, Summary, pct, pretty_json};
 use super::{EvalConfig, evaluate};
 use crate::datasets::activity_of;
 use crate::error::{Error, Result};
@@ -205,23 +205,10 @@ pub fn evaluate_cv(
     })
 }
 
-fn pct(x: f64) -> String {
-    if x.is_nan() {
-        "-".to_string()
-    } else {
-        format!("{:.1}%", 100.0 * x)
-    }
-}
-
 impl CvReport {
     /// `report.json`'s text.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| Error::invalid(format!("report: {e}")))
-            .map(|mut s| {
-                s.push('\n');
-                s
-            })
+        pretty_json(self)
     }
 
     /// A few lines for the terminal.

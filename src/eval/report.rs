@@ -456,12 +456,7 @@ impl EvalReport {
 
     /// `report.json`'s text.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| Error::invalid(format!("report: {e}")))
-            .map(|mut s| {
-                s.push('\n');
-                s
-            })
+        pretty_json(self)
     }
 
     /// The few figures worth a line on the terminal.
@@ -709,7 +704,18 @@ fn file_name(path: &str) -> &str {
         .unwrap_or(path)
 }
 
-fn pct(x: f64) -> String {
+/// `value` as indented JSON with a closing newline (a report's text).
+pub(crate) fn pretty_json<T: Serialize>(value: &T) -> Result<String> {
+    serde_json::to_string_pretty(value)
+        .map_err(|e| Error::invalid(format!("report: {e}")))
+        .map(|mut s| {
+            s.push('\n');
+            s
+        })
+}
+
+/// A share as a percentage with one decimal, `-` for NaN.
+pub(crate) fn pct(x: f64) -> String {
     if x.is_nan() {
         "-".to_string()
     } else {
