@@ -265,6 +265,27 @@ fn pattern(activity: Activity, t: f64, s: &Style) -> Angles {
     a
 }
 
+/// Takes `0..per_activity` of each of `activities` ([`take`]), ready to
+/// learn from, named `{activity}_{take}`.
+pub fn learning_takes(
+    activities: &[Activity],
+    per_activity: u64,
+    seconds: f64,
+    seed: u64,
+) -> Result<Vec<crate::primitives::Take>> {
+    let mut out = Vec::new();
+    for &a in activities {
+        for t in 0..per_activity {
+            out.push(crate::primitives::Take {
+                activity: a.name().to_string(),
+                source: format!("{}_{t}", a.name()),
+                bvh: take(a, t, seconds, seed)?,
+            });
+        }
+    }
+    Ok(out)
+}
+
 /// Generates one take of `activity`: `seconds` long at [`FRAME_RATE`], its
 /// style drawn from `seed` and `take` (different takes differ).
 pub fn take(activity: Activity, take: u64, seconds: f64, seed: u64) -> Result<Bvh> {

@@ -155,17 +155,12 @@ pub fn run(cfg: &DemoConfig, out: &Path) -> Result<DemoReport> {
 
 /// The learning takes: `train_takes` per activity.
 fn learning_takes(cfg: &DemoConfig) -> Result<Vec<Take>> {
-    let mut takes = Vec::new();
-    for &a in &cfg.activities {
-        for t in 0..cfg.train_takes {
-            takes.push(Take {
-                activity: a.name().to_string(),
-                source: format!("{}_{t}", a.name()),
-                bvh: take(a, t, cfg.train_seconds, cfg.seed)?,
-            });
-        }
-    }
-    Ok(takes)
+    crate::parametric::learning_takes(
+        &cfg.activities,
+        cfg.train_takes,
+        cfg.train_seconds,
+        cfg.seed,
+    )
 }
 
 fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {

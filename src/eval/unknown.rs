@@ -156,21 +156,12 @@ mod tests {
     use super::*;
     use crate::kinematics::forward_kinematics;
     use crate::parametric::{Activity, take};
-    use crate::primitives::{LearnConfig, Take, learn_set};
+    use crate::primitives::{LearnConfig, learn_set};
 
     #[test]
     fn without_an_unknown_state_nothing_is_rejected_and_a_tiny_distance_rejects_all() {
         let acts = [Activity::WaveLeftHand, Activity::RaiseArms];
-        let takes: Vec<Take> = acts
-            .iter()
-            .flat_map(|&a| {
-                (0..2).map(move |t| Take {
-                    activity: a.name().to_string(),
-                    source: format!("{}_{t}", a.name()),
-                    bvh: take(a, t, 3.0, 5).unwrap(),
-                })
-            })
-            .collect();
+        let takes = crate::parametric::learning_takes(&acts, 2, 3.0, 5).unwrap();
         let set = learn_set(&takes, &LearnConfig::default()).unwrap();
         let model = crate::tracker::motion_model(&set, &PhaseConfig::default()).unwrap();
         let sk = set.skeleton().unwrap();

@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::parametric::{Activity, take};
-use crate::primitives::{LearnConfig, Take, learn_set};
+use crate::primitives::{LearnConfig, learn_set};
 use crate::synth::build_sequence;
 use std::path::PathBuf;
 
@@ -15,16 +15,7 @@ const ACTS: [Activity; 3] = [
 ];
 
 fn primitives() -> PrimitiveSet {
-    let takes: Vec<Take> = ACTS
-        .iter()
-        .flat_map(|&a| {
-            (0..4).map(move |t| Take {
-                activity: a.name().to_string(),
-                source: format!("{}_{t}", a.name()),
-                bvh: take(a, t, 5.0, 11).unwrap(),
-            })
-        })
-        .collect();
+    let takes = crate::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
     learn_set(&takes, &LearnConfig::default()).unwrap()
 }
 

@@ -4,21 +4,12 @@
 use super::*;
 use crate::kinematics::forward_kinematics;
 use crate::parametric::{Activity, take};
-use crate::primitives::{LearnConfig, PrimitiveSet, Take, learn_set};
+use crate::primitives::{LearnConfig, PrimitiveSet, learn_set};
 use crate::rng::stream;
 use rand::RngExt;
 
 fn set_of(activities: &[Activity]) -> PrimitiveSet {
-    let takes: Vec<Take> = activities
-        .iter()
-        .flat_map(|&a| {
-            (0..3).map(move |t| Take {
-                activity: a.name().to_string(),
-                source: format!("{}_{t}", a.name()),
-                bvh: take(a, t, 4.0, 7).unwrap(),
-            })
-        })
-        .collect();
+    let takes = crate::parametric::learning_takes(activities, 3, 4.0, 7).unwrap();
     learn_set(&takes, &LearnConfig::default()).unwrap()
 }
 
