@@ -657,13 +657,10 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
     let mut scratch = vec![0.0; n];
     // Forward, keeping every CHECKPOINT-th message.
     let mut checkpoints: Vec<Vec<f64>> = Vec::new();
-    let forward = |a: Option<&[f64]>, x: &[f64], obs: &mut Vec<f64>, out: &mut Vec<f64>| {
-        forward_step(model, a, x, obs, out)
-    };
     let mut a = Vec::new();
     for (t, x) in frames.iter().enumerate() {
         let prev = (t > 0).then(|| std::mem::take(&mut a));
-        forward(prev.as_deref(), x, &mut obs, &mut a);
+        forward_step(model, prev.as_deref(), x, &mut obs, &mut a);
         if t % CHECKPOINT == 0 {
             checkpoints.push(a.clone());
         }
@@ -680,7 +677,13 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
         segment.push(cp.clone());
         for x in &frames[s + 1..e] {
             let mut next = Vec::new();
-            forward(segment.last().map(|v| v.as_slice()), x, &mut obs, &mut next);
+            forward_step(
+                model,
+                segment.last().map(|v| v.as_slice()),
+                x,
+                &mut obs,
+                &mut next,
+            );
             segment.push(next);
         }
         for t in (s..e).rev() {

@@ -223,7 +223,13 @@ impl Tracker {
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
         let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
         let heading_offsets = heading_offsets(&refs);
-        let motion = build_motion_model(&refs, &skeleton, &root, &config.activity.motion)?;
+        let motion = build_motion_model(
+            &refs,
+            &heading_offsets,
+            &skeleton,
+            &root,
+            &config.activity.motion,
+        )?;
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
@@ -555,11 +561,11 @@ fn heading_offsets(primitives: &[&Primitive]) -> Vec<f64> {
 
 fn build_motion_model(
     primitives: &[&Primitive],
+    offsets: &[f64],
     skeleton: &Skeleton,
     root: &RootChannels,
     config: &crate::activity::phase::PhaseConfig,
 ) -> Result<PhaseModel> {
-    let offsets = heading_offsets(primitives);
     let decode = |k: usize, z: &[f64], frame: &mut [f64]| {
         decode_turned(primitives[k], root, offsets[k], z, frame)
     };
@@ -578,7 +584,7 @@ pub fn motion_model(
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
     let root = RootChannels::new(skeleton, set.primitives[0].provenance.up)?;
     let refs: Vec<&Primitive> = set.primitives.iter().collect();
-    build_motion_model(&refs, skeleton, &root, config)
+    build_motion_model(&refs, &heading_offsets(&refs), skeleton, &root, config)
 }
 
 /// Decodes latent point `z` of `p` into an unplaced frame turned by `turn`
