@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::imgproc::{Mask, RgbFrame};
 use crate::kinematics::Pose;
 use rand::RngExt;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Frames of several takes as one sequence.
 #[derive(Debug, Clone)]
@@ -236,73 +236,6 @@ fn draw_line(img: &mut RgbFrame, a: glam::DVec2, b: glam::DVec2, c: [u8; 3]) {
     }
 }
 
-/// A folder written under a temporary name beside its final one and
-/// renamed into place by [`StagedDir::commit`]; dropped without commit, it
-/// is removed, so a failure never leaves a half-written folder.
-pub struct StagedDir {
-    target: PathBuf,
-    temp: PathBuf,
-    done: bool,
-}
-
-impl StagedDir {
-    /// Starts a folder that will be named `target`, which must not exist or be empty.
-    pub fn create(target: &Path) -> Result<StagedDir> {
-        if target.exists() {
-            let empty = std::fs::read_dir(target)
-                .map_err(|e| Error::io(target, e))?
-                .next()
-                .is_none();
-            if !empty {
-                return Err(Error::invalid(format!(
-                    "{}: output folder exists and is not empty",
-                    target.display()
-                )));
-            }
-        }
-        let name = target
-            .file_name()
-            .ok_or_else(|| Error::invalid(format!("{}: not a folder name", target.display())))?;
-        let mut t = std::ffi::OsString::from(".");
-        t.push(name);
-        t.push(format!(".tmp{}", std::process::id()));
-        let temp = target.with_file_name(t);
-        if temp.exists() {
-            std::fs::remove_dir_all(&temp).map_err(|e| Error::io(&temp, e))?;
-        }
-        std::fs::create_dir_all(&temp).map_err(|e| Error::io(&temp, e))?;
-        Ok(StagedDir {
-            target: target.to_path_buf(),
-            temp,
-            done: false,
-        })
-    }
-
-    /// The temporary folder to write into.
-    pub fn path(&self) -> &Path {
-        &self.temp
-    }
-
-    /// Renames the folder into place.
-    pub fn commit(mut self) -> Result<()> {
-        if self.target.exists() {
-            // Known empty (checked at creation): rename cannot replace it everywhere.
-            std::fs::remove_dir(&self.target).map_err(|e| Error::io(&self.target, e))?;
-        }
-        std::fs::rename(&self.temp, &self.target).map_err(|e| Error::io(&self.target, e))?;
-        self.done = true;
-        Ok(())
-    }
-}
-
-impl Drop for StagedDir {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_dir_all(&self.temp);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -374,22 +307,5 @@ mod tests {
         let mut g = m.clone();
         morph(&mut g, true);
         assert_eq!(g.count(), 30 * 20 + 2 * 30 + 2 * 20);
-    }
-
-    #[test]
-    fn staged_dir_appears_only_on_commit() {
-        let d = tempfile::tempdir().unwrap();
-        let target = d.path().join("out");
-        {
-            let s = StagedDir::create(&target).unwrap();
-            std::fs::write(s.path().join("x"), b"1").unwrap();
-        }
-        assert!(!target.exists());
-        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
-        let s = StagedDir::create(&target).unwrap();
-        std::fs::write(s.path().join("x"), b"1").unwrap();
-        s.commit().unwrap();
-        assert!(target.join("x").is_file());
-        assert!(StagedDir::create(&target).is_err());
     }
 }

@@ -105,8 +105,15 @@ fn quick_demo_writes_everything_with_measured_accuracy() {
     .unwrap();
     assert_eq!(gif.into_frames().count(), frames.div_ceil(2));
 
-    // A rerun replaces the earlier output with the same tracking.
-    ok(&primtrack(&["demo", "--quick", "--out", "run"], dir));
+    // A rerun refuses the earlier output, and with --force replaces it
+    // with the same tracking.
+    let again = primtrack(&["demo", "--quick", "--out", "run"], dir);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    ok(&primtrack(
+        &["demo", "--quick", "--out", "run", "--force"],
+        dir,
+    ));
     assert_eq!(
         std::fs::read_to_string(run.join("frames.jsonl")).unwrap(),
         lines
@@ -128,7 +135,7 @@ fn refuses_a_folder_that_is_not_a_demo_output() {
     let dir = tmp.path();
     std::fs::create_dir(dir.join("mine")).unwrap();
     std::fs::write(dir.join("mine/notes.txt"), "keep").unwrap();
-    let out = primtrack(&["demo", "--quick", "--out", "mine"], dir);
+    let out = primtrack(&["demo", "--quick", "--out", "mine", "--force"], dir);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("mine") && err.contains("refusing"), "{err}");

@@ -85,7 +85,7 @@ fn videos_of_each_container_give_the_moving_box() {
                 "{ext} frame {k}: IoU {}",
                 m.iou(&truth)
             );
-            assert!(out.join("overlay").join(format!("{k:06}.png")).is_file());
+            assert!(out.join("overlays").join(format!("{k:06}.png")).is_file());
         }
     }
     no_leftovers(dir.path());

@@ -165,7 +165,7 @@ fn same_seed_same_frames_whatever_the_threads() {
 }
 
 #[test]
-fn bad_input_is_reported_and_written_files_stay_valid() {
+fn bad_input_is_reported_and_leaves_no_output() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     setup(d);
@@ -192,8 +192,8 @@ fn bad_input_is_reported_and_written_files_stay_valid() {
     );
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("160x120"));
-    // An unreadable frame in the middle: an error naming it; what was
-    // tracked before stays valid.
+    // An unreadable frame in the middle: an error naming it, and no output
+    // (a run is whole or absent).
     std::fs::write(d.join("seq/silhouettes/000020.png"), b"not a png").unwrap();
     let out = primtrack(
         &[
@@ -217,10 +217,7 @@ fn bad_input_is_reported_and_written_files_stay_valid() {
         err.contains("000020.png") || err.contains("frame 20"),
         "{err}"
     );
-    let lines = std::fs::read_to_string(d.join("o2/frames.jsonl")).unwrap();
-    assert_eq!(lines.lines().count(), 20);
-    let b = primtrack::bvh::read(d.join("o2/motion.bvh")).unwrap();
-    assert_eq!(b.motion.num_frames(), 20);
+    assert!(!d.join("o2").exists());
     // Primitives that are not a primitive set.
     let out = primtrack(
         &[

@@ -3,9 +3,9 @@
 
 use super::{Bvh, Skeleton};
 use crate::error::{Error, Result};
-use crate::fsio::AtomicFile;
+use crate::fsio::{AtomicFile, TempFile};
 use std::fmt::Write as _;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
 /// Writes `bvh` to `path` (atomically: a temporary file renamed into place).
@@ -101,8 +101,7 @@ fn push_joint(sk: &Skeleton, index: usize, depth: usize, out: &mut String) {
 /// it leaves nothing behind.
 pub struct BvhStreamWriter {
     target: PathBuf,
-    spool_path: PathBuf,
-    spool: Option<BufWriter<std::fs::File>>,
+    spool: TempFile,
     header: String,
     frame_time: f64,
     rotation: Vec<bool>,
@@ -114,17 +113,18 @@ pub struct BvhStreamWriter {
 impl BvhStreamWriter {
     /// Starts a BVH file at `path` for `skeleton` at `frame_time` seconds per frame.
     pub fn create(path: &Path, skeleton: &Skeleton, frame_time: f64) -> Result<Self> {
-        let mut name = std::ffi::OsString::from(".");
-        name.push(path.file_name().unwrap_or_default());
-        name.push(format!(".frames{}", std::process::id()));
-        let spool_path = path.with_file_name(name);
-        let f = std::fs::File::create(&spool_path).map_err(|e| Error::io(&spool_path, e))?;
+        if !(frame_time.is_finite() && frame_time > 0.0) {
+            return Err(Error::invalid(format!(
+                "{}: frame time must be a positive number of seconds, got {frame_time}",
+                path.display()
+            )));
+        }
+        let spool = TempFile::create(path, "frames")?;
         let mut header = String::new();
         push_hierarchy(skeleton, &mut header);
         Ok(BvhStreamWriter {
             target: path.to_path_buf(),
-            spool_path,
-            spool: Some(BufWriter::new(f)),
+            spool,
             header,
             frame_time,
             rotation: rotation_flags(skeleton),
@@ -147,10 +147,9 @@ impl BvhStreamWriter {
         }
         self.line.clear();
         push_frame(frame, &self.rotation, &mut self.line);
-        if let Some(s) = &mut self.spool {
-            s.write_all(self.line.as_bytes())
-                .map_err(|e| Error::io(&self.spool_path, e))?;
-        }
+        self.spool
+            .write_all(self.line.as_bytes())
+            .map_err(|e| Error::io(&self.target, e))?;
         self.frames += 1;
         Ok(())
     }
@@ -162,22 +161,19 @@ impl BvhStreamWriter {
 
     /// Writes the complete file and removes the spool.
     pub fn finish(mut self) -> Result<()> {
-        if let Some(s) = self.spool.take() {
-            s.into_inner()
-                .map_err(|e| Error::io(&self.spool_path, e.into_error()))?;
-        }
+        self.spool
+            .finish_writing()
+            .map_err(|e| Error::io(&self.target, e))?;
         let mut out = AtomicFile::create(&self.target)?;
         let mut head = std::mem::take(&mut self.header);
         push_motion_header(self.frames, self.frame_time, &mut head);
         out.write_all(head.as_bytes())
             .map_err(|e| Error::io(&self.target, e))?;
         let spool =
-            std::fs::File::open(&self.spool_path).map_err(|e| Error::io(&self.spool_path, e))?;
+            std::fs::File::open(self.spool.path()).map_err(|e| Error::io(&self.target, e))?;
         let mut reader = BufReader::new(spool);
         loop {
-            let buf = reader
-                .fill_buf()
-                .map_err(|e| Error::io(&self.spool_path, e))?;
+            let buf = reader.fill_buf().map_err(|e| Error::io(&self.target, e))?;
             if buf.is_empty() {
                 break;
             }
@@ -185,15 +181,7 @@ impl BvhStreamWriter {
             let n = buf.len();
             reader.consume(n);
         }
-        out.commit()?;
-        let _ = std::fs::remove_file(&self.spool_path);
-        Ok(())
-    }
-}
-
-impl Drop for BvhStreamWriter {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.spool_path);
+        out.commit()
     }
 }
 

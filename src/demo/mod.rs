@@ -139,13 +139,13 @@ impl DemoConfig {
 /// `overlays.gif`, `report.md` and `report.json`.
 ///
 /// The folder is written under a temporary name and renamed into place at
-/// the end, so it is complete or absent. An existing `out` must be empty or
-/// hold an earlier demo's output (which is then replaced).
-pub fn run(cfg: &DemoConfig, out: &Path) -> Result<DemoReport> {
+/// the end, so it is complete or absent. An existing `out` must be empty,
+/// or with `replace` an earlier output (see [`crate::fsio::AtomicDir`]).
+pub fn run(cfg: &DemoConfig, out: &Path, replace: bool) -> Result<DemoReport> {
     cfg.check()?;
     let start = Instant::now();
-    let staged = Staged::create(out)?;
-    let dir = staged.temp.clone();
+    let staged = crate::fsio::AtomicDir::create(out, "demo", replace)?;
+    let dir = staged.path().to_path_buf();
     let mut report = run_into(cfg, &dir)?;
     report.total_seconds = start.elapsed().as_secs_f64();
     report.write(&dir)?;
@@ -294,86 +294,6 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
     ))
 }
 
-/// The output folder, written under a temporary name beside it.
-struct Staged {
-    target: PathBuf,
-    temp: PathBuf,
-    done: bool,
-}
-
-impl Staged {
-    fn create(target: &Path) -> Result<Staged> {
-        if target.exists() && !replaceable(target)? {
-            return Err(Error::invalid(format!(
-                "{}: exists and is neither empty nor an earlier demo's output; refusing to replace it",
-                target.display()
-            )));
-        }
-        let temp = sibling(target, "tmp")?;
-        if temp.exists() {
-            std::fs::remove_dir_all(&temp).map_err(|e| Error::io(&temp, e))?;
-        }
-        std::fs::create_dir_all(&temp).map_err(|e| Error::io(&temp, e))?;
-        Ok(Staged {
-            target: target.to_path_buf(),
-            temp,
-            done: false,
-        })
-    }
-
-    fn commit(mut self) -> Result<()> {
-        let t = &self.target;
-        if t.exists() {
-            let old = sibling(t, "old")?;
-            std::fs::rename(t, &old).map_err(|e| Error::io(t, e))?;
-            std::fs::rename(&self.temp, t).map_err(|e| Error::io(t, e))?;
-            std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))?;
-        } else {
-            std::fs::rename(&self.temp, t).map_err(|e| Error::io(t, e))?;
-        }
-        self.done = true;
-        Ok(())
-    }
-}
-
-impl Drop for Staged {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_dir_all(&self.temp);
-        }
-    }
-}
-
-/// `.{name}.{tag}{pid}` beside `target`.
-fn sibling(target: &Path, tag: &str) -> Result<PathBuf> {
-    let name = target
-        .file_name()
-        .ok_or_else(|| Error::invalid(format!("{}: not a folder name", target.display())))?;
-    let mut s = std::ffi::OsString::from(".");
-    s.push(name);
-    s.push(format!(".{tag}{}", std::process::id()));
-    Ok(target.with_file_name(s))
-}
-
-/// Whether `dir` is empty or holds an earlier demo's output.
-fn replaceable(dir: &Path) -> Result<bool> {
-    if !dir.is_dir() {
-        return Ok(false);
-    }
-    let empty = std::fs::read_dir(dir)
-        .map_err(|e| Error::io(dir, e))?
-        .next()
-        .is_none();
-    if empty {
-        return Ok(true);
-    }
-    let Ok(text) = std::fs::read_to_string(dir.join("report.json")) else {
-        return Ok(false);
-    };
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-    Ok(v.get("kind").and_then(|k| k.as_str()) == Some(REPORT_KIND))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -395,7 +315,7 @@ mod tests {
     fn per_activity_figures_add_up_to_the_whole() {
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("d");
-        let r = run(&tiny(), &out).unwrap();
+        let r = run(&tiny(), &out, false).unwrap();
         assert_eq!(r.frames, 90);
         assert_eq!(r.segments.iter().map(|s| s.frames).sum::<usize>(), r.frames);
         assert_eq!(r.segments[1].start, 45);
@@ -454,7 +374,7 @@ mod tests {
             sequence: vec![Activity::ArmCircles],
             ..tiny()
         };
-        let err = run(&cfg, &out).unwrap_err();
+        let err = run(&cfg, &out, false).unwrap_err();
         assert!(err.to_string().contains("arm-circles"), "{err}");
         assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
     }

@@ -321,11 +321,10 @@ impl CvReport {
         m
     }
 
-    /// Writes `report.json` and `report.md` into the folder `out` (which
-    /// must not exist or be empty), under a temporary name renamed into
-    /// place.
-    pub fn write(&self, out: &Path) -> Result<()> {
-        let staged = crate::synth::StagedDir::create(out)?;
+    /// Writes `report.json` and `report.md` into the folder `out`, whole
+    /// or not at all; `replace` as for [`crate::fsio::AtomicDir`].
+    pub fn write(&self, out: &Path, replace: bool) -> Result<()> {
+        let staged = crate::fsio::AtomicDir::create(out, "eval", replace)?;
         let dir = staged.path();
         crate::fsio::write_atomic(&dir.join("report.json"), self.to_json()?.as_bytes())?;
         crate::fsio::write_atomic(&dir.join("report.md"), self.markdown().as_bytes())?;

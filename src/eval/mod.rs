@@ -404,10 +404,10 @@ pub fn evaluate(
 }
 
 /// Writes `report` (`report.json`, `report.md`, and the plots with feature
-/// `plot`) into the folder `out`, which must not exist or be empty; it is
-/// written under a temporary name and renamed into place.
-pub fn write(report: &EvalReport, set: &PrimitiveSet, out: &Path) -> Result<()> {
-    let staged = crate::synth::StagedDir::create(out)?;
+/// `plot`) into the folder `out`, whole or not at all; `replace` as for
+/// [`crate::fsio::AtomicDir`].
+pub fn write(report: &EvalReport, set: &PrimitiveSet, out: &Path, replace: bool) -> Result<()> {
+    let staged = crate::fsio::AtomicDir::create(out, "eval", replace)?;
     let dir = staged.path();
     #[cfg(feature = "plot")]
     let plots = plots::draw(report, set, dir)?;

@@ -81,13 +81,18 @@ impl Default for FilterConfig {
     }
 }
 
+/// Most particles per filter: a thousand times the default, and far past
+/// where more particles stop helping.
+pub const MAX_PARTICLES: usize = 100_000;
+
 impl FilterConfig {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<()> {
-        if self.particles == 0 {
-            return Err(Error::invalid(
-                "particle filter: need at least one particle",
-            ));
+        if !(1..=MAX_PARTICLES).contains(&self.particles) {
+            return Err(Error::invalid(format!(
+                "particle filter: particles must be in 1..={MAX_PARTICLES}, got {}",
+                self.particles
+            )));
         }
         if !(0.0..=1.0).contains(&self.resample_below) {
             return Err(Error::invalid(format!(

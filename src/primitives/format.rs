@@ -209,51 +209,26 @@ fn read_f64_2(path: &Path, rows: usize, cols: usize) -> Result<Vec<f64>> {
 }
 
 impl PrimitiveSet {
-    /// Writes the set to folder `dir`, atomically: the folder is replaced
-    /// as a whole. An existing `dir` must be empty or hold a primitive set.
+    /// Writes the set to folder `dir`, atomically (the folder appears
+    /// whole or not at all). An existing `dir` must be empty.
     pub fn save(&self, dir: &Path) -> Result<()> {
+        self.save_as(dir, false)
+    }
+
+    /// As [`PrimitiveSet::save`], but an earlier output of primtrack in
+    /// `dir` is replaced (the policy of [`crate::fsio::AtomicDir`]: never a
+    /// folder holding anything primtrack did not write).
+    pub fn save_replacing(&self, dir: &Path) -> Result<()> {
+        self.save_as(dir, true)
+    }
+
+    fn save_as(&self, dir: &Path, replace: bool) -> Result<()> {
         let skeleton = self
             .skeleton()
             .ok_or_else(|| Error::invalid("cannot save an empty primitive set"))?;
-        if dir.exists() {
-            let empty = std::fs::read_dir(dir)
-                .map_err(|e| Error::io(dir, e))?
-                .next()
-                .is_none();
-            if !empty && !dir.join(SET_FILE).is_file() {
-                return Err(Error::invalid(format!(
-                    "{}: exists and is not a primitive set; refusing to replace it",
-                    dir.display()
-                )));
-            }
-        }
-        let name = dir
-            .file_name()
-            .ok_or_else(|| Error::invalid(format!("{}: not a folder name", dir.display())))?
-            .to_string_lossy()
-            .into_owned();
-        let sibling = |tag: &str| -> PathBuf {
-            dir.with_file_name(format!(".{name}.{tag}{}", std::process::id()))
-        };
-        let tmp = sibling("tmp");
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        }
-        std::fs::create_dir_all(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let result = self.write_into(&tmp, skeleton).and_then(|()| {
-            if dir.exists() {
-                let old = sibling("old");
-                std::fs::rename(dir, &old).map_err(|e| Error::io(dir, e))?;
-                std::fs::rename(&tmp, dir).map_err(|e| Error::io(dir, e))?;
-                std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))
-            } else {
-                std::fs::rename(&tmp, dir).map_err(|e| Error::io(dir, e))
-            }
-        });
-        if result.is_err() {
-            let _ = std::fs::remove_dir_all(&tmp);
-        }
-        result
+        let out = crate::fsio::AtomicDir::create(dir, "learn", replace)?;
+        self.write_into(out.path(), skeleton)?;
+        out.commit()
     }
 
     fn write_into(&self, dir: &Path, skeleton: &Skeleton) -> Result<()> {

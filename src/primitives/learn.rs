@@ -54,6 +54,14 @@ impl Default for LearnConfig {
     }
 }
 
+/// Most points a trajectory may be resampled to: far more than a motion
+/// needs (a few hundred at most), and small enough that a set cannot
+/// outgrow memory through this setting alone.
+pub const MAX_POINTS_PER_TRAJECTORY: usize = 10_000;
+
+/// Most latent dimensions: above any rig's channel count.
+pub const MAX_DIMS: usize = 1_000;
+
 impl LearnConfig {
     fn check(&self) -> Result<()> {
         if !(self.variance > 0.0 && self.variance <= 1.0) {
@@ -65,8 +73,22 @@ impl LearnConfig {
         if self.dims == Some(0) {
             return Err(Error::invalid("dims must be at least 1"));
         }
-        if self.points_per_trajectory < 2 {
-            return Err(Error::invalid("points per trajectory must be at least 2"));
+        if !(2..=MAX_POINTS_PER_TRAJECTORY).contains(&self.points_per_trajectory) {
+            return Err(Error::invalid(format!(
+                "points per trajectory must be in 2..={MAX_POINTS_PER_TRAJECTORY}, got {}",
+                self.points_per_trajectory
+            )));
+        }
+        if let Some(d) = self.dims.filter(|&d| d > MAX_DIMS) {
+            return Err(Error::invalid(format!(
+                "dims must be at most {MAX_DIMS}, got {d}"
+            )));
+        }
+        if self.min_dims > MAX_DIMS {
+            return Err(Error::invalid(format!(
+                "min dims must be at most {MAX_DIMS}, got {}",
+                self.min_dims
+            )));
         }
         Ok(())
     }

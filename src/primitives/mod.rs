@@ -27,7 +27,10 @@ mod trajectory;
 
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
-pub use learn::{DEFAULT_MIN_DIMS, LearnConfig, Take, learn_primitive, learn_set, set_skeleton};
+pub use learn::{
+    DEFAULT_MIN_DIMS, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY, Take, learn_primitive,
+    learn_set, set_skeleton,
+};
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};

@@ -194,7 +194,9 @@ fn save_load_round_trip_and_replace() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("set");
     set.save(&dir).unwrap();
-    set.save(&dir).unwrap(); // replacing a set is allowed
+    let again = set.save(&dir).unwrap_err().to_string();
+    assert!(again.contains("--force"), "{again}");
+    set.save_replacing(&dir).unwrap();
     let back = PrimitiveSet::load(&dir).unwrap();
     for (a, b) in set.primitives.iter().zip(&back.primitives) {
         assert_eq!(a.activity, b.activity);
@@ -216,9 +218,24 @@ fn save_load_round_trip_and_replace() {
 fn save_refuses_a_folder_that_is_not_a_set() {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("notes.txt"), "mine").unwrap();
-    let err = learned().save(tmp.path()).unwrap_err().to_string();
-    assert!(err.contains("not a primitive set"), "{err}");
+    let err = learned()
+        .save_replacing(tmp.path())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not an output of primtrack"), "{err}");
     assert!(tmp.path().join("notes.txt").exists());
+
+    // A user's file put into an earlier set is never replaced with it.
+    let dir = tmp.path().join("set");
+    learned().save(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let err = learned().save_replacing(&dir).unwrap_err().to_string();
+    assert!(err.contains("notes.txt"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(PrimitiveSet::load(&dir).is_ok());
 }
 
 #[test]

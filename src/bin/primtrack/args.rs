@@ -61,9 +61,13 @@ pub struct FkArgs {
 /// `primtrack learn`.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// Output folder for the primitive set (replaced as a whole if it holds one).
+    /// Output folder for the primitive set (must not exist or be empty; see --force).
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
+    #[arg(long)]
+    pub force: bool,
     /// BVH takes: `FILE.bvh` (activity = file name up to the first `_`) or
     /// `NAME=FILE.bvh`.
     #[arg(required = true)]
@@ -73,17 +77,17 @@ pub struct LearnArgs {
     #[arg(long, default_value = "auto")]
     pub segment: String,
     /// Share of variance the latent dimension must keep, in (0, 1].
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, value_parser = crate::values::share, default_value_t = 0.9)]
     pub variance: f64,
     /// Fixed latent dimension (overrides --variance).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::dims)]
     pub dims: Option<usize>,
     /// Fewest dimensions --variance may choose (room for the motion model's
     /// noise across trajectories).
-    #[arg(long, default_value_t = primtrack::primitives::DEFAULT_MIN_DIMS)]
+    #[arg(long, value_parser = crate::values::dims, default_value_t = primtrack::primitives::DEFAULT_MIN_DIMS)]
     pub min_dims: usize,
     /// Points each trajectory is resampled to.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, value_parser = crate::values::points, default_value_t = 100)]
     pub points: usize,
     /// Vertical world axis of the takes: x, y or z.
     #[arg(long, default_value = "y")]
@@ -118,11 +122,15 @@ pub struct SynthArgs {
     /// Image size WxH for a preset (default 320x240); a camera file has its own.
     #[arg(long)]
     pub size: Option<String>,
-    /// Output folder (must not exist yet, or be empty).
+    /// Output folder (must not exist yet, or be empty; see --force).
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
+    #[arg(long)]
+    pub force: bool,
     /// Keep every Nth frame.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, value_parser = crate::values::frames, default_value_t = 1)]
     pub every: usize,
     /// Corrupt the silhouettes: salt-and-pepper, random blobs, erosion/dilation.
     #[arg(long)]
@@ -137,7 +145,7 @@ pub struct SynthArgs {
     #[arg(long)]
     pub overlay: bool,
     /// Frames of cross-fade between consecutive files.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 10)]
     pub blend: usize,
 }
 
@@ -177,10 +185,10 @@ pub struct SilhouetteArgs {
     #[arg(long, default_value = "clip", value_parser = ["clip", "border"])]
     pub estimate: String,
     /// Border width in pixels for --estimate border.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, value_parser = crate::values::pixels, default_value_t = 4)]
     pub border_cols: usize,
     /// Let the background adapt to lighting change at this rate per frame (0..1).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::rate)]
     pub adapt: Option<f32>,
     /// Output folder: 000000.png, ... and summary.json.
     #[arg(long)]
@@ -189,37 +197,37 @@ pub struct SilhouetteArgs {
     #[arg(long)]
     pub size: Option<String>,
     /// First frame (0-based).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 0)]
     pub start: usize,
     /// One past the last frame.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::frames_or_none)]
     pub end: Option<usize>,
     /// Keep every Nth frame.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, value_parser = crate::values::frames, default_value_t = 1)]
     pub step: usize,
     /// Colour-distance threshold (RGB units, 0..441); default chosen per clip (Otsu).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::colour_distance)]
     pub threshold: Option<f32>,
     /// Lower bound of the automatic threshold (RGB units).
-    #[arg(long, default_value_t = 25.0)]
+    #[arg(long, value_parser = crate::values::colour_distance, default_value_t = 25.0)]
     pub min_threshold: f32,
     /// The automatic threshold is at least this many times the median colour distance.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, value_parser = crate::values::factor, default_value_t = 4.0)]
     pub noise_factor: f32,
     /// Frames sampled evenly from the clip to choose the automatic threshold.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, value_parser = crate::values::frames, default_value_t = 30)]
     pub calibration_frames: usize,
     /// Tolerate shadows and lighting change (compare colour and brightness separately).
     #[arg(long)]
     pub shadows: bool,
     /// Median filter size (odd; 1 = off).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, value_parser = crate::values::pixels, default_value_t = 5)]
     pub median: usize,
     /// Morphological opening size (odd; 0 = off).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_parser = crate::values::pixels, default_value_t = 0)]
     pub open: usize,
     /// Morphological closing size (odd; 0 = off).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_parser = crate::values::pixels, default_value_t = 0)]
     pub close: usize,
     /// Do not fill holes in the silhouette.
     #[arg(long)]
@@ -227,10 +235,11 @@ pub struct SilhouetteArgs {
     /// Keep every connected component, not only the largest.
     #[arg(long)]
     pub all_components: bool,
-    /// Also write overlay/000000.png, ...: the mask outline over the input frame.
+    /// Also write overlays/000000.png, ...: the mask outline over the input frame.
     #[arg(long)]
     pub overlay: bool,
-    /// Replace the output folder if it exists and is not empty.
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
     #[arg(long)]
     pub force: bool,
 }
@@ -255,11 +264,16 @@ pub struct TrackArgs {
     /// figure standing at the origin) or a camera JSON file (as `synth` writes).
     #[arg(long, default_value = "front")]
     pub camera: String,
-    /// Output folder: frames.jsonl, motion.bvh, activity.png (and overlays/).
+    /// Output folder: frames.jsonl, motion.bvh, activity.png, run.json (and
+    /// overlays/); must not exist or be empty (see --force).
     #[arg(long)]
     pub out: PathBuf,
-    /// Worker threads (default: all cores). The output does not depend on it.
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
     #[arg(long)]
+    pub force: bool,
+    /// Worker threads (default: all cores). The output does not depend on it.
+    #[arg(long, value_parser = crate::values::threads)]
     pub threads: Option<usize>,
     /// The tracker's settings.
     #[command(flatten)]
@@ -275,16 +289,20 @@ pub struct TrackArgs {
     #[arg(long)]
     pub body: Option<PathBuf>,
     /// Frames per second of the input (for motion.bvh and the plot).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, value_parser = crate::values::fps, default_value_t = 30.0)]
     pub fps: f64,
 }
 
 /// `primtrack demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output folder (replaced if it holds an earlier demo's output).
+    /// Output folder (must not exist or be empty; see --force).
     #[arg(long, default_value = "demo-out")]
     pub out: PathBuf,
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
+    #[arg(long)]
+    pub force: bool,
     /// Seed of every random draw (take styles and tracking).
     #[arg(long, default_value_t = primtrack::demo::DEFAULT_SEED)]
     pub seed: u64,
@@ -292,7 +310,7 @@ pub struct DemoArgs {
     #[arg(long)]
     pub quick: bool,
     /// Particles per primitive (default 100).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::particles)]
     pub particles: Option<usize>,
 }
 
@@ -322,9 +340,14 @@ pub struct EvalArgs {
     /// --silhouettes, a camera JSON file or a preset.
     #[arg(long, default_value = "front")]
     pub camera: String,
-    /// Output folder: report.json, report.md and the plots (must not exist or be empty).
+    /// Output folder: report.json, report.md and the plots (must not exist
+    /// or be empty; see --force).
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
+    #[arg(long)]
+    pub force: bool,
     /// Conditions, comma-separated (baseline always runs): baseline, every-3,
     /// every-10, top, side, diag, noise, body+20, body-20; or "all".
     #[arg(long, default_value = "all")]
@@ -333,7 +356,7 @@ pub struct EvalArgs {
     #[arg(long, default_value = "320x240")]
     pub size: String,
     /// Most frames used of each take.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::frames)]
     pub max_frames: Option<usize>,
     /// The tracker's settings.
     #[command(flatten)]
@@ -342,13 +365,13 @@ pub struct EvalArgs {
     #[arg(long, default_value = "4,10,32,128,1000")]
     pub sweep: String,
     /// Most frames per take in that table.
-    #[arg(long, default_value_t = 120)]
+    #[arg(long, value_parser = crate::values::frames, default_value_t = 120)]
     pub sweep_frames: usize,
     /// Skip the oracle (and the particle table, measured against it).
     #[arg(long)]
     pub no_oracle: bool,
     /// Frames timed for the exhaustive search over all primitives.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 12)]
     pub timing_frames: usize,
     /// The Weizmann folder (index.json, masks/) to track its real silhouettes.
     #[arg(long)]
@@ -360,10 +383,10 @@ pub struct EvalArgs {
     #[arg(long, requires = "silhouettes")]
     pub truth: Option<PathBuf>,
     /// Frames per second of the given silhouettes.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, value_parser = crate::values::fps, default_value_t = 30.0)]
     pub fps: f64,
     /// Worker threads (default: all cores). The figures do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::values::threads)]
     pub threads: Option<usize>,
 }
 
@@ -371,7 +394,7 @@ pub struct EvalArgs {
 #[derive(Debug, Args)]
 pub struct TrackerArgs {
     /// Particles per primitive.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, value_parser = crate::values::particles, default_value_t = 100)]
     pub particles: usize,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
@@ -380,52 +403,52 @@ pub struct TrackerArgs {
     #[arg(long, default_value = "multinomial", value_parser = ["multinomial", "systematic"])]
     pub resampling: String,
     /// Variance of the bending cone's step along the trajectory (points^2).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 20.0)]
     pub step_variance: f64,
     /// Mean forward step of the bending cone (points per frame).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, value_parser = crate::values::finite, default_value_t = 3.0)]
     pub step_offset: f64,
     /// Spread across the trajectory, in mean segment lengths per point of step.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.5)]
     pub cross_scale: f64,
     /// Time constant of the low-pass filter of method (a), in frames.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, value_parser = crate::values::positive, default_value_t = 5.0)]
     pub time_constant: f64,
     /// Do not search the placement again after each frame's pose estimate.
     #[arg(long)]
     pub no_alternate: bool,
     /// Frames with fewer foreground pixels count as empty.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 20)]
     pub min_pixels: usize,
     /// First step of the per-frame heading refinement (degrees; 0: keep the
     /// heading found when the person appears).
-    #[arg(long, default_value_t = 8.0)]
+    #[arg(long, value_parser = crate::values::degrees, default_value_t = 8.0)]
     pub refine_heading: f64,
     /// Motion model: spread of the pose observation, as a share of the
     /// figure's height.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.05)]
     pub pose_sd: f64,
     /// Motion model: RMS joint distance (share of the figure's height) at
     /// which "unknown" explains a pose as well as a primitive does; 0 turns
     /// "unknown" off.
-    #[arg(long, default_value_t = 0.12)]
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.12)]
     pub unknown_distance: f64,
     /// Motion model: slowest and fastest speed along a trajectory, relative
     /// to the learned one.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.5)]
     pub speed_min: f64,
     /// See --speed-min.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, value_parser = crate::values::positive, default_value_t = 2.0)]
     pub speed_max: f64,
     /// Motion model: silhouette fit (mean outline distance over the
     /// silhouette's height) above which "unknown" gains on the primitives;
     /// 0 leaves the fit out.
-    #[arg(long, default_value_t = 0.005)]
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.005)]
     pub unknown_fit: f64,
     /// Motion model: spread of the fit in that comparison.
-    #[arg(long, default_value_t = 0.002)]
+    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.002)]
     pub fit_sd: f64,
     /// Motion model: probability per frame of switching activity.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, value_parser = crate::values::probability, default_value_t = 0.001)]
     pub switch_prob: f64,
 }

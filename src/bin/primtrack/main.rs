@@ -3,21 +3,52 @@
 
 mod args;
 mod cmd;
+mod values;
 
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     quiet_on_closed_stdout();
+    clean_up_on_signals();
     let cli = args::Cli::parse();
-    match cmd::run(cli) {
+    let result = cmd::run(cli);
+    // A signal's clean-up is under way (the run may have failed because of
+    // it): let it finish and exit with the signal's code.
+    while primtrack::fsio::interrupted() {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Messages name the paths the user gave, not our temporaries.
+            let message = primtrack::fsio::user_message(&format!("{e:#}"));
+            eprintln!("error: {message}");
             ExitCode::FAILURE
         }
     }
 }
+
+/// On SIGINT, SIGTERM or SIGHUP, removes what the run was writing under
+/// temporary names and exits as the signal would (128 + its number), so an
+/// interrupted run leaves no partial output behind.
+#[cfg(unix)]
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            primtrack::fsio::remove_pending();
+            eprintln!("interrupted: unfinished output removed");
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
+#[cfg(not(unix))]
+fn clean_up_on_signals() {}
 
 /// `primtrack info x.bvh | head` closes stdout early, and Rust's print
 /// macros then panic. A reader that stops reading is not an error of ours:

@@ -23,7 +23,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
         cfg.sequence.len(),
         cfg.seed
     );
-    let report = demo::run(&cfg, &a.out)?;
+    let report = demo::run(&cfg, &a.out, a.force)?;
     eprint!("{}", report.summary());
     eprintln!(
         "wrote {} (report.md, report.json, activity.png, overlays.gif, frames.jsonl, motion.bvh, primitives/, sequence/)",

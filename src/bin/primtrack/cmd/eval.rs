@@ -16,6 +16,20 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
 }
 
 fn eval(a: &EvalArgs) -> anyhow::Result<()> {
+    let mut inputs: Vec<&Path> = a
+        .test
+        .iter()
+        .chain(&a.held_out)
+        .chain(&a.also)
+        .map(|p| p.as_path())
+        .collect();
+    inputs.extend(a.primitives.as_deref());
+    inputs.extend(a.weizmann.as_deref());
+    inputs.extend(a.silhouettes.as_deref());
+    inputs.extend(a.truth.as_deref());
+    primtrack::fsio::check_not_input(&a.out, &inputs)?;
+    // Refused before hours of work, not after them.
+    primtrack::fsio::check_replaceable(&a.out, a.force)?;
     let start = Instant::now();
     let log = |s: &str| eprintln!("[{:6.1} s] {s}", start.elapsed().as_secs_f64());
     let Some(primitives) = &a.primitives else {
@@ -29,7 +43,7 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
         };
         let cfg = config(a, None)?;
         let report = primtrack::eval::cv::evaluate_cv(&cv, &cfg, &log)?;
-        report.write(&a.out)?;
+        report.write(&a.out, a.force)?;
         println!("{}", report.summary());
         println!("report: {}", a.out.join("report.md").display());
         return Ok(());
@@ -37,7 +51,7 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
     let set = PrimitiveSet::load(primitives)?;
     let cfg = config(a, Some(&set))?;
     let report = primtrack::eval::evaluate(&set, &cfg, &log)?;
-    primtrack::eval::write(&report, &set, &a.out)?;
+    primtrack::eval::write(&report, &set, &a.out, a.force)?;
     println!("{}", report.summary());
     println!("report: {}", a.out.join("report.md").display());
     Ok(())

@@ -5,6 +5,7 @@ use primtrack::{bvh, fsio::AtomicFile, kinematics, output::jsonl};
 use std::io::Write;
 
 pub fn run(a: FkArgs) -> anyhow::Result<()> {
+    primtrack::fsio::check_not_input(&a.out, &[&a.file])?;
     let b = bvh::read(&a.file)?;
     let sk = &b.skeleton;
     let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();

@@ -34,6 +34,10 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         primitives::check_activity_name(name)
             .with_context(|| format!("activity of {}", file.display()))?;
     }
+    let files: Vec<&std::path::Path> = inputs.iter().map(|(_, f)| f.as_path()).collect();
+    primtrack::fsio::check_not_input(&a.out, &files)?;
+    // Refused before the work, not after it.
+    primtrack::fsio::check_replaceable(&a.out, a.force)?;
     let bar = ProgressBar::new(inputs.len() as u64).with_style(ProgressStyle::with_template(
         "reading {pos}/{len} takes {wide_bar} {elapsed}",
     )?);
@@ -54,7 +58,11 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     let set = primitives::learn_set(&takes, &config);
     spinner.finish_and_clear();
     let set = set?;
-    set.save(&a.out)?;
+    if a.force {
+        set.save_replacing(&a.out)?;
+    } else {
+        set.save(&a.out)?;
+    }
     println!(
         "{:<22} {:>5} {:>6} {:>6} {:>4} {:>8} {:>9}",
         "activity", "takes", "trajs", "points", "dims", "variance", "rms_deg"

@@ -8,6 +8,9 @@ use serde_json::json;
 pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
     let set = PrimitiveSet::load(&a.dir)?;
     if let Some(out) = &a.plot {
+        let mut inputs = vec![a.dir.as_path()];
+        inputs.extend(a.project.as_deref());
+        primtrack::fsio::check_not_input(out, &inputs)?;
         plot(&set, out)?;
     }
     let mut report = serde_json::Map::new();

@@ -13,76 +13,12 @@ use primtrack::imgproc::foreground::{ColorDistance, Extractor, ExtractorConfig, 
 use primtrack::imgproc::morphology::{draw_outline, resize_nearest};
 use primtrack::imgproc::{Mask, RgbFrame};
 use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
-use std::path::{Path, PathBuf};
 
 fn stat(name: Option<&str>, default: BackgroundStat) -> BackgroundStat {
     match name {
         Some("mean") => BackgroundStat::Mean,
         Some("median") => BackgroundStat::Median,
         _ => default,
-    }
-}
-
-/// A hidden staging folder beside the output, removed unless committed.
-struct Staging {
-    temp: PathBuf,
-    target: PathBuf,
-    done: bool,
-}
-
-impl Staging {
-    fn new(target: &Path, force: bool) -> anyhow::Result<Self> {
-        if target.exists() {
-            let empty = target.is_dir()
-                && std::fs::read_dir(target)
-                    .with_context(|| target.display().to_string())?
-                    .next()
-                    .is_none();
-            if !empty && !force {
-                bail!(
-                    "{}: exists and is not empty (use --force to replace it)",
-                    target.display()
-                );
-            }
-        }
-        let name = target
-            .file_name()
-            .with_context(|| format!("{}: not a folder name", target.display()))?;
-        let mut temp_name = std::ffi::OsString::from(".");
-        temp_name.push(name);
-        temp_name.push(format!(".tmp{}", std::process::id()));
-        let temp = target.with_file_name(temp_name);
-        if temp.exists() {
-            std::fs::remove_dir_all(&temp).with_context(|| temp.display().to_string())?;
-        }
-        std::fs::create_dir_all(&temp).with_context(|| temp.display().to_string())?;
-        Ok(Staging {
-            temp,
-            target: target.to_path_buf(),
-            done: false,
-        })
-    }
-
-    fn commit(mut self) -> anyhow::Result<()> {
-        if self.target.is_dir() {
-            std::fs::remove_dir_all(&self.target)
-                .with_context(|| self.target.display().to_string())?;
-        } else if self.target.exists() {
-            std::fs::remove_file(&self.target)
-                .with_context(|| self.target.display().to_string())?;
-        }
-        std::fs::rename(&self.temp, &self.target)
-            .with_context(|| self.target.display().to_string())?;
-        self.done = true;
-        Ok(())
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_dir_all(&self.temp);
-        }
     }
 }
 
@@ -110,7 +46,10 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
             (None, None) => bail!("give --video or --frames"),
         })
     };
-    let staging = Staging::new(&a.out, a.force)?;
+    let mut inputs = vec![input.as_path()];
+    inputs.extend(a.background.as_deref());
+    primtrack::fsio::check_not_input(&a.out, &inputs)?;
+    let staging = primtrack::fsio::AtomicDir::create(&a.out, "silhouette", a.force)?;
     let mut src = open()?;
     let (w, h) = src.size();
 
@@ -198,7 +137,7 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
     let threshold = ex.calibrate(calib.items().iter().map(|(_, f)| f))?;
 
     if a.overlay {
-        std::fs::create_dir_all(staging.temp.join("overlay"))?;
+        std::fs::create_dir_all(staging.path().join("overlays"))?;
     }
     let bar = match src.len_hint() {
         Some(n) => indicatif::ProgressBar::new(n as u64),
@@ -224,13 +163,13 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         match out_size {
             Some((ow, oh)) => {
                 resize_nearest(&mask, ow, oh, &mut resized)?;
-                resized.write_png(&staging.temp.join(&name))?;
+                resized.write_png(&staging.path().join(&name))?;
             }
-            None => mask.write_png(&staging.temp.join(&name))?,
+            None => mask.write_png(&staging.path().join(&name))?,
         }
         if a.overlay {
             draw_outline(&frame, &mask, [255, 0, 0])?
-                .write_png(&staging.temp.join("overlay").join(&name))?;
+                .write_png(&staging.path().join("overlays").join(&name))?;
         }
         bar.inc(1);
     }
@@ -262,7 +201,7 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         "foreground_share": shares,
     });
     primtrack::fsio::write_atomic(
-        &staging.temp.join("summary.json"),
+        &staging.path().join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     let (min, max) = shares

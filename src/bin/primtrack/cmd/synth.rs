@@ -13,6 +13,10 @@ use primtrack::{bvh, fsio::AtomicFile, scene::subject_of, synth};
 use std::io::Write as _;
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
+    let mut inputs: Vec<&std::path::Path> = a.files.iter().map(|f| f.as_path()).collect();
+    inputs.extend(a.body.as_deref());
+    primtrack::fsio::check_not_input(&a.out, &inputs)?;
+    primtrack::fsio::check_replaceable(&a.out, a.force)?;
     let mut takes = Vec::new();
     for f in &a.files {
         takes.push((f.clone(), bvh::read(f)?));
@@ -53,7 +57,7 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         );
     };
     let noise = synth::NoiseConfig::default();
-    let out = synth::StagedDir::create(&a.out)?;
+    let out = primtrack::fsio::AtomicDir::create(&a.out, "synth", a.force)?;
     let dir = out.path();
     let sil_dir = dir.join("silhouettes");
     std::fs::create_dir_all(&sil_dir).with_context(|| sil_dir.display().to_string())?;

@@ -1,9 +1,11 @@
 //! `primtrack track --primitives DIR (--silhouettes DIR | --video FILE) --camera ... --out OUT`.
 //!
-//! Streams: each frame's line goes to `frames.jsonl` as soon as it is
-//! tracked and the pose is spooled for `motion.bvh`, so memory does not grow
-//! with the sequence (apart from one row of probabilities per frame for the
-//! plot). On an error the files written so far are completed and stay valid.
+//! Streams: each frame's line goes to a spool as soon as it is tracked and
+//! the pose is spooled for `motion.bvh`, so memory does not grow with the
+//! sequence (apart from one row of probabilities per frame for the plot).
+//! Everything is written into a temporary folder beside OUT, renamed into
+//! place once the last frame is done: a failed or interrupted run leaves no
+//! OUT, and an earlier OUT untouched.
 
 use crate::args::TrackArgs;
 use anyhow::{Context, bail};
@@ -169,6 +171,17 @@ struct Outputs {
 }
 
 fn track(a: &TrackArgs) -> anyhow::Result<()> {
+    let mut inputs: Vec<&Path> = vec![a.primitives.as_path()];
+    inputs.extend(a.silhouettes.as_deref());
+    inputs.extend(a.video.as_deref());
+    inputs.extend(a.background.as_deref());
+    inputs.extend(a.truth.as_deref());
+    inputs.extend(a.body.as_deref());
+    if !Preset::NAMES.contains(&a.camera.as_str()) {
+        inputs.push(Path::new(&a.camera));
+    }
+    primtrack::fsio::check_not_input(&a.out, &inputs)?;
+    primtrack::fsio::check_replaceable(&a.out, a.force)?;
     let set = PrimitiveSet::load(&a.primitives)?;
     let skeleton = set
         .skeleton()
@@ -196,10 +209,11 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         .map(|p| read_truth(p, &names))
         .transpose()?;
 
-    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-    let frames_path = a.out.join("frames.jsonl");
+    let staged = primtrack::fsio::AtomicDir::create(&a.out, "track", a.force)?;
+    let dir = staged.path();
+    let frames_path = dir.join("frames.jsonl");
     let overlays = if a.overlay {
-        let d = a.out.join("overlays");
+        let d = dir.join("overlays");
         std::fs::create_dir_all(&d).with_context(|| d.display().to_string())?;
         Some(d)
     } else {
@@ -207,11 +221,11 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     };
     // Online lines are spooled here; frames.jsonl gets them with the
     // offline answer once the sequence has ended.
-    let spool_path = a.out.join("frames.online.jsonl");
+    let spool_path = dir.join("frames.online.jsonl");
     let mut out = Outputs {
         frames: primtrack::fsio::AtomicFile::create(&spool_path)?,
         frames_path,
-        motion: BvhStreamWriter::create(&a.out.join("motion.bvh"), &skeleton, 1.0 / a.fps)?,
+        motion: BvhStreamWriter::create(&dir.join("motion.bvh"), &skeleton, 1.0 / a.fps)?,
         overlays,
         last_pose: Vec::new(),
     };
@@ -243,7 +257,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         Ok(())
     })();
     bar.finish_and_clear();
-    // Whatever happened, complete what was written.
+    result?;
     let Outputs {
         mut frames,
         frames_path,
@@ -263,16 +277,17 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     motion.finish()?;
     #[cfg(feature = "plot")]
     primtrack::output::activity_plot::plot_activity(
-        &a.out.join("activity.png"),
+        &dir.join("activity.png"),
         &names,
         &probabilities,
         truth.as_deref(),
         a.fps,
     )?;
+    staged.commit()?;
     let secs = start.elapsed().as_secs_f64();
     summary.print(&names, secs, truth.as_deref());
     eprintln!("wrote {}", a.out.display());
-    result
+    Ok(())
 }
 
 fn write_frame(
