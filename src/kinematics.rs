@@ -77,26 +77,36 @@ pub fn forward_kinematics(skeleton: &Skeleton, frame: &[f64]) -> Pose {
     pose
 }
 
-/// Height of the figure in its first frame: the vertical (y) extent of all
-/// joints and End Sites, or along z when the skeleton is z-up.
-pub fn figure_height(skeleton: &Skeleton, frame: &[f64]) -> f64 {
+/// Height of the figure in `frame`: the extent along `up` of its joints
+/// and End Sites. A root that is only an origin marker (its one child has
+/// position channels of its own, so the figure goes wherever that child is,
+/// as with Bandai's `joint_Root`) is left out: it may lie metres away.
+pub fn figure_height(skeleton: &Skeleton, frame: &[f64], up: crate::math::Axis) -> f64 {
     let pose = forward_kinematics(skeleton, frame);
-    let points: Vec<DVec3> = pose
+    let marker = |i: usize| {
+        let j = &skeleton.joints[i];
+        let children: Vec<usize> = skeleton.children(i).collect();
+        j.parent.is_none()
+            && j.end_site.is_none()
+            && children.len() == 1
+            && skeleton.joints[children[0]]
+                .channels
+                .iter()
+                .any(|c| !c.is_rotation())
+    };
+    let k = up.index();
+    let heights: Vec<f64> = pose
         .positions
         .iter()
-        .copied()
-        .chain(pose.end_sites.iter().flatten().copied())
+        .enumerate()
+        .filter(|&(i, _)| !marker(i))
+        .map(|(_, p)| p[k])
+        .chain(pose.end_sites.iter().flatten().map(|p| p[k]))
         .collect();
-    if points.is_empty() {
+    if heights.is_empty() {
         return 0.0;
     }
-    let lo = points
-        .iter()
-        .fold(DVec3::splat(f64::INFINITY), |a, p| a.min(*p));
-    let hi = points
-        .iter()
-        .fold(DVec3::splat(f64::NEG_INFINITY), |a, p| a.max(*p));
-    let extent = hi - lo;
-    // A standing figure is tallest along its up axis; BVH is usually y-up.
-    extent.y.max(extent.z)
+    let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    hi - lo
 }

@@ -269,6 +269,10 @@ impl Default for Extensions {
     }
 }
 
+/// Largest radius, scale or extension a body file may give (file units):
+/// far beyond any figure, small enough that sums of them stay finite.
+pub const MAX_LENGTH: f64 = 1e6;
+
 /// Everything that shapes a [`BodyModel`]; the JSON file of `--body`.
 ///
 /// Every field may be left out:
@@ -315,34 +319,42 @@ impl BodyConfig {
         crate::fsio::write_atomic(path, text.as_bytes())
     }
 
-    /// Checks that the scale and all radii are finite and non-negative.
+    /// Checks that the scale and all radii are finite, non-negative and
+    /// at most [`MAX_LENGTH`] (extensions within ±[`MAX_LENGTH`]).
     pub fn validate(&self) -> Result<()> {
-        let ok = |v: f64| v.is_finite() && v >= 0.0;
-        if !(self.scale.is_finite() && self.scale > 0.0) {
+        let ok = |v: f64| v.is_finite() && (0.0..=MAX_LENGTH).contains(&v);
+        if !(self.scale.is_finite() && self.scale > 0.0 && self.scale <= MAX_LENGTH) {
             return Err(Error::invalid(format!(
-                "body scale must be a positive number, got {}",
+                "scale must be in (0, 1e6], got {:e}",
                 self.scale
             )));
         }
         for p in Part::ALL {
             let r = self.radii.get(p);
             if !ok(r) {
+                let name = serde_json::to_value(p)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default();
                 return Err(Error::invalid(format!(
-                    "radius of {p:?} must be >= 0, got {r}"
+                    "radii.{name} must be in 0..=1e6, got {r:e}"
                 )));
             }
         }
         for (name, &r) in &self.joints {
             if !ok(r) {
                 return Err(Error::invalid(format!(
-                    "radius of joint {name} must be >= 0, got {r}"
+                    "joints.{name} must be in 0..=1e6, got {r:e}"
                 )));
             }
         }
         let e = &self.extensions;
         for (n, x) in [("head", e.head), ("hand", e.hand), ("toes", e.toes)] {
-            if !(x.start.is_finite() && x.end.is_finite()) {
-                return Err(Error::invalid(format!("{n} extension must be finite")));
+            if !(x.start.abs() <= MAX_LENGTH && x.end.abs() <= MAX_LENGTH) {
+                return Err(Error::invalid(format!(
+                    "extensions.{n} must be within ±1e6, got {:e}..{:e}",
+                    x.start, x.end
+                )));
             }
         }
         Ok(())
@@ -443,6 +455,16 @@ impl BodyModel {
     /// The body for `skeleton` shaped by `config`.
     pub fn with_config(skeleton: &Skeleton, config: &BodyConfig) -> Result<BodyModel> {
         config.validate()?;
+        // A misspelt joint would silently leave its bones at the default.
+        for name in config.joints.keys() {
+            if !skeleton.joints.iter().any(|j| &j.name == name) {
+                let known: Vec<&str> = skeleton.joints.iter().map(|j| j.name.as_str()).collect();
+                return Err(Error::invalid(format!(
+                    "body: joint {name:?} is not in the skeleton (its joints: {})",
+                    known.join(", ")
+                )));
+            }
+        }
         Ok(Self::build(skeleton, config))
     }
 

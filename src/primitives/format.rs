@@ -291,9 +291,14 @@ impl PrimitiveSet {
         match head.get("version").and_then(|v| v.as_u64()) {
             Some(v) if v == FORMAT_VERSION as u64 => {}
             v => {
+                let found = match (v, head.get("version")) {
+                    (Some(v), _) => v.to_string(),
+                    (None, Some(raw)) => raw.to_string(),
+                    (None, None) => "missing".to_string(),
+                };
                 return Err(Error::format(
                     &path,
-                    format!("format version {v:?}, this build reads version {FORMAT_VERSION}"),
+                    format!("format version {found}, this build reads version {FORMAT_VERSION}"),
                 ));
             }
         }

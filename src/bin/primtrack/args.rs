@@ -46,6 +46,9 @@ pub struct InfoArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Vertical world axis of the take, along which the height is measured: x, y or z.
+    #[arg(long, default_value = "y")]
+    pub up: String,
 }
 
 /// `primtrack fk`.

@@ -73,7 +73,10 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
     if a.max_frames == Some(0) {
         bail!("--max-frames must be at least 1");
     }
-    let preset = Preset::from_name(&a.camera).ok();
+    let preset = match super::camera_arg(&a.camera)? {
+        super::CameraArg::Preset(p) => Some(p),
+        super::CameraArg::File(_) => None,
+    };
     if a.silhouettes.is_none() && preset.is_none() {
         bail!(
             "--camera {}: expected a preset ({}); a camera file goes with --silhouettes",

@@ -10,10 +10,12 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
     let m = &b.motion;
     let frames = m.num_frames();
     let duration = frames as f64 * m.frame_time;
+    let up = primtrack::math::Axis::from_name(&a.up)
+        .ok_or_else(|| anyhow::anyhow!("--up {:?}: expected x, y or z", a.up))?;
     let height = if frames > 0 {
-        kinematics::figure_height(sk, m.frame(0))
+        kinematics::figure_height(sk, m.frame(0), up)
     } else {
-        kinematics::figure_height(sk, &primtrack::angles::AngleLayout::rest_frame(sk))
+        kinematics::figure_height(sk, &primtrack::angles::AngleLayout::rest_frame(sk), up)
     };
     let end_sites = sk.joints.iter().filter(|j| j.end_site.is_some()).count();
     if a.json {
@@ -50,7 +52,7 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
         println!("frames:     {frames}");
         println!("frame rate: {:.3} fps", m.frame_rate());
         println!("duration:   {duration:.3} s");
-        println!("height:     {height:.2} (file units, first frame)");
+        println!("height:     {height:.2} (file units, first frame, along --up)");
         println!();
         for j in &sk.joints {
             let depth = std::iter::successors(j.parent, |&p| sk.joints[p].parent).count();

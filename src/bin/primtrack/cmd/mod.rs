@@ -99,3 +99,27 @@ pub(crate) fn tracker_config(
     c.activity.validate()?;
     Ok(c)
 }
+
+/// What `--camera` names: a preset, or a camera JSON file.
+pub(crate) enum CameraArg {
+    /// A preset, placed for the figure.
+    Preset(primtrack::camera::Preset),
+    /// A camera file (as `synth` writes it).
+    File(std::path::PathBuf),
+}
+
+/// Parses `--camera`: a preset name, or the path of an existing file.
+pub(crate) fn camera_arg(s: &str) -> anyhow::Result<CameraArg> {
+    use primtrack::camera::Preset;
+    if let Ok(p) = Preset::from_name(s) {
+        return Ok(CameraArg::Preset(p));
+    }
+    let path = std::path::Path::new(s);
+    if path.is_file() {
+        return Ok(CameraArg::File(path.to_path_buf()));
+    }
+    anyhow::bail!(
+        "--camera {s:?}: neither a preset ({}) nor a camera JSON file",
+        Preset::NAMES.join(", ")
+    )
+}

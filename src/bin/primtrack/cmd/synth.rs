@@ -4,7 +4,7 @@ use super::parse_size;
 use crate::args::SynthArgs;
 use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
-use primtrack::camera::{Camera, Preset};
+use primtrack::camera::Camera;
 use primtrack::imgproc::Mask;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
 use primtrack::output::jsonl;
@@ -27,34 +27,35 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         Some(p) => BodyConfig::read(p)?,
         None => BodyConfig::default(),
     };
-    let body = BodyModel::with_config(sk, &cfg)?;
+    let body = BodyModel::with_config(sk, &cfg).with_context(|| {
+        a.body
+            .as_ref()
+            .map_or("the default body".to_string(), |p| p.display().to_string())
+    })?;
     let mut pose = Pose::default();
-    let camera = if Preset::NAMES.contains(&a.camera.as_str()) {
-        let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
-        forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-        let subject = subject_of(sk, &body, &pose)
-            .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
-        Camera::preset(Preset::from_name(&a.camera)?, &subject, w, h)?
-    } else if a.camera.ends_with(".json") || std::path::Path::new(&a.camera).is_file() {
-        let c = Camera::read(std::path::Path::new(&a.camera))?;
-        if let Some(s) = &a.size {
-            let (w, h) = parse_size(s)?;
-            if (w, h) != (c.width(), c.height()) {
-                bail!(
-                    "--size {s} conflicts with {} ({}x{})",
-                    a.camera,
-                    c.width(),
-                    c.height()
-                );
-            }
+    let camera = match super::camera_arg(&a.camera)? {
+        super::CameraArg::Preset(preset) => {
+            let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
+            forward_kinematics_into(sk, &seq.frames[0], &mut pose);
+            let subject = subject_of(sk, &body, &pose)
+                .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
+            Camera::preset(preset, &subject, w, h)?
         }
-        c
-    } else {
-        bail!(
-            "--camera {:?}: not a preset ({}) nor a camera JSON file",
-            a.camera,
-            Preset::NAMES.join(", ")
-        );
+        super::CameraArg::File(path) => {
+            let c = Camera::read(&path)?;
+            if let Some(s) = &a.size {
+                let (w, h) = parse_size(s)?;
+                if (w, h) != (c.width(), c.height()) {
+                    bail!(
+                        "--size {s} conflicts with {} ({}x{})",
+                        a.camera,
+                        c.width(),
+                        c.height()
+                    );
+                }
+            }
+            c
+        }
     };
     let noise = synth::NoiseConfig::default();
     let out = primtrack::fsio::AtomicDir::create(&a.out, "synth", a.force)?;

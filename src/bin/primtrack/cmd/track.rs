@@ -12,7 +12,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::bvh::BvhStreamWriter;
-use primtrack::camera::{Camera, Preset};
+use primtrack::camera::Camera;
 use primtrack::imgproc::background::{BackgroundBuilder, BackgroundStat};
 use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
 use primtrack::imgproc::{Mask, RgbFrame};
@@ -127,26 +127,24 @@ fn camera(
     body: &BodyModel,
     size: (usize, usize),
 ) -> anyhow::Result<Camera> {
-    if !Preset::NAMES.contains(&a.camera.as_str()) {
-        let c = Camera::read(Path::new(&a.camera))?;
-        if (c.width(), c.height()) != size {
-            bail!(
-                "{}: camera image is {}x{} but the silhouettes are {}x{}",
-                a.camera,
-                c.width(),
-                c.height(),
-                size.0,
-                size.1
-            );
+    let preset = match super::camera_arg(&a.camera)? {
+        super::CameraArg::Preset(p) => p,
+        super::CameraArg::File(path) => {
+            let c = Camera::read(&path)?;
+            if (c.width(), c.height()) != size {
+                bail!(
+                    "{}: camera image is {}x{} but the silhouettes are {}x{}",
+                    a.camera,
+                    c.width(),
+                    c.height(),
+                    size.0,
+                    size.1
+                );
+            }
+            return Ok(c);
         }
-        return Ok(c);
-    }
-    Ok(primtrack::tracker::preset_camera(
-        set,
-        body,
-        Preset::from_name(&a.camera)?,
-        size,
-    )?)
+    };
+    Ok(primtrack::tracker::preset_camera(set, body, preset, size)?)
 }
 
 /// Ground-truth activity per frame, as indices into `names`.
@@ -177,7 +175,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     inputs.extend(a.background.as_deref());
     inputs.extend(a.truth.as_deref());
     inputs.extend(a.body.as_deref());
-    if !Preset::NAMES.contains(&a.camera.as_str()) {
+    if let super::CameraArg::File(_) = super::camera_arg(&a.camera)? {
         inputs.push(Path::new(&a.camera));
     }
     primtrack::fsio::check_not_input(&a.out, &inputs)?;
@@ -191,7 +189,11 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         Some(p) => BodyConfig::read(p)?,
         None => BodyConfig::default(),
     };
-    let body = BodyModel::with_config(&skeleton, &body_cfg)?;
+    let body = BodyModel::with_config(&skeleton, &body_cfg).with_context(|| {
+        a.body
+            .as_ref()
+            .map_or("the default body".to_string(), |p| p.display().to_string())
+    })?;
     let mut input = open_input(a)?;
     let mut mask = Mask::new(1, 1);
     if input.next(0, &mut mask)?.is_none() {
