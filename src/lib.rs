@@ -17,8 +17,10 @@
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`video`] streams frames from video files (via `ffmpeg`) and image
 //!   sequences; [`imgproc::foreground::Extractor`] turns them into
-//!   silhouettes against an [`imgproc::background`] model.
-//! - [`fsio`] writes files atomically, so failures never leave half a file;
+//!   silhouettes against an [`imgproc::background`] model; [`extract`]
+//!   sets the two up for a clip and yields its masks.
+//! - [`fsio`] writes files and folders atomically, so failures and signals
+//!   never leave half a result;
 //!   [`parallel`] spreads work over threads without changing its outcome.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
 //!   [`render`] draws the silhouette a pose would cast; [`likelihood::fast`]
@@ -45,6 +47,7 @@ pub mod datasets;
 pub mod demo;
 pub mod error;
 pub mod eval;
+pub mod extract;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;

@@ -78,6 +78,11 @@ pub trait FrameSource {
     fn size(&self) -> (usize, usize);
     /// Number of frames the source will yield, when known in advance.
     fn len_hint(&self) -> Option<usize>;
+    /// Frames per second of the source (before any step), when it records
+    /// one: a video does, an image sequence does not.
+    fn fps(&self) -> Option<f64> {
+        None
+    }
     /// Reads the next kept frame into `frame`; returns its index in the clip,
     /// or None at the end.
     fn next_frame(&mut self, frame: &mut RgbFrame) -> Result<Option<usize>>;
@@ -94,6 +99,17 @@ pub struct VideoInfo {
     pub codec: String,
     /// Frame count from the container, when it records one.
     pub frames: Option<usize>,
+    /// Frames per second (the stream's average rate, else its base rate),
+    /// when the container records one.
+    pub fps: Option<f64>,
+}
+
+/// A rate as ffprobe writes it (`30000/1001`, `25/1`, `0/0` when unknown).
+fn parse_rate(text: &str) -> Option<f64> {
+    let (n, d) = text.trim().split_once('/').unwrap_or((text.trim(), "1"));
+    let (n, d): (f64, f64) = (n.parse().ok()?, d.parse().ok()?);
+    let r = n / d;
+    (r.is_finite() && r > 0.0 && r <= 1000.0).then_some(r)
 }
 
 fn run_tool(cmd: &mut Command, path: &Path, what: &str) -> Result<std::process::Output> {
@@ -113,7 +129,10 @@ pub fn probe(path: &Path) -> Result<VideoInfo> {
     let out = run_tool(
         Command::new("ffprobe")
             .args(["-v", "error", "-select_streams", "v:0"])
-            .args(["-show_entries", "stream=width,height,codec_name,nb_frames"])
+            .args([
+                "-show_entries",
+                "stream=width,height,codec_name,nb_frames,avg_frame_rate,r_frame_rate",
+            ])
             .args(["-of", "default=noprint_wrappers=1"])
             .arg(path),
         path,
@@ -142,6 +161,9 @@ pub fn probe(path: &Path) -> Result<VideoInfo> {
         height,
         codec: field("codec_name").unwrap_or("unknown").to_string(),
         frames: num("nb_frames"),
+        fps: field("avg_frame_rate")
+            .and_then(parse_rate)
+            .or_else(|| field("r_frame_rate").and_then(parse_rate)),
     })
 }
 
@@ -253,6 +275,10 @@ impl FrameSource for VideoReader {
 
     fn len_hint(&self) -> Option<usize> {
         self.info.frames.map(|n| self.range.count_of(n))
+    }
+
+    fn fps(&self) -> Option<f64> {
+        self.info.fps
     }
 
     fn next_frame(&mut self, frame: &mut RgbFrame) -> Result<Option<usize>> {
@@ -519,6 +545,16 @@ pub fn open_source(spec: &Path, range: FrameRange) -> Result<Box<dyn FrameSource
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rates_are_read_as_ffprobe_writes_them() {
+        assert_eq!(parse_rate("25/1"), Some(25.0));
+        assert!((parse_rate("30000/1001").unwrap() - 29.97003).abs() < 1e-5);
+        assert_eq!(parse_rate("10"), Some(10.0));
+        assert_eq!(parse_rate("0/0"), None);
+        assert_eq!(parse_rate("1/0"), None);
+        assert_eq!(parse_rate("N/A"), None);
+    }
 
     #[test]
     fn ranges_keep_the_right_frames() {

@@ -101,6 +101,12 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
     Ok(out)
 }
 
+/// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
+/// pose, method (a) and method (b); 2 added `unknown`, the motion model's
+/// answer as `activity`, `likelihood_activity`, `fit` and the offline fields.
+/// Fields are only ever added; a new version means one was added.
+pub const FRAMES_SCHEMA_VERSION: u32 = 2;
+
 /// What one line of the tracker's `frames.jsonl` holds; see [`track_line`].
 #[derive(Debug, Clone, Copy)]
 pub struct TrackLine<'a> {

@@ -175,6 +175,25 @@ pub struct SilhouetteArgs {
     /// Input image sequence: a folder, or a glob such as 'frames/*.png' (PNG, JPEG, BMP, PPM).
     #[arg(long)]
     pub frames: Option<PathBuf>,
+    /// Output folder: 000000.png, ... and summary.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// How the silhouettes are extracted.
+    #[command(flatten)]
+    pub extract: ExtractArgs,
+    /// Also write overlays/000000.png, ...: the mask outline over the input frame.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Replace OUT if it holds an earlier output of primtrack (never a
+    /// folder holding anything else).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// How silhouettes are extracted from frames, shared by `primtrack
+/// silhouette` and `primtrack track --video`.
+#[derive(Debug, Args, serde::Serialize)]
+pub struct ExtractArgs {
     /// Background: an image, a background-only video, or a folder/glob of images.
     /// Without it the background is estimated from the clip itself (see --estimate).
     #[arg(long)]
@@ -193,9 +212,6 @@ pub struct SilhouetteArgs {
     /// Let the background adapt to lighting change at this rate per frame (0..1).
     #[arg(long, value_parser = crate::values::rate)]
     pub adapt: Option<f32>,
-    /// Output folder: 000000.png, ... and summary.json.
-    #[arg(long)]
-    pub out: PathBuf,
     /// Output size WxH (masks resized for the tracker); default the input size.
     #[arg(long)]
     pub size: Option<String>,
@@ -238,17 +254,10 @@ pub struct SilhouetteArgs {
     /// Keep every connected component, not only the largest.
     #[arg(long)]
     pub all_components: bool,
-    /// Also write overlays/000000.png, ...: the mask outline over the input frame.
-    #[arg(long)]
-    pub overlay: bool,
-    /// Replace OUT if it holds an earlier output of primtrack (never a
-    /// folder holding anything else).
-    #[arg(long)]
-    pub force: bool,
 }
 
 /// `primtrack track`.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct TrackArgs {
     /// Primitive set written by `primtrack learn`.
     #[arg(long)]
@@ -259,10 +268,6 @@ pub struct TrackArgs {
     /// A video (anything ffmpeg decodes): silhouettes are extracted on the fly.
     #[arg(long)]
     pub video: Option<PathBuf>,
-    /// Background for --video: an image, a background-only clip or a folder of
-    /// images (mean). Without it: the per-pixel median of the clip.
-    #[arg(long, requires = "video")]
-    pub background: Option<PathBuf>,
     /// Camera: a preset (front, side, top, diag; placed for the primitives'
     /// figure standing at the origin) or a camera JSON file (as `synth` writes).
     #[arg(long, default_value = "front")]
@@ -281,6 +286,9 @@ pub struct TrackArgs {
     /// The tracker's settings.
     #[command(flatten)]
     pub tracker: TrackerArgs,
+    /// How --video is turned into silhouettes (as for `primtrack silhouette`).
+    #[command(flatten)]
+    pub extract: ExtractArgs,
     /// Ground truth (`truth.jsonl` from `synth`): drawn in activity.png.
     #[arg(long)]
     pub truth: Option<PathBuf>,
@@ -291,9 +299,12 @@ pub struct TrackArgs {
     /// Body radii file (JSON, as for `synth --body`).
     #[arg(long)]
     pub body: Option<PathBuf>,
-    /// Frames per second of the input (for motion.bvh and the plot).
-    #[arg(long, value_parser = crate::values::fps, default_value_t = 30.0)]
-    pub fps: f64,
+    /// Frames per second of the input (for motion.bvh, run.json, the plot
+    /// and the motion model). Default: the video's own rate (divided by
+    /// --step), else the rate `silhouette` recorded in the folder's
+    /// summary.json, else 30.
+    #[arg(long, value_parser = crate::values::fps)]
+    pub fps: Option<f64>,
 }
 
 /// `primtrack demo`.
@@ -394,7 +405,7 @@ pub struct EvalArgs {
 }
 
 /// The tracker's settings, shared by `primtrack track` and `primtrack eval`.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct TrackerArgs {
     /// Particles per primitive.
     #[arg(long, value_parser = crate::values::particles, default_value_t = 100)]

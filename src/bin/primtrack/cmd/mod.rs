@@ -123,3 +123,48 @@ pub(crate) fn camera_arg(s: &str) -> anyhow::Result<CameraArg> {
         Preset::NAMES.join(", ")
     )
 }
+
+/// The extraction options from their command-line settings.
+pub(crate) fn extract_options(
+    a: &crate::args::ExtractArgs,
+) -> anyhow::Result<primtrack::extract::ExtractOptions> {
+    use primtrack::extract::{Estimate, ExtractOptions};
+    use primtrack::imgproc::background::BackgroundStat;
+    use primtrack::imgproc::foreground::{ColorDistance, ExtractorConfig, Threshold};
+    Ok(ExtractOptions {
+        background: a.background.clone(),
+        background_stat: match a.background_stat.as_deref() {
+            Some("mean") => Some(BackgroundStat::Mean),
+            Some("median") => Some(BackgroundStat::Median),
+            _ => None,
+        },
+        estimate: if a.estimate == "border" {
+            Estimate::Border(a.border_cols)
+        } else {
+            Estimate::Clip
+        },
+        config: ExtractorConfig {
+            distance: if a.shadows {
+                ColorDistance::SHADOW_DEFAULT
+            } else {
+                ColorDistance::Rgb
+            },
+            threshold: a.threshold.map_or(Threshold::Auto, Threshold::Fixed),
+            min_auto_threshold: a.min_threshold,
+            noise_factor: a.noise_factor,
+            median: a.median,
+            open: a.open,
+            close: a.close,
+            fill_holes: !a.no_fill_holes,
+            largest_component: !a.all_components,
+            adapt_rate: a.adapt,
+        },
+        calibration_frames: a.calibration_frames,
+        range: primtrack::video::FrameRange {
+            start: a.start,
+            end: a.end,
+            step: a.step,
+        },
+        size: a.size.as_deref().map(parse_size).transpose()?,
+    })
+}

@@ -13,13 +13,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::bvh::BvhStreamWriter;
 use primtrack::camera::Camera;
-use primtrack::imgproc::background::{BackgroundBuilder, BackgroundStat};
-use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
-use primtrack::imgproc::{Mask, RgbFrame};
+use primtrack::extract::{Clip, SilhouetteSource};
+use primtrack::imgproc::Mask;
 use primtrack::output::jsonl;
 use primtrack::primitives::PrimitiveSet;
 use primtrack::tracker::{TrackFrame, Tracker};
-use primtrack::video::{self, EvenSampler, FrameRange, FrameSource};
+use primtrack::video;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -31,50 +30,34 @@ pub fn run(a: TrackArgs) -> anyhow::Result<()> {
 /// Where silhouettes come from.
 enum Input {
     Files(Vec<PathBuf>),
-    Video(Box<VideoInput>),
-}
-
-/// Video decoded and turned into silhouettes frame by frame.
-struct VideoInput {
-    source: Box<dyn FrameSource>,
-    extractor: Extractor,
-    frame: RgbFrame,
+    Video(Box<SilhouetteSource>),
 }
 
 impl Input {
     fn len_hint(&self) -> Option<usize> {
         match self {
             Input::Files(f) => Some(f.len()),
-            Input::Video(v) => v.source.len_hint(),
+            Input::Video(v) => v.len_hint(),
         }
     }
 
-    /// The next silhouette, `None` at the end.
-    fn next(&mut self, index: usize, mask: &mut Mask) -> anyhow::Result<Option<()>> {
+    /// The next silhouette and its frame's index in the source, `None` at
+    /// the end.
+    fn next(&mut self, index: usize, mask: &mut Mask) -> anyhow::Result<Option<usize>> {
         match self {
             Input::Files(files) => {
                 let Some(p) = files.get(index) else {
                     return Ok(None);
                 };
                 *mask = Mask::read(p).with_context(|| format!("frame {index}"))?;
-                Ok(Some(()))
+                Ok(Some(index))
             }
             Input::Video(v) => {
-                let VideoInput {
-                    source,
-                    extractor,
-                    frame,
-                } = &mut **v;
-                if source.next_frame(frame)?.is_none() {
+                let Some(i) = v.next()? else {
                     return Ok(None);
-                }
-                if (mask.width, mask.height) != (frame.width, frame.height) {
-                    *mask = Mask::new(frame.width, frame.height);
-                }
-                extractor
-                    .process(frame, mask)
-                    .with_context(|| format!("frame {index}"))?;
-                Ok(Some(()))
+                };
+                mask.clone_from(v.mask());
+                Ok(Some(i))
             }
         }
     }
@@ -82,6 +65,9 @@ impl Input {
 
 fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
     if let Some(dir) = &a.silhouettes {
+        if a.extract.background.is_some() {
+            bail!("--background goes with --video, not --silhouettes");
+        }
         let files = video::list_images(dir)?;
         if files.is_empty() {
             bail!("{}: no silhouette images", dir.display());
@@ -91,33 +77,44 @@ fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
     let Some(v) = &a.video else {
         bail!("give --silhouettes DIR or --video FILE");
     };
-    let range = FrameRange::default();
-    // Pass 1: background (unless given) and threshold calibration frames.
-    let mut src = video::open_source(v, range)?;
-    let mut builder = BackgroundBuilder::new(BackgroundStat::Median).max_samples(64);
-    let mut calib: EvenSampler<RgbFrame> = EvenSampler::new(30);
-    let mut f = RgbFrame::new(1, 1);
-    while src.next_frame(&mut f)?.is_some() {
-        if a.background.is_none() {
-            builder.add(&f)?;
-        }
-        calib.push_with(|| f.clone());
-    }
-    if calib.seen() == 0 {
-        bail!("{}: no frames", v.display());
-    }
-    let bg = match &a.background {
-        Some(p) => video::load_background(p, BackgroundStat::Mean)?,
-        None => builder.finish()?,
+    let opts = super::extract_options(&a.extract)?;
+    let clip = if v.is_dir() {
+        Clip::Images(v.clone())
+    } else {
+        Clip::Video(v.clone())
     };
-    let mut extractor = Extractor::new(bg, ExtractorConfig::default())?;
-    extractor.calibrate(calib.items().iter().map(|(_, f)| f))?;
-    Ok(Input::Video(Box::new(VideoInput {
-        source: video::open_source(v, range)?,
-        extractor,
-        frame: RgbFrame::new(1, 1),
-    })))
+    Ok(Input::Video(Box::new(SilhouetteSource::open(&clip, &opts)?)))
 }
+
+/// Frames per second of the input: as given, else the video's own (over
+/// the step), else what `silhouette` recorded beside the masks, else 30.
+fn input_fps(a: &TrackArgs, input: &Input) -> anyhow::Result<(f64, &'static str)> {
+    if let Some(f) = a.fps {
+        return Ok((f, "--fps"));
+    }
+    if let Input::Video(v) = input
+        && let Some(f) = v.fps()
+    {
+        return Ok((f / a.extract.step as f64, "video"));
+    }
+    if let Some(dir) = &a.silhouettes {
+        let summary = dir.join("summary.json");
+        if let Ok(text) = std::fs::read_to_string(&summary) {
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .with_context(|| format!("{}: not valid JSON", summary.display()))?;
+            if let Some(f) = v.get("output_fps").and_then(|f| f.as_f64()) {
+                if !(f.is_finite() && f > 0.0 && f <= 1000.0) {
+                    bail!("{}: output_fps {f} is out of range", summary.display());
+                }
+                return Ok((f, "summary.json"));
+            }
+        }
+    }
+    Ok((DEFAULT_FPS, "default"))
+}
+
+/// The frame rate assumed when nothing records one.
+const DEFAULT_FPS: f64 = 30.0;
 
 /// The camera: a file, or a preset placed for the primitives' mean pose
 /// standing at the origin, at the size of the first silhouette.
@@ -172,7 +169,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let mut inputs: Vec<&Path> = vec![a.primitives.as_path()];
     inputs.extend(a.silhouettes.as_deref());
     inputs.extend(a.video.as_deref());
-    inputs.extend(a.background.as_deref());
+    inputs.extend(a.extract.background.as_deref());
     inputs.extend(a.truth.as_deref());
     inputs.extend(a.body.as_deref());
     if let super::CameraArg::File(_) = super::camera_arg(&a.camera)? {
@@ -195,13 +192,15 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
             .map_or("the default body".to_string(), |p| p.display().to_string())
     })?;
     let mut input = open_input(a)?;
+    let (fps, fps_source) = input_fps(a, &input)?;
     let mut mask = Mask::new(1, 1);
-    if input.next(0, &mut mask)?.is_none() {
+    let Some(first) = input.next(0, &mut mask)? else {
         bail!("no frames to track");
-    }
+    };
+    let mut source_frames = vec![first];
     let camera = camera(a, &set, &body, (mask.width, mask.height))?;
     let mut cfg = super::tracker_config(&a.tracker)?;
-    cfg.activity.motion.fps = a.fps;
+    cfg.activity.motion.fps = fps;
     cfg.activity.validate()?;
     let mut tracker = Tracker::new(set, body, camera, cfg)?;
     let names = tracker.activities().to_vec();
@@ -227,7 +226,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let mut out = Outputs {
         frames: primtrack::fsio::AtomicFile::create(&spool_path)?,
         frames_path,
-        motion: BvhStreamWriter::create(&dir.join("motion.bvh"), &skeleton, 1.0 / a.fps)?,
+        motion: BvhStreamWriter::create(&dir.join("motion.bvh"), &skeleton, 1.0 / fps)?,
         overlays,
         last_pose: Vec::new(),
     };
@@ -242,10 +241,14 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let result = (|| -> anyhow::Result<()> {
         let mut index = 0;
         loop {
-            if index > 0 && input.next(index, &mut mask)?.is_none() {
-                break;
+            if index > 0 {
+                match input.next(index, &mut mask)? {
+                    Some(i) => source_frames.push(i),
+                    None => break,
+                }
             }
-            let t = tracker.process(Some(&mask))?;
+            let t = tracker.process(Some(&mask))
+                .with_context(|| format!("frame {index}"))?;
             write_frame(&mut out, &tracker, &names, &t, &mask)?;
             summary.add(&t);
             probabilities.push(if t.person {
@@ -283,8 +286,18 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
         &names,
         &probabilities,
         truth.as_deref(),
-        a.fps,
+        fps,
     )?;
+    let run = RunRecord {
+        a,
+        camera: tracker.camera(),
+        activities: &names,
+        fps,
+        fps_source,
+        input: &input,
+        source_frames: &source_frames,
+    };
+    primtrack::fsio::write_atomic(&dir.join("run.json"), run.to_json()?.as_bytes())?;
     staged.commit()?;
     let secs = start.elapsed().as_secs_f64();
     summary.print(&names, secs, truth.as_deref());
@@ -322,6 +335,70 @@ fn write_frame(
         img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
     }
     Ok(())
+}
+
+/// What `run.json` records: how the output was made, and when each frame
+/// was.
+struct RunRecord<'a> {
+    a: &'a TrackArgs,
+    camera: &'a Camera,
+    activities: &'a [String],
+    fps: f64,
+    fps_source: &'static str,
+    input: &'a Input,
+    source_frames: &'a [usize],
+}
+
+impl RunRecord<'_> {
+    fn to_json(&self) -> anyhow::Result<String> {
+        let a = self.a;
+        let (kind, path) = match (&a.silhouettes, &a.video) {
+            (Some(p), _) => ("silhouettes", p),
+            (None, Some(p)) => ("video", p),
+            (None, None) => bail!("no input"),
+        };
+        // A tracked frame's time is its index in the source over the
+        // source's rate (the tracked rate times the frame step).
+        let step = match self.input {
+            Input::Video(_) => a.extract.step,
+            Input::Files(_) => 1,
+        };
+        let source_rate = self.fps * step as f64;
+        let frames: Vec<serde_json::Value> = self
+            .source_frames
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                serde_json::json!({
+                    "frame": k,
+                    "source_frame": i,
+                    "time_s": i as f64 / source_rate,
+                })
+            })
+            .collect();
+        let camera: serde_json::Value = serde_json::from_str(&self.camera.to_json())?;
+        let v = serde_json::json!({
+            "primtrack_version": env!("CARGO_PKG_VERSION"),
+            "command": std::env::args().collect::<Vec<_>>(),
+            "options": a,
+            "primitives": {
+                "path": a.primitives.display().to_string(),
+                "activities": self.activities,
+            },
+            "input": {"kind": kind, "path": path.display().to_string()},
+            "camera": camera,
+            "fps": self.fps,
+            "fps_source": self.fps_source,
+            "units": {
+                "joints": "the primitive set's skeleton units (centimetres for Bandai and CMU takes)",
+                "motion.bvh": "BVH: positions in skeleton units, rotations in degrees",
+                "time": "seconds",
+            },
+            "frames_schema_version": jsonl::FRAMES_SCHEMA_VERSION,
+            "frames": frames,
+        });
+        Ok(serde_json::to_string_pretty(&v)? + "\n")
+    }
 }
 
 /// Counts for the closing summary.
