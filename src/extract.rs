@@ -4,7 +4,7 @@
 //!
 //! Opening reads the clip once (only when needed) to estimate the
 //! background and to sample frames for the automatic threshold; then each
-//! [`SilhouetteSource::next`] decodes one frame and extracts its mask.
+//! [`SilhouetteSource::next_mask`] decodes one frame and extracts its mask.
 
 use crate::error::{Error, Result};
 use crate::imgproc::background::{self, BackgroundBuilder, BackgroundStat};
@@ -183,7 +183,7 @@ impl SilhouetteSource {
 
     /// Decodes the next kept frame and extracts its mask; returns the
     /// frame's index in the clip, or None at the end.
-    pub fn next(&mut self) -> Result<Option<usize>> {
+    pub fn next_mask(&mut self) -> Result<Option<usize>> {
         let Some(i) = self.source.next_frame(&mut self.frame)? else {
             return Ok(None);
         };

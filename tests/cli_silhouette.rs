@@ -232,3 +232,104 @@ fn an_all_black_clip_warns_and_gives_empty_masks() {
     assert_eq!(masks.len(), 20);
     assert!(masks.iter().all(|p| Mask::read(p).unwrap().count() == 0));
 }
+
+#[test]
+fn the_frame_rate_comes_from_the_video_and_track_takes_the_same_options() {
+    let Some(dir) = ffmpeg_tempdir() else { return };
+    let d = dir.path();
+    let clip = make_clip(d, "box.avi", false);
+    let out = d.join("sil");
+    let o = primtrack(&[
+        "silhouette",
+        "--video",
+        s(&clip),
+        "--step",
+        "2",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["fps"].as_f64(), Some(10.0));
+    assert_eq!(summary["output_fps"].as_f64(), Some(5.0));
+    assert_eq!(summary["frames"], 10);
+
+    // A primitive set to track with.
+    let mut learn = vec![
+        "learn".to_string(),
+        "--out".into(),
+        s(&d.join("prims")).into(),
+    ];
+    for t in 0..2 {
+        let p = d.join(format!("raise-arms_{t}.bvh"));
+        let take =
+            primtrack::parametric::take(primtrack::parametric::Activity::RaiseArms, t, 2.0, 1);
+        primtrack::bvh::write(&take.unwrap(), &p).unwrap();
+        learn.push(s(&p).into());
+    }
+    let learn: Vec<&str> = learn.iter().map(String::as_str).collect();
+    let o = primtrack(&learn);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |extra: &[&str], name: &str| -> serde_json::Value {
+        let tracked = d.join(name);
+        let prims = d.join("prims");
+        let mut args = vec![
+            "track",
+            "--primitives",
+            s(&prims),
+            "--particles",
+            "5",
+            "--out",
+            s(&tracked),
+        ];
+        args.extend_from_slice(extra);
+        let o = primtrack(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bvh = primtrack::bvh::read(tracked.join("motion.bvh")).unwrap();
+        let run: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(tracked.join("run.json")).unwrap())
+                .unwrap();
+        let fps = run["fps"].as_f64().unwrap();
+        assert!((bvh.motion.frame_time - 1.0 / fps).abs() < 1e-9);
+        assert_eq!(
+            run["frames"].as_array().unwrap().len(),
+            bvh.motion.num_frames()
+        );
+        run
+    };
+    // The video's rate over the step, and the options of silhouette.
+    let r = run(
+        &[
+            "--video",
+            s(&clip),
+            "--start",
+            "4",
+            "--end",
+            "14",
+            "--step",
+            "2",
+            "--size",
+            "32x24",
+        ],
+        "t1",
+    );
+    assert_eq!(r["fps"].as_f64(), Some(5.0));
+    assert_eq!(r["fps_source"], "video");
+    let frames = r["frames"].as_array().unwrap();
+    let source: Vec<u64> = frames
+        .iter()
+        .map(|f| f["source_frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(source, [4, 6, 8, 10, 12]);
+    assert!((frames[1]["time_s"].as_f64().unwrap() - 0.6).abs() < 1e-9);
+    assert_eq!(r["camera"]["width"], 32);
+    // The silhouette folder's recorded rate; --fps overrides both.
+    let r = run(&["--silhouettes", s(&out)], "t2");
+    assert_eq!(
+        (r["fps"].as_f64(), &r["fps_source"]),
+        (Some(5.0), &"summary.json".into())
+    );
+    let r = run(&["--silhouettes", s(&out), "--fps", "12.5"], "t3");
+    assert_eq!(r["fps"].as_f64(), Some(12.5));
+}

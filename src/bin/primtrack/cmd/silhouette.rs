@@ -47,7 +47,7 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
     let mut shares = Vec::new();
     let mut source_frames = Vec::new();
     let mut black_frames = 0usize;
-    while let Some(i) = src.next()? {
+    while let Some(i) = src.next_mask()? {
         black_frames += usize::from(src.frame().data.iter().all(|&v| v == 0));
         let k = shares.len();
         shares.push(src.input_mask().count() as f64 / (w * h) as f64);

@@ -53,7 +53,7 @@ impl Input {
                 Ok(Some(index))
             }
             Input::Video(v) => {
-                let Some(i) = v.next()? else {
+                let Some(i) = v.next_mask()? else {
                     return Ok(None);
                 };
                 mask.clone_from(v.mask());
@@ -83,7 +83,9 @@ fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
     } else {
         Clip::Video(v.clone())
     };
-    Ok(Input::Video(Box::new(SilhouetteSource::open(&clip, &opts)?)))
+    Ok(Input::Video(Box::new(SilhouetteSource::open(
+        &clip, &opts,
+    )?)))
 }
 
 /// Frames per second of the input: as given, else the video's own (over
@@ -247,7 +249,8 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
                     None => break,
                 }
             }
-            let t = tracker.process(Some(&mask))
+            let t = tracker
+                .process(Some(&mask))
                 .with_context(|| format!("frame {index}"))?;
             write_frame(&mut out, &tracker, &names, &t, &mask)?;
             summary.add(&t);
