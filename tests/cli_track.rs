@@ -82,6 +82,7 @@ fn track_writes_frames_motion_and_plot() {
         "likelihood_activity",
         "likelihood_probabilities",
         "fit",
+        "outline_distance",
         "activity_offline",
         "probabilities_offline",
         "unknown_offline",

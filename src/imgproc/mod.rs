@@ -40,11 +40,21 @@ pub struct Mask {
 /// Largest image side accepted anywhere (pixels): larger is almost surely a mistake.
 pub const MAX_SIDE: usize = 16384;
 
-/// Checks an image size given by a user.
+/// Most pixels an image may have: 8K video (7680x4320) fits; the frame,
+/// its masks and distance transforms then take a few hundred MB, not the
+/// tens of GB that two maximal sides would.
+pub const MAX_PIXELS: usize = 7680 * 4320;
+
+/// Checks an image size given by a user (or read from a file's header).
 pub fn check_size(width: usize, height: usize) -> Result<()> {
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
         return Err(Error::invalid(format!(
             "image size {width}x{height} is out of range (1..={MAX_SIDE} per side)"
+        )));
+    }
+    if width * height > MAX_PIXELS {
+        return Err(Error::invalid(format!(
+            "image size {width}x{height} has more than {MAX_PIXELS} pixels (8K video)"
         )));
     }
     Ok(())

@@ -103,7 +103,8 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
 
 /// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
-/// answer as `activity`, `likelihood_activity`, `fit` and the offline fields.
+/// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`
+/// and the offline fields.
 /// Fields are only ever added; a new version means one was added.
 pub const FRAMES_SCHEMA_VERSION: u32 = 2;
 
@@ -136,6 +137,10 @@ pub struct TrackLine<'a> {
     /// The best pose's silhouette fit, whatever the image size
     /// ([`crate::tracker::TrackFrame::fit`]); `None` with no person.
     pub fit: Option<f64>,
+    /// The outlines' mean distance over the figure's height
+    /// ([`crate::tracker::TrackFrame::outline_distance`]); `None` with no
+    /// person.
+    pub outline_distance: Option<f64>,
 }
 
 /// A number as JSON: the shortest round-trip text, `null` when not finite.
@@ -196,9 +201,10 @@ pub fn track_line(l: &TrackLine<'_>) -> String {
     let null = || "null".to_string();
     let _ = write!(
         s,
-        ", \"likelihood\": {}, \"fit\": {}}}",
+        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}}}",
         l.likelihood.map(json_num).unwrap_or_else(null),
-        l.fit.map(json_num).unwrap_or_else(null)
+        l.fit.map(json_num).unwrap_or_else(null),
+        l.outline_distance.map(json_num).unwrap_or_else(null)
     );
     s
 }
@@ -252,6 +258,7 @@ pub fn track_frame_line(
         joints: t.person.then_some((joint_names, t.joints.as_slice())),
         likelihood: t.person.then_some(t.likelihood),
         fit: t.person.then_some(t.fit),
+        outline_distance: t.person.then_some(t.outline_distance),
     })
 }
 

@@ -135,6 +135,12 @@ pub struct TrackFrame {
     /// [`FIT_ALLOWANCE_PX`], divided by the silhouette's height in pixels.
     /// 0 is a fit as good as pixels allow; NaN with no person.
     pub fit: f64,
+    /// The chamfer cost over twice the silhouette's area, over the
+    /// silhouette's height in pixels: the mean distance between the two
+    /// outlines as a share of the figure's height, with no allowance, so
+    /// that it compares across image sizes (where `likelihood` does not);
+    /// NaN with no person.
+    pub outline_distance: f64,
     /// Best log-likelihood per primitive.
     pub log_likelihoods: Vec<f64>,
     /// The placement used.
@@ -353,6 +359,7 @@ impl Tracker {
                 joints: Vec::new(),
                 likelihood: 0.0,
                 fit: f64::NAN,
+                outline_distance: f64::NAN,
                 log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
                 placement: None,
             });
@@ -406,7 +413,9 @@ impl Tracker {
 
         let cost = ((-log_l).exp() - self.config.likelihood.eps).max(0.0);
         let height = (moments.rows.1 - moments.rows.0).max(1) as f64;
-        let fit = (cost / (2.0 * moments.area.max(1) as f64) - FIT_ALLOWANCE_PX).max(0.0) / height;
+        let mean_distance = cost / (2.0 * moments.area.max(1) as f64);
+        let fit = (mean_distance - FIT_ALLOWANCE_PX).max(0.0) / height;
+        let outline_distance = mean_distance / height;
 
         // 4. Activity, with the motion model seeing the unplaced pose.
         let mut pose = Pose::default();
@@ -440,6 +449,7 @@ impl Tracker {
             joints: pose.positions,
             likelihood: log_l.exp(),
             fit,
+            outline_distance,
             log_likelihoods,
             placement: Some(placement),
         })

@@ -102,8 +102,14 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
                 s.trim()
                     .parse::<usize>()
                     .ok()
-                    .filter(|&n| n > 0)
-                    .with_context(|| format!("--sweep {:?}: expected counts like 4,10,32", a.sweep))
+                    .filter(|&n| (1..=primtrack::particle::MAX_PARTICLES).contains(&n))
+                    .with_context(|| {
+                        format!(
+                            "--sweep {:?}: expected counts in 1..={} like 4,10,32",
+                            a.sweep,
+                            primtrack::particle::MAX_PARTICLES
+                        )
+                    })
             })
             .collect::<anyhow::Result<_>>()?
     };
