@@ -22,14 +22,16 @@ pub enum Error {
         message: String,
     },
     /// A file could not be read or written.
-    // The I/O error is part of the message, not a source: a reporter that
-    // prints the chain would otherwise say it twice.
-    #[error("{path}: {error}")]
+    // The message says the I/O error too, for whoever prints only it; a
+    // reporter that prints the chain should skip a cause already said (as
+    // `primtrack`'s does).
+    #[error("{path}: {source}")]
     Io {
         /// The file involved.
         path: PathBuf,
         /// The underlying error.
-        error: std::io::Error,
+        #[source]
+        source: std::io::Error,
     },
     /// A value a user supplied is out of range or inconsistent.
     #[error("{0}")]
@@ -68,7 +70,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            error: source,
+            source,
         }
     }
 

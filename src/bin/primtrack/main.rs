@@ -22,11 +22,28 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // Messages name the paths the user gave, not our temporaries.
-            let message = primtrack::fsio::user_message(&format!("{e:#}"));
+            let message = primtrack::fsio::user_message(&chain(&e));
             eprintln!("error: {message}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, `: `-joined, each cause said once: a message
+/// that already ends with its cause's text (as primtrack's I/O errors do)
+/// is not followed by it again.
+fn chain(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.is_empty() {
+            out = text;
+        } else if !out.ends_with(&text) {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+    }
+    out
 }
 
 /// On SIGINT, SIGTERM or SIGHUP, removes what the run was writing under
