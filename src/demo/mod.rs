@@ -12,7 +12,7 @@ pub mod gif;
 pub mod report;
 
 use crate::body::BodyModel;
-use crate::bvh::{Bvh, BvhStreamWriter};
+use crate::bvh::Bvh;
 use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::fsio::AtomicFile;
@@ -208,11 +208,7 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
 
     let truth_path = seq_dir.join("truth.jsonl");
     let mut truth_file = AtomicFile::create(&truth_path)?;
-    let frames_path = dir.join("frames.jsonl");
-    // Online lines are spooled; frames.jsonl gets them with the offline
-    // answer once the sequence has ended.
-    let mut frames_file = AtomicFile::create(&dir.join("frames.online.jsonl"))?;
-    let mut motion = BvhStreamWriter::create(&dir.join("motion.bvh"), sk, 1.0 / FRAME_RATE)?;
+    let mut writer = crate::output::TrackWriter::create(dir, &tracker, FRAME_RATE, false)?;
     let mut renderer = Renderer::new();
     let mut mask = Mask::new(cfg.size.0, cfg.size.1);
     let mut gif_frames: Vec<RgbFrame> = Vec::new();
@@ -230,15 +226,7 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
         let t = tracker.process(Some(&mask))?;
         track_seconds += t0.elapsed().as_secs_f64();
 
-        let tl = jsonl::track_frame_line(&t, &names, &joint_names);
-        writeln!(frames_file, "{tl}").map_err(|e| Error::io(&frames_path, e))?;
-        // The sequence always shows the person, so every frame has a pose;
-        // the rest pose stands in should the tracker ever report nobody.
-        if t.person {
-            motion.push(&t.channels)?;
-        } else {
-            motion.push(&crate::angles::AngleLayout::rest_frame(sk))?;
-        }
+        writer.write(&tracker, &t, &mask)?;
         if i % cfg.gif_every == 0 {
             gif_frames.push(crate::output::overlay::track_overlay(&tracker, &t, &mask)?);
         }
@@ -250,36 +238,16 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
         outcomes.push(FrameOutcome::new(&t, &names, activity, &pose.positions));
     }
     truth_file.commit()?;
-    frames_file
-        .flush()
-        .map_err(|e| Error::io(&frames_path, e))?;
     let offline = tracker.offline();
-    jsonl::write_with_offline(
-        frames_file.path_in_progress(),
-        &frames_path,
-        &names,
-        &offline,
-    )?;
-    drop(frames_file);
     for (o, p) in outcomes.iter_mut().zip(&offline) {
         o.offline = p.decision().and_then(|k| names.get(k).cloned());
     }
-    motion.finish()?;
-    #[cfg(feature = "plot")]
-    {
-        let truth: Vec<Option<usize>> = seq
-            .activities
-            .iter()
-            .map(|a| names.iter().position(|n| n == a))
-            .collect();
-        crate::output::activity_plot::plot_activity(
-            &dir.join("activity.png"),
-            &names,
-            &probabilities,
-            Some(&truth),
-            FRAME_RATE,
-        )?;
-    }
+    let truth: Vec<Option<usize>> = seq
+        .activities
+        .iter()
+        .map(|a| names.iter().position(|n| n == a))
+        .collect();
+    writer.finish(&offline, Some(&truth))?;
     gif::write_gif(
         &dir.join("overlays.gif"),
         &gif_frames,

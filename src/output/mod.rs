@@ -3,12 +3,16 @@
 //! One format serves `fk`, `synth`'s ground truth and the tracker's frames:
 //! one JSON object per line, `{"frame": i, ..., "joints": {"Hips": [x, y, z], ...}}`,
 //! joints in skeleton order, world coordinates in the BVH's units.
-//! `overlay` draws the tracker's estimate over the observed silhouette.
+//! `overlay` draws the tracker's estimate over the observed silhouette;
+//! `track_writer` writes a tracked sequence's folder.
 //! `plot` (feature `plot`) sets up the font that every plot draws text with.
 
 #[cfg(feature = "plot")]
 pub mod activity_plot;
 pub mod jsonl;
 pub mod overlay;
+pub mod track_writer;
+
+pub use track_writer::TrackWriter;
 #[cfg(feature = "plot")]
 pub mod plot;

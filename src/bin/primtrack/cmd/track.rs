@@ -1,25 +1,21 @@
 //! `primtrack track --primitives DIR (--silhouettes DIR | --video FILE) --camera ... --out OUT`.
 //!
-//! Streams: each frame's line goes to a spool as soon as it is tracked and
-//! the pose is spooled for `motion.bvh`, so memory does not grow with the
-//! sequence (apart from one row of probabilities per frame for the plot).
-//! Everything is written into a temporary folder beside OUT, renamed into
-//! place once the last frame is done: a failed or interrupted run leaves no
-//! OUT, and an earlier OUT untouched.
+//! Frames go through the library's [`TrackWriter`] into a temporary folder
+//! beside OUT ([`primtrack::fsio::AtomicDir`]), renamed into place once the
+//! last frame is done: a failed or interrupted run leaves no OUT, and an
+//! earlier OUT untouched.
 
 use crate::args::TrackArgs;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use primtrack::body::{BodyConfig, BodyModel};
-use primtrack::bvh::BvhStreamWriter;
 use primtrack::camera::Camera;
 use primtrack::extract::{Clip, SilhouetteSource};
 use primtrack::imgproc::Mask;
-use primtrack::output::jsonl;
+use primtrack::output::{TrackWriter, jsonl};
 use primtrack::primitives::PrimitiveSet;
 use primtrack::tracker::{TrackFrame, Tracker};
 use primtrack::video;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -159,14 +155,6 @@ fn read_truth(path: &Path, names: &[String]) -> anyhow::Result<Vec<Option<usize>
         .collect())
 }
 
-struct Outputs {
-    frames: primtrack::fsio::AtomicFile,
-    frames_path: PathBuf,
-    motion: BvhStreamWriter,
-    overlays: Option<PathBuf>,
-    last_pose: Vec<f64>,
-}
-
 fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let mut inputs: Vec<&Path> = vec![a.primitives.as_path()];
     inputs.extend(a.silhouettes.as_deref());
@@ -214,31 +202,13 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
 
     let staged = primtrack::fsio::AtomicDir::create(&a.out, "track", a.force)?;
     let dir = staged.path();
-    let frames_path = dir.join("frames.jsonl");
-    let overlays = if a.overlay {
-        let d = dir.join("overlays");
-        std::fs::create_dir_all(&d).with_context(|| d.display().to_string())?;
-        Some(d)
-    } else {
-        None
-    };
-    // Online lines are spooled here; frames.jsonl gets them with the
-    // offline answer once the sequence has ended.
-    let spool_path = dir.join("frames.online.jsonl");
-    let mut out = Outputs {
-        frames: primtrack::fsio::AtomicFile::create(&spool_path)?,
-        frames_path,
-        motion: BvhStreamWriter::create(&dir.join("motion.bvh"), &skeleton, 1.0 / fps)?,
-        overlays,
-        last_pose: Vec::new(),
-    };
+    let mut out = TrackWriter::create(dir, &tracker, fps, a.overlay)?;
     let bar = ProgressBar::new(input.len_hint().unwrap_or(0) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = Instant::now();
-    let mut probabilities: Vec<Vec<f64>> = Vec::new();
     let mut summary = Summary::new(names.len());
     let result = (|| -> anyhow::Result<()> {
         let mut index = 0;
@@ -252,13 +222,8 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
             let t = tracker
                 .process(Some(&mask))
                 .with_context(|| format!("frame {index}"))?;
-            write_frame(&mut out, &tracker, &names, &t, &mask)?;
+            out.write(&tracker, &t, &mask)?;
             summary.add(&t);
-            probabilities.push(if t.person {
-                t.activity.probabilities.clone()
-            } else {
-                Vec::new()
-            });
             bar.inc(1);
             index += 1;
         }
@@ -266,31 +231,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     })();
     bar.finish_and_clear();
     result?;
-    let Outputs {
-        mut frames,
-        frames_path,
-        motion,
-        ..
-    } = out;
-    frames
-        .flush()
-        .with_context(|| frames_path.display().to_string())?;
-    jsonl::write_with_offline(
-        frames.path_in_progress(),
-        &frames_path,
-        &names,
-        &tracker.offline(),
-    )?;
-    drop(frames);
-    motion.finish()?;
-    #[cfg(feature = "plot")]
-    primtrack::output::activity_plot::plot_activity(
-        &dir.join("activity.png"),
-        &names,
-        &probabilities,
-        truth.as_deref(),
-        fps,
-    )?;
+    out.finish(&tracker.offline(), truth.as_deref())?;
     let run = RunRecord {
         a,
         camera: tracker.camera(),
@@ -305,38 +246,6 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let secs = start.elapsed().as_secs_f64();
     summary.print(&names, secs, truth.as_deref());
     eprintln!("wrote {}", a.out.display());
-    Ok(())
-}
-
-fn write_frame(
-    out: &mut Outputs,
-    tracker: &Tracker,
-    names: &[String],
-    t: &TrackFrame,
-    observed: &Mask,
-) -> anyhow::Result<()> {
-    let joint_names: Vec<String> = tracker
-        .skeleton()
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
-    let line = jsonl::track_frame_line(t, names, &joint_names);
-    writeln!(out.frames, "{line}")
-        .and_then(|_| out.frames.flush())
-        .with_context(|| out.frames_path.display().to_string())?;
-    // motion.bvh needs a pose every frame: a frame with nobody repeats the
-    // last pose (the rest pose before the first).
-    if t.person {
-        out.last_pose = t.channels.clone();
-    } else if out.last_pose.is_empty() {
-        out.last_pose = primtrack::angles::AngleLayout::rest_frame(tracker.skeleton());
-    }
-    out.motion.push(&out.last_pose)?;
-    if let Some(dir) = &out.overlays {
-        let img = primtrack::output::overlay::track_overlay(tracker, t, observed)?;
-        img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
-    }
     Ok(())
 }
 

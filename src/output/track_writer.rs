@@ -1,0 +1,123 @@
+//! The tracker's output folder, written frame by frame: the one sink that
+//! `primtrack track`, the demo and batch runs write through.
+//!
+//! Each frame's line is spooled as soon as it is tracked and its pose goes
+//! to `motion.bvh`'s spool, so memory does not grow with the sequence (but
+//! for one row of probabilities per frame, for the plot). [`TrackWriter::finish`]
+//! then writes `frames.jsonl` with the offline answer added, `motion.bvh`
+//! and (feature `plot`) `activity.png`. Write into an
+//! [`crate::fsio::AtomicDir`] to have the folder whole or absent.
+
+use super::jsonl;
+use crate::activity::phase::Posterior;
+use crate::bvh::BvhStreamWriter;
+use crate::error::{Error, Result};
+use crate::fsio::TempFile;
+use crate::imgproc::Mask;
+use crate::tracker::{TrackFrame, Tracker};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Files written into the folder.
+pub const FRAMES_FILE: &str = "frames.jsonl";
+/// The tracked motion.
+pub const MOTION_FILE: &str = "motion.bvh";
+/// The activity plot.
+pub const ACTIVITY_PLOT: &str = "activity.png";
+/// The overlays' folder.
+pub const OVERLAYS_DIR: &str = "overlays";
+
+/// Writes one tracked sequence into a folder.
+pub struct TrackWriter {
+    frames_path: PathBuf,
+    spool: TempFile,
+    motion: BvhStreamWriter,
+    overlays: Option<PathBuf>,
+    names: Vec<String>,
+    joint_names: Vec<String>,
+    last_pose: Vec<f64>,
+    probabilities: Vec<Vec<f64>>,
+    fps: f64,
+    dir: PathBuf,
+}
+
+impl TrackWriter {
+    /// Starts writing into the existing folder `dir` what `tracker` tracks
+    /// at `fps` frames per second; with `overlays`, one overlay PNG per
+    /// frame goes into `dir/overlays/`.
+    pub fn create(dir: &Path, tracker: &Tracker, fps: f64, overlays: bool) -> Result<TrackWriter> {
+        let frames_path = dir.join(FRAMES_FILE);
+        let overlays = if overlays {
+            let d = dir.join(OVERLAYS_DIR);
+            std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+            Some(d)
+        } else {
+            None
+        };
+        let skeleton = tracker.skeleton();
+        Ok(TrackWriter {
+            spool: TempFile::create(&frames_path, "online")?,
+            motion: BvhStreamWriter::create(&dir.join(MOTION_FILE), skeleton, 1.0 / fps)?,
+            frames_path,
+            overlays,
+            names: tracker.activities().to_vec(),
+            joint_names: skeleton.joints.iter().map(|j| j.name.clone()).collect(),
+            last_pose: Vec::new(),
+            probabilities: Vec::new(),
+            fps,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// Writes one frame: its line, its pose (a frame with nobody repeats
+    /// the last pose, the rest pose before the first, since `motion.bvh`
+    /// needs one every frame) and, if asked for, its overlay over
+    /// `observed`.
+    pub fn write(&mut self, tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Result<()> {
+        let line = jsonl::track_frame_line(t, &self.names, &self.joint_names);
+        writeln!(self.spool, "{line}").map_err(|e| Error::io(&self.frames_path, e))?;
+        if t.person {
+            self.last_pose.clone_from(&t.channels);
+        } else if self.last_pose.is_empty() {
+            self.last_pose = crate::angles::AngleLayout::rest_frame(tracker.skeleton());
+        }
+        self.motion.push(&self.last_pose)?;
+        if let Some(dir) = &self.overlays {
+            let img = super::overlay::track_overlay(tracker, t, observed)?;
+            img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
+        }
+        self.probabilities.push(if t.person {
+            t.activity.probabilities.clone()
+        } else {
+            Vec::new()
+        });
+        Ok(())
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.probabilities.len()
+    }
+
+    /// Completes the folder: `frames.jsonl` with the offline answer
+    /// (`Tracker::offline` once the sequence has ended), `motion.bvh` and
+    /// the plot, with `truth` (activity index per frame) drawn as a band.
+    pub fn finish(mut self, offline: &[Posterior], truth: Option<&[Option<usize>]>) -> Result<()> {
+        self.spool
+            .finish_writing()
+            .map_err(|e| Error::io(&self.frames_path, e))?;
+        jsonl::write_with_offline(self.spool.path(), &self.frames_path, &self.names, offline)?;
+        self.motion.finish()?;
+        #[cfg(feature = "plot")]
+        super::activity_plot::plot_activity(
+            &self.dir.join(ACTIVITY_PLOT),
+            &self.names,
+            &self.probabilities,
+            truth,
+            self.fps,
+        )?;
+        #[cfg(not(feature = "plot"))]
+        let _ = (truth, &self.dir, self.fps);
+        Ok(())
+    }
+}
