@@ -203,6 +203,7 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
         },
         ..Default::default()
     };
+    let scored = crate::eval::metrics::JointSet::of(sk)?;
     let mut tracker = Tracker::new(set, body.clone(), camera, tracker_cfg)?;
     let names = tracker.activities().to_vec();
 
@@ -213,7 +214,6 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
     let mut mask = Mask::new(cfg.size.0, cfg.size.1);
     let mut gif_frames: Vec<RgbFrame> = Vec::new();
     let mut outcomes = Vec::with_capacity(seq.frames.len());
-    let mut probabilities = Vec::with_capacity(seq.frames.len());
     let mut track_seconds = 0.0;
     for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
         forward_kinematics_into(sk, frame, &mut pose);
@@ -230,12 +230,13 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
         if i % cfg.gif_every == 0 {
             gif_frames.push(crate::output::overlay::track_overlay(&tracker, &t, &mask)?);
         }
-        probabilities.push(if t.person {
-            t.activity.probabilities.clone()
-        } else {
-            Vec::new()
-        });
-        outcomes.push(FrameOutcome::new(&t, &names, activity, &pose.positions));
+        outcomes.push(FrameOutcome::new(
+            &t,
+            &names,
+            activity,
+            &pose.positions,
+            &scored,
+        ));
     }
     truth_file.commit()?;
     let offline = tracker.offline();

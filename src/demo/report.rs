@@ -3,6 +3,7 @@
 
 use super::{DemoConfig, REPORT_KIND};
 use crate::error::{Error, Result};
+use crate::eval::metrics::JointSet;
 use crate::parametric::FRAME_RATE;
 use crate::tracker::TrackFrame;
 use glam::DVec3;
@@ -24,14 +25,22 @@ pub struct FrameOutcome {
     pub method_a: Option<String>,
     /// Method (b)'s activity (name), if any.
     pub method_b: Option<String>,
-    /// Mean root-relative joint position error (skeleton units: cm);
-    /// `None` when the tracker saw nobody.
+    /// Mean joint position error relative to the hips
+    /// ([`JointSet::root_relative`], as `eval` measures it; skeleton units:
+    /// cm); `None` when the tracker saw nobody.
     pub joint_error: Option<f64>,
 }
 
 impl FrameOutcome {
-    /// Scores `t` against the true activity and joint positions.
-    pub fn new(t: &TrackFrame, names: &[String], truth: &str, joints: &[DVec3]) -> Self {
+    /// Scores `t` against the true activity and joint positions, the
+    /// joints measured as `scored` says.
+    pub fn new(
+        t: &TrackFrame,
+        names: &[String],
+        truth: &str,
+        joints: &[DVec3],
+        scored: &JointSet,
+    ) -> Self {
         let name = |k: Option<usize>| k.and_then(|k| names.get(k).cloned());
         FrameOutcome {
             truth: truth.to_string(),
@@ -39,24 +48,9 @@ impl FrameOutcome {
             offline: None,
             method_a: name(t.activity.likelihood_activity),
             method_b: name(t.activity.progress_activity),
-            joint_error: t.person.then(|| root_relative_error(joints, &t.joints)),
+            joint_error: t.person.then(|| scored.root_relative(joints, &t.joints)),
         }
     }
-}
-
-/// Mean over joints of |(truth_j - truth_root) - (est_j - est_root)|, the
-/// root being joint 0.
-pub fn root_relative_error(truth: &[DVec3], estimate: &[DVec3]) -> f64 {
-    let (Some(&r0), Some(&r1)) = (truth.first(), estimate.first()) else {
-        return f64::NAN;
-    };
-    let n = truth.len().min(estimate.len());
-    let sum: f64 = truth
-        .iter()
-        .zip(estimate)
-        .map(|(a, b)| ((*a - r0) - (*b - r1)).length())
-        .sum();
-    sum / n as f64
 }
 
 /// Per-frame accuracy of one recognition method.
@@ -365,16 +359,5 @@ mod tests {
         let err = (2.0 * skip as f64 + 4.0 * (skip + 10) as f64) / n;
         assert!((r.joint_error_cm - err).abs() < 1e-12);
         assert_eq!(r.frames_per_s, n / 2.0);
-    }
-
-    #[test]
-    fn root_relative_error_ignores_a_shift_of_the_whole_body() {
-        let truth = [DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0), DVec3::X];
-        let shift = DVec3::new(5.0, -3.0, 2.0);
-        let moved: Vec<DVec3> = truth.iter().map(|p| *p + shift).collect();
-        assert_eq!(root_relative_error(&truth, &moved), 0.0);
-        let mut bent = moved.clone();
-        bent[1] += DVec3::new(3.0, 0.0, 0.0);
-        assert!((root_relative_error(&truth, &bent) - 1.0).abs() < 1e-12);
     }
 }
