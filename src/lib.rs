@@ -1,7 +1,48 @@
-//! # primtrack
+#![doc = include_str!("../README.md")]
+//!
+//! # The library
 //!
 //! Tracks a person's 3-D pose from a single camera and recognizes their
 //! activity, with motion primitives learned from motion capture.
+//!
+//! Learn primitives, render a take the primitives never saw, track it and
+//! print the activity:
+//!
+//! ```
+//! use primtrack::parametric::{self, Activity};
+//! use primtrack::{BodyModel, Mask, PrimitiveSet, Tracker, TrackerConfig};
+//!
+//! let activities = [Activity::WaveLeftHand, Activity::RaiseArms];
+//! let takes = parametric::learning_takes(&activities, 2, 3.0, 7)?;
+//! let set: PrimitiveSet = primtrack::primitives::learn_set(&takes, &Default::default())?;
+//!
+//! let skeleton = set.skeleton().expect("a learned set has a skeleton").clone();
+//! let body = BodyModel::new(&skeleton);
+//! let camera = primtrack::tracker::preset_camera(
+//!     &set,
+//!     &body,
+//!     primtrack::camera::Preset::Front,
+//!     (160, 120),
+//! )?;
+//! let mut config = TrackerConfig::default();
+//! config.filter.particles = 30;
+//! let mut tracker = Tracker::new(set, body.clone(), camera.clone(), config)?;
+//!
+//! // A new take of raise-arms, as a camera would see it.
+//! let test = parametric::take(Activity::RaiseArms, 99, 1.5, 7)?;
+//! let mut renderer = primtrack::render::Renderer::new();
+//! let mut mask = Mask::new(160, 120);
+//! let mut last = None;
+//! for frame in test.motion.frames() {
+//!     let pose = primtrack::kinematics::forward_kinematics(&skeleton, frame);
+//!     renderer.render_into(&body, &pose, &camera, &mut mask)?;
+//!     let t = tracker.process(Some(&mask))?;
+//!     last = t.activity.activity.map(|k| tracker.activities()[k].clone());
+//! }
+//! println!("activity: {last:?}");
+//! assert_eq!(last.as_deref(), Some("raise-arms"));
+//! # Ok::<(), primtrack::Error>(())
+//! ```
 //!
 //! ## How data flows
 //!
@@ -65,4 +106,10 @@ pub mod synth;
 pub mod tracker;
 pub mod video;
 
+pub use body::BodyModel;
+pub use camera::Camera;
 pub use error::{Error, Result};
+pub use extract::SilhouetteSource;
+pub use imgproc::Mask;
+pub use primitives::PrimitiveSet;
+pub use tracker::{Tracker, TrackerConfig};
