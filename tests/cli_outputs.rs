@@ -71,9 +71,29 @@ fn an_existing_output_is_replaced_only_with_force_and_never_a_users_file() {
 
     // --force replaces folders primtrack wrote, never a file.
     std::fs::write(d.join("file"), "mine").unwrap();
+    ok(&primtrack(
+        &[
+            "synth",
+            "raise-arms_0.bvh",
+            "--size",
+            "80x60",
+            "--out",
+            "seq",
+        ],
+        d,
+    ));
     for cmd in [
         vec!["learn", "--out", "file", "--force", "raise-arms_0.bvh"],
         vec!["synth", "raise-arms_0.bvh", "--out", "file", "--force"],
+        vec![
+            "silhouette",
+            "--frames",
+            "seq/silhouettes",
+            "--out",
+            "file",
+            "--force",
+        ],
+        vec!["demo", "--quick", "--out", "file", "--force"],
     ] {
         let o = primtrack(&cmd, d);
         assert!(!o.status.success(), "{cmd:?}");
