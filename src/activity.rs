@@ -38,7 +38,7 @@ pub mod phase;
 
 use std::collections::VecDeque;
 
-use crate::particle::resample::log_sum_exp;
+use crate::math::log_sum_exp;
 use crate::{Error, Result};
 
 /// What to do with the recognizers' memory on a frame with no person.

@@ -180,6 +180,23 @@ pub fn wrap_angle(angle: f64) -> f64 {
     if w <= -PI { w + TAU } else { w }
 }
 
+/// `ln(sum(exp(x)))`, computed without overflow.
+///
+/// Returns `-inf` for an empty slice or when every entry is `-inf`, and
+/// `+inf` when any entry is `+inf`. NaN entries propagate.
+pub fn log_sum_exp(xs: &[f64]) -> f64 {
+    let m = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if m.is_infinite() {
+        // f64::max skips NaN, so look for one explicitly.
+        return if xs.iter().any(|x| x.is_nan()) {
+            f64::NAN
+        } else {
+            m
+        };
+    }
+    m + xs.iter().map(|&x| (x - m).exp()).sum::<f64>().ln()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

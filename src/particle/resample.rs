@@ -3,7 +3,7 @@
 //! Weights live in log space (`f64`) while a filter runs, because likelihoods
 //! of rendered silhouettes span many orders of magnitude. [`normalize_into`]
 //! turns log-weights into linear weights that sum to 1 (via
-//! [`log_sum_exp`]); the resamplers then draw indices from linear weights.
+//! [`crate::math::log_sum_exp`]); the resamplers then draw indices from linear weights.
 //! Every function writes into caller buffers, so a filter that keeps its
 //! buffers resamples without allocating.
 
@@ -19,23 +19,6 @@ pub enum Resampling {
     /// One uniform offset and `N` evenly spaced pointers: index `i` is chosen
     /// `floor(N w_i)` or `ceil(N w_i)` times, which lowers resampling noise.
     Systematic,
-}
-
-/// `ln(sum(exp(x)))`, computed without overflow.
-///
-/// Returns `-inf` for an empty slice or when every entry is `-inf`, and
-/// `+inf` when any entry is `+inf`. NaN entries propagate.
-pub fn log_sum_exp(xs: &[f64]) -> f64 {
-    let m = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if m.is_infinite() {
-        // f64::max skips NaN, so look for one explicitly.
-        return if xs.iter().any(|x| x.is_nan()) {
-            f64::NAN
-        } else {
-            m
-        };
-    }
-    m + xs.iter().map(|&x| (x - m).exp()).sum::<f64>().ln()
 }
 
 /// Linear weights summing to 1 from log-weights, written into `weights`.
@@ -198,6 +181,7 @@ pub fn resample<R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::log_sum_exp;
     use crate::rng::stream;
     use proptest::prelude::*;
 
