@@ -16,18 +16,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn outline_distance_does_not_depend_on_the_image_size_and_likelihood_does() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let mut learn = vec!["learn".to_string(), "--out".into(), "prims".into()];
-    for t in 0..3 {
-        let name = format!("raise-arms_{t}.bvh");
-        primtrack::bvh::write(
-            &take(Activity::RaiseArms, t, 3.0, 2).unwrap(),
-            d.join(&name),
-        )
-        .unwrap();
-        learn.push(name);
-    }
-    let learn: Vec<&str> = learn.iter().map(String::as_str).collect();
-    ok(&primtrack(&learn, d));
+    common::learn_parametric(d, &[Activity::RaiseArms], 3, 3.0, 2, "prims");
     primtrack::bvh::write(
         &take(Activity::RaiseArms, 40, 2.0, 2).unwrap(),
         d.join("test.bvh"),

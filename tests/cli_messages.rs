@@ -1,25 +1,14 @@
 //! Error messages as a user meets them: each names the file or option at
 //! fault and says what is allowed, without internal spellings.
 
-use primtrack::parametric::{Activity, take};
+use primtrack::parametric::Activity;
 use std::path::Path;
 mod common;
 
 use common::{ok, primtrack, stderr};
 
 fn learned(dir: &Path) {
-    let mut args = vec!["learn".to_string(), "--out".into(), "prims".into()];
-    for t in 0..2 {
-        let name = format!("raise-arms_{t}.bvh");
-        primtrack::bvh::write(
-            &take(Activity::RaiseArms, t, 2.0, 1).unwrap(),
-            dir.join(&name),
-        )
-        .unwrap();
-        args.push(name);
-    }
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    ok(&primtrack(&args, dir));
+    common::learn_parametric(dir, &[Activity::RaiseArms], 2, 2.0, 1, "prims");
     ok(&primtrack(
         &[
             "synth",

@@ -8,30 +8,18 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 mod common;
 
-use common::{ok, primtrack, stderr};
+use common::{names, ok, primtrack, stderr};
 
 /// Writes two takes of two activities and learns `prims` from them.
 fn learned(dir: &Path) {
-    let mut args = vec!["learn".to_string(), "--out".into(), "prims".into()];
-    for a in [Activity::WaveLeftHand, Activity::RaiseArms] {
-        for t in 0..2 {
-            let name = format!("{}_{t}.bvh", a.name());
-            primtrack::bvh::write(&take(a, t, 3.0, 1).unwrap(), dir.join(&name)).unwrap();
-            args.push(name);
-        }
-    }
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    ok(&primtrack(&args, dir));
-}
-
-/// Names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
+    common::learn_parametric(
+        dir,
+        &[Activity::WaveLeftHand, Activity::RaiseArms],
+        2,
+        3.0,
+        1,
+        "prims",
+    );
 }
 
 /// No temporaries of ours anywhere in `dir`.

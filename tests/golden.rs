@@ -105,16 +105,14 @@ fn bvh(text: &str) -> Value {
 }
 
 fn setup(d: &Path) {
-    let mut learn = vec!["learn".to_string(), "--out".into(), "prims".into()];
-    for a in [Activity::WaveLeftHand, Activity::RaiseArms] {
-        for t in 0..2 {
-            let name = format!("{}_{t}.bvh", a.name());
-            primtrack::bvh::write(&take(a, t, 3.0, 11).unwrap(), d.join(&name)).unwrap();
-            learn.push(name);
-        }
-    }
-    let learn: Vec<&str> = learn.iter().map(String::as_str).collect();
-    ok(&primtrack(&learn, d));
+    common::learn_parametric(
+        d,
+        &[Activity::WaveLeftHand, Activity::RaiseArms],
+        2,
+        3.0,
+        11,
+        "prims",
+    );
     primtrack::bvh::write(
         &take(Activity::RaiseArms, 30, 2.0, 11).unwrap(),
         d.join("raise-arms_test.bvh"),

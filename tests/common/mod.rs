@@ -129,3 +129,37 @@ pub fn learn_bandai(
     }
     primtrack::primitives::learn_set(&all, &primtrack::primitives::LearnConfig::default()).unwrap()
 }
+
+/// Writes `takes` takes of each activity (`{activity}_{t}.bvh`, `seconds`
+/// long, style seed `seed`) into `dir` and learns the set `dir/out` from
+/// them with the real binary.
+pub fn learn_parametric(
+    dir: &std::path::Path,
+    activities: &[primtrack::parametric::Activity],
+    takes: u64,
+    seconds: f64,
+    seed: u64,
+    out: &str,
+) {
+    let mut args = vec!["learn".to_string(), "--out".into(), out.into()];
+    for &a in activities {
+        for t in 0..takes {
+            let name = format!("{}_{t}.bvh", a.name());
+            let take = primtrack::parametric::take(a, t, seconds, seed).unwrap();
+            primtrack::bvh::write(&take, dir.join(&name)).unwrap();
+            args.push(name);
+        }
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    ok(&primtrack(&args, dir));
+}
+
+/// Names of the entries of `dir`, sorted.
+pub fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
