@@ -206,7 +206,127 @@ fn missing_frame_time() {
     let t = GOOD.replacen("Frame Time: 0.04\n", "", 1);
     assert_err(&t, 18, "expected 'Frame'");
     let t = GOOD.replacen("Frame Time: 0.04", "Frame Time: -1", 1);
+    assert_err(&t, 18, "frame time '-1' s is outside");
+    let t = GOOD.replacen("Frame Time: 0.04", "Frame Time: fast", 1);
     assert_err(&t, 18, "expected a frame time");
+}
+
+/// Issue 16: a `Frame Time` of 1e-20 later made `learn` index out of
+/// bounds; zero, negative and absurd frame times are refused where they are.
+#[test]
+fn frame_time_out_of_range_issue_16() {
+    for bad in ["1e-20", "0", "0.0", "-0.04", "1e-7", "1e9"] {
+        let t = GOOD.replacen("Frame Time: 0.04", &format!("Frame Time: {bad}"), 1);
+        assert_err(&t, 18, "frame time");
+    }
+    for good in ["1e-6", "0.0333333", "86400"] {
+        let t = GOOD.replacen("Frame Time: 0.04", &format!("Frame Time: {good}"), 1);
+        let b = bvh::parse(t.as_bytes(), "t.bvh").unwrap();
+        assert_eq!(b.motion.frame_time, good.parse::<f64>().unwrap());
+    }
+}
+
+/// Issue 16: finite but absurd values (1e200 positions) used to fail much
+/// later as "camera look_at equals its position"; they are refused with the
+/// line and column of the value.
+#[test]
+fn absurd_values_are_refused_where_they_are_issue_16() {
+    let t = GOOD.replacen("0.5 91 0", "0.5 1e200 0", 1);
+    let e = bvh::parse(t.as_bytes(), "t.bvh").unwrap_err();
+    let Error::BvhParse {
+        line,
+        column,
+        message,
+        ..
+    } = e
+    else {
+        panic!("unexpected error kind: {e}");
+    };
+    assert_eq!((line, column), (20, 5));
+    assert!(
+        message.contains("1e200") && message.contains("frame 1, channel 1"),
+        "{message}"
+    );
+    let t = GOOD.replacen("OFFSET 0 10 0", "OFFSET 0 -2e7 0", 1);
+    assert_err(&t, 8, "OFFSET y value '-2e7'");
+    // At the bound: accepted, and written back within it (the degrees ->
+    // radians -> degrees round trip of 1e7 gives 10000000.000000002).
+    let t = GOOD.replacen(
+        "0.5 91 0 11",
+        &format!("{} 91 0 {}", -bvh::MAX_ABS_VALUE, bvh::MAX_ABS_VALUE),
+        1,
+    );
+    let b = bvh::parse(t.as_bytes(), "t.bvh").unwrap();
+    let back = bvh::parse(bvh::to_string(&b).as_bytes(), "w").unwrap();
+    assert_eq!(back.motion.frame(1)[0], -bvh::MAX_ABS_VALUE);
+    assert!((back.motion.frame(1)[3].to_degrees() - bvh::MAX_ABS_VALUE).abs() < 1e-6);
+}
+
+/// A chain of `depth` joints, one rotation channel each, one frame.
+fn chain(depth: usize) -> String {
+    let mut t = String::from("HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 1 Zrotation\n");
+    for i in 1..depth {
+        t.push_str(&format!(
+            "JOINT j{i}\n{{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n"
+        ));
+    }
+    t.push_str("End Site\n{\nOFFSET 0 1 0\n}\n");
+    t.push_str(&"}\n".repeat(depth));
+    t.push_str(&format!(
+        "MOTION\nFrames: 1\nFrame Time: 0.04\n{}\n",
+        vec!["1"; depth].join(" ")
+    ));
+    t
+}
+
+/// Runs `f` on a thread with a 2 MB stack, as a program's worker threads
+/// have: a recursion that fits only the 8 MB main thread fails here.
+fn on_small_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new()
+        .stack_size(2 << 20)
+        .spawn(f)
+        .unwrap()
+        .join()
+        .unwrap();
+}
+
+/// Issue 16: 12 000 nested JOINTs overflowed the stack (SIGABRT). Nesting
+/// past the documented maximum is an error naming the line; at the maximum,
+/// parsing, writing, forward kinematics and the body model all fit a 2 MB
+/// stack.
+#[test]
+fn deep_nesting_is_refused_past_the_maximum_issue_16() {
+    on_small_stack(|| {
+        let deepest = chain(bvh::MAX_JOINT_DEPTH);
+        let b = bvh::parse(deepest.as_bytes(), "deep.bvh").unwrap();
+        assert_eq!(b.skeleton.joints.len(), bvh::MAX_JOINT_DEPTH);
+        let back = bvh::parse(bvh::to_string(&b).as_bytes(), "w").unwrap();
+        assert_eq!(back, b);
+        let pose = primtrack::kinematics::forward_kinematics(&b.skeleton, b.motion.frame(0));
+        assert_eq!(pose.positions.len(), bvh::MAX_JOINT_DEPTH);
+        assert!(pose.positions.iter().all(|p| p.is_finite()));
+        let body = primtrack::body::BodyModel::new(&b.skeleton);
+        assert!(!body.bones.is_empty());
+        // One level more: refused at the JOINT that goes too deep (joint i
+        // opens on line 2 + 4 i).
+        let past = chain(bvh::MAX_JOINT_DEPTH + 1);
+        assert_err(
+            &past,
+            2 + 4 * bvh::MAX_JOINT_DEPTH,
+            "nested deeper than 256",
+        );
+        let (line, m) = err(&chain(13_000));
+        assert!(m.contains("nested deeper"), "{m}");
+        assert_eq!(line, 2 + 4 * bvh::MAX_JOINT_DEPTH);
+    });
+}
+
+/// A name the writer would put back as `JOINT Chest {` reads back as
+/// another joint: refused (found by `fuzz/fuzz_targets/bvh_parse.rs`).
+#[test]
+fn joint_name_ending_in_a_brace() {
+    let t = GOOD.replacen("JOINT Chest\n\t{", "JOINT Chest {{", 1);
+    assert_err(&t, 6, "ends with '{'");
 }
 
 #[test]
@@ -283,7 +403,8 @@ proptest! {
     }
 
     #[test]
-    fn written_files_read_back(values in proptest::collection::vec(-1e6f64..1e6, 18)) {
+    // Within the parser's bound: 1e5 radians is 5.7e6 degrees.
+    fn written_files_read_back(values in proptest::collection::vec(-1e5f64..1e5, 18)) {
         let mut b = bvh::parse(GOOD.as_bytes(), "t.bvh").unwrap();
         b.motion.values.copy_from_slice(&values);
         let back = bvh::parse(bvh::to_string(&b).as_bytes(), "w").unwrap();

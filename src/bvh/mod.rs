@@ -12,7 +12,7 @@
 mod parse;
 mod write;
 
-pub use parse::{parse, read};
+pub use parse::{MAX_ABS_VALUE, MAX_FRAME_TIME_S, MAX_JOINT_DEPTH, MIN_FRAME_TIME_S, parse, read};
 pub use write::{BvhStreamWriter, to_string, write};
 
 use glam::DVec3;
@@ -76,6 +76,25 @@ impl Channel {
             Channel::Yposition | Channel::Yrotation => 1,
             Channel::Zposition | Channel::Zrotation => 2,
         }
+    }
+}
+
+/// Why `name` cannot be a joint name, if it cannot: the writer puts a name
+/// on its own line after `JOINT`, and the parser must read back the same
+/// name (it takes the rest of the line, trimmed, less a trailing `{`).
+pub(crate) fn joint_name_fault(name: &[u8]) -> Option<&'static str> {
+    if name.is_empty() {
+        Some("empty")
+    } else if name.iter().any(|&b| b == b'\n' || b == b'\r') {
+        Some("holds a line break")
+    } else if name.first().is_some_and(|&b| b == b' ' || b == b'\t')
+        || name.last().is_some_and(u8::is_ascii_whitespace)
+    {
+        Some("starts or ends with a space")
+    } else if name.ends_with(b"{") {
+        Some("ends with '{', which would read back as the joint's opening brace")
+    } else {
+        None
     }
 }
 

@@ -1,13 +1,43 @@
 //! BVH text to [`Bvh`]: a hand-written lexer over bytes, so errors can name the
 //! line and column and the MOTION block parses at memory speed.
+//!
+//! Besides the grammar, the parser refuses input that would parse but break
+//! what comes after it, each with the line and column at fault:
+//! - joints nested deeper than [`MAX_JOINT_DEPTH`] (the hierarchy is parsed,
+//!   and written back, by recursion: a crafted file nesting thousands of
+//!   joints would overflow the stack);
+//! - a `Frame Time` outside [`MIN_FRAME_TIME_S`]..=[`MAX_FRAME_TIME_S`]
+//!   (zero, negative, or absurd rates that later code divides by);
+//! - an `OFFSET` or MOTION value whose magnitude exceeds [`MAX_ABS_VALUE`]
+//!   (finite but absurd numbers lose all precision in the camera and
+//!   renderer, and then fail far from their cause).
 
 use super::{Bvh, Channel, Joint, Motion, Skeleton};
 use crate::error::{Error, Result};
 use glam::DVec3;
+use std::collections::HashSet;
 use std::path::Path;
 
 /// Largest channel count a joint may declare (3 positions + 3 rotations).
 const MAX_CHANNELS_PER_JOINT: usize = 6;
+
+/// Deepest joint nesting accepted (the root is depth 1). Real rigs nest about
+/// 10 deep (CMU's deepest chain, root to finger tip, has 9 joints); 256 leaves
+/// room for any hand or tail rig while each level costs the parser and the
+/// writer well under a kilobyte of stack, so the limit fits a 2 MB thread.
+pub const MAX_JOINT_DEPTH: usize = 256;
+
+/// Shortest accepted `Frame Time` (seconds): a million frames a second.
+pub const MIN_FRAME_TIME_S: f64 = 1e-6;
+
+/// Longest accepted `Frame Time` (seconds): one frame a day.
+pub const MAX_FRAME_TIME_S: f64 = 86_400.0;
+
+/// Largest magnitude accepted for an `OFFSET` or MOTION value, in file units
+/// (cm or inches for positions, degrees for rotations): 100 km in cm, or
+/// about 28 000 turns. Beyond it positions lose the precision the camera
+/// and renderer need.
+pub const MAX_ABS_VALUE: f64 = 1e7;
 
 /// Reads and parses a BVH file.
 pub fn read(path: impl AsRef<Path>) -> Result<Bvh> {
@@ -17,10 +47,16 @@ pub fn read(path: impl AsRef<Path>) -> Result<Bvh> {
 }
 
 /// Parses BVH text. `source_name` (a path or `<input>`) appears in errors.
+///
+/// Besides syntax errors, refuses (naming line and column) joints nested
+/// deeper than [`MAX_JOINT_DEPTH`], a `Frame Time` outside
+/// [`MIN_FRAME_TIME_S`]..=[`MAX_FRAME_TIME_S`], and `OFFSET` or MOTION
+/// values beyond +-[`MAX_ABS_VALUE`].
 pub fn parse(bytes: &[u8], source_name: &str) -> Result<Bvh> {
     let mut p = Parser {
         lex: Lexer::new(bytes),
         source_name,
+        names: HashSet::new(),
     };
     p.bvh()
 }
@@ -120,6 +156,9 @@ impl<'a> Lexer<'a> {
 struct Parser<'a, 'n> {
     lex: Lexer<'a>,
     source_name: &'n str,
+    /// Joint names seen so far: a scan of the joint list per joint would make
+    /// a file of many joints quadratic.
+    names: HashSet<String>,
 }
 
 fn show(text: &[u8]) -> String {
@@ -171,8 +210,16 @@ impl<'a> Parser<'a, '_> {
 
     fn number(&mut self, what: &str) -> Result<f64> {
         let t = self.next_or_eof(what)?;
-        parse_f64(t.text)
-            .ok_or_else(|| self.error_token(t, format!("expected {what}, found {}", show(t.text))))
+        let v = parse_f64(t.text).ok_or_else(|| {
+            self.error_token(t, format!("expected {what}, found {}", show(t.text)))
+        })?;
+        if v.abs() > MAX_ABS_VALUE {
+            return Err(self.error_token(
+                t,
+                format!("{what} {} is beyond +-{MAX_ABS_VALUE:e}", show(t.text)),
+            ));
+        }
+        Ok(v)
     }
 
     fn vec3(&mut self) -> Result<DVec3> {
@@ -194,7 +241,7 @@ impl<'a> Parser<'a, '_> {
         }
         let mut joints = Vec::new();
         let mut channel_count = 0;
-        self.joint(None, &mut joints, &mut channel_count)?;
+        self.joint(None, 1, &mut joints, &mut channel_count)?;
         let t = self.next_or_eof("'MOTION'")?;
         if !t.text.eq_ignore_ascii_case(b"MOTION") {
             let hint = if t.text.eq_ignore_ascii_case(b"ROOT") {
@@ -217,6 +264,7 @@ impl<'a> Parser<'a, '_> {
     fn joint(
         &mut self,
         parent: Option<usize>,
+        depth: usize,
         joints: &mut Vec<Joint>,
         channel_count: &mut usize,
     ) -> Result<()> {
@@ -230,10 +278,13 @@ impl<'a> Parser<'a, '_> {
         if name.is_empty() {
             return Err(self.error_token(name_token, "expected a joint name"));
         }
+        if let Some(fault) = super::joint_name_fault(name) {
+            return Err(self.error_token(name_token, format!("joint name {}: {fault}", show(name))));
+        }
         let name = std::str::from_utf8(name)
             .map_err(|_| self.error_token(name_token, "joint name is not valid UTF-8"))?
             .to_string();
-        if joints.iter().any(|j: &Joint| j.name == name) {
+        if !self.names.insert(name.clone()) {
             return Err(self.error_token(name_token, format!("duplicate joint name '{name}'")));
         }
         if !brace_on_name_line {
@@ -262,7 +313,12 @@ impl<'a> Parser<'a, '_> {
                 *channel_count += channels.len();
                 joints[index].channels = channels;
             } else if t.text.eq_ignore_ascii_case(b"JOINT") {
-                self.joint(Some(index), joints, channel_count)?;
+                if depth >= MAX_JOINT_DEPTH {
+                    return Err(
+                        self.error_token(t, format!("joints nested deeper than {MAX_JOINT_DEPTH}"))
+                    );
+                }
+                self.joint(Some(index), depth + 1, joints, channel_count)?;
             } else if t.text.eq_ignore_ascii_case(b"End") {
                 self.expect_word("Site")?;
                 if joints[index].end_site.is_some() {
@@ -362,12 +418,21 @@ impl<'a> Parser<'a, '_> {
             }
         }
         let ft = self.next_or_eof("a frame time")?;
-        let frame_time = parse_f64(ft.text).filter(|v| *v >= 0.0).ok_or_else(|| {
+        let frame_time = parse_f64(ft.text).ok_or_else(|| {
             self.error_token(
                 ft,
                 format!("expected a frame time in seconds, found {}", show(ft.text)),
             )
         })?;
+        if !(MIN_FRAME_TIME_S..=MAX_FRAME_TIME_S).contains(&frame_time) {
+            return Err(self.error_token(
+                ft,
+                format!(
+                    "frame time {} s is outside {MIN_FRAME_TIME_S:e}..={MAX_FRAME_TIME_S} s",
+                    show(ft.text)
+                ),
+            ));
+        }
 
         let total = frames.checked_mul(num_channels).ok_or_else(|| {
             self.error_token(count_token, format!("frame count {frames} is too large"))
@@ -411,6 +476,15 @@ impl<'a> Parser<'a, '_> {
                         ),
                     )
                 })?;
+                if v.abs() > MAX_ABS_VALUE {
+                    return Err(self.error_token(
+                        t,
+                        format!(
+                            "value {} (frame {f}, channel {c}) is beyond +-{MAX_ABS_VALUE:e}",
+                            show(t.text)
+                        ),
+                    ));
+                }
                 values.push(v * s);
             }
         }

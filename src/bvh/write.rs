@@ -1,7 +1,7 @@
 //! [`Bvh`] to text. Values are printed in the shortest form that parses back
 //! to the same `f64`, so a written file reads back to the same values.
 
-use super::{Bvh, Skeleton};
+use super::{Bvh, MAX_ABS_VALUE, Skeleton};
 use crate::error::{Error, Result};
 use crate::fsio::AtomicFile;
 use std::fmt::Write as _;
@@ -51,12 +51,16 @@ pub fn push_motion_header(frames: usize, frame_time: f64, out: &mut String) {
 }
 
 /// Appends one frame's values as a line; `rotation` from [`rotation_flags`].
+///
+/// Values are kept within +-[`MAX_ABS_VALUE`], the parser's bound: a
+/// rotation read at the bound can come back from degrees to radians and
+/// back one rounding past it, and the file would not read back.
 pub fn push_frame(frame: &[f64], rotation: &[bool], out: &mut String) {
     for (i, (&v, &rot)) in frame.iter().zip(rotation).enumerate() {
         if i > 0 {
             out.push(' ');
         }
-        let v = if rot { v.to_degrees() } else { v };
+        let v = if rot { v.to_degrees() } else { v }.clamp(-MAX_ABS_VALUE, MAX_ABS_VALUE);
         // `{}` on f64 prints the shortest text that round-trips.
         let _ = write!(out, "{}", v + 0.0);
     }
