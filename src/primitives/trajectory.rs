@@ -356,7 +356,11 @@ pub fn cut(
                 .map(|i| (i * (frames - 1) / m, (i + 1) * (frames - 1) / m))
                 .collect()
         }
-        Segmentation::Auto => match period(signal, dim, frames, frame_rate) {
+        Segmentation::Auto => match frames
+            .checked_mul(dim)
+            .filter(|&n| n <= signal.len())
+            .and_then(|_| period(signal, dim, frames, frame_rate))
+        {
             None => vec![(0, frames - 1)],
             Some(p) => {
                 let speed: Vec<f64> = (0..frames - 1)
@@ -407,8 +411,10 @@ pub fn cut(
     }
 }
 
-/// The period (frames) that `auto` segmentation cuts at, if any.
+/// The period (frames) that `auto` segmentation cuts at, if any. Looks at
+/// no more frames than `signal` holds, whatever `frames` says.
 pub fn period(signal: &[f64], dim: usize, frames: usize, frame_rate: f64) -> Option<usize> {
+    let frames = frames.min(signal.len().checked_div(dim).unwrap_or(0));
     if dim == 0 || frames < 5 || !(frame_rate.is_finite() && frame_rate > 0.0) {
         return None;
     }
@@ -568,6 +574,28 @@ mod tests {
         let sig: Vec<f64> = (0..100).map(|t| (t as f64 * 0.3).sin()).collect();
         assert_eq!(period(&sig, 1, 100, 1e20), None);
         assert_eq!(cut(&sig, 1, 100, 1e20, Segmentation::Auto), vec![(0, 99)]);
+    }
+
+    /// Issue 16: a `Frame Time` of 1e-20 made `learn` index past the end of
+    /// the autocorrelation. No length, rate or frame count may panic.
+    #[test]
+    fn period_and_cut_never_index_out_of_bounds_issue_16() {
+        let sig: Vec<f64> = (0..60).map(|t| (t as f64 * 0.9).sin()).collect();
+        for frames in [0, 1, 4, 5, 6, 30, 59, 60, 61, 1000, usize::MAX] {
+            for dim in [0, 1, 2, 7, usize::MAX] {
+                for rate in [1e-20, 0.5, 3.0, 30.0, 1e6, 1e20, f64::MAX, f64::NAN, -1.0] {
+                    if let Some(p) = period(&sig, dim, frames, rate) {
+                        assert!(p >= 2 && p <= sig.len() / dim, "{frames} {dim} {rate}: {p}");
+                    }
+                    let cuts = cut(&sig, dim, frames.min(1000), rate, Segmentation::Auto);
+                    assert!(cuts.iter().all(|&(s, e)| s < e && e < frames.min(1000)));
+                }
+            }
+        }
+        // A `frames` that overstates the signal: the period (2 pi / 0.9, about
+        // 7 frames) is found in the rows the signal does hold.
+        assert_eq!(period(&sig, 1, 60, 3.0), Some(7));
+        assert_eq!(period(&sig, 1, 1000, 3.0), Some(7));
     }
 
     #[test]
