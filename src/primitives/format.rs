@@ -19,7 +19,7 @@
 
 use super::trajectory::Segmentation;
 use super::{Primitive, PrimitiveParts, PrimitiveSet, Provenance, check_activity_name};
-use crate::bvh::{Channel, Joint, Skeleton};
+use crate::bvh::{Channel, Joint, MAX_ABS_VALUE, MAX_JOINT_DEPTH, Skeleton};
 use crate::error::{Error, Result};
 use crate::math::Axis;
 use glam::DVec3;
@@ -110,10 +110,39 @@ fn skeleton_meta(s: &Skeleton) -> Vec<JointMeta> {
         .collect()
 }
 
+/// The skeleton of a set's metadata, held to what the BVH parser accepts
+/// (names that read back, unique, at most 6 distinct channels a joint, nesting at most
+/// [`MAX_JOINT_DEPTH`], offsets within [`MAX_ABS_VALUE`]): a set's skeleton
+/// is written out as BVH by `track`, and read back by the parser.
 fn skeleton_from_meta(joints: &[JointMeta], path: &Path) -> Result<Skeleton> {
     let mut out = Vec::with_capacity(joints.len());
     let mut first_channel = 0;
+    let mut depth: Vec<usize> = Vec::with_capacity(joints.len());
+    let mut names = std::collections::HashSet::new();
     for (i, j) in joints.iter().enumerate() {
+        if let Some(fault) = crate::bvh::joint_name_fault(j.name.as_bytes()) {
+            return Err(Error::format(
+                path,
+                format!("skeleton joint {i}: name {:?} {fault}", j.name),
+            ));
+        }
+        if !names.insert(j.name.as_str()) {
+            return Err(Error::format(
+                path,
+                format!("skeleton joint {i}: duplicate name {:?}", j.name),
+            ));
+        }
+        let values = j.offset.iter().chain(j.end_site.iter().flatten());
+        // `all(<=)` rather than `any(>)`: a NaN fails too.
+        if !values.into_iter().all(|v| v.abs() <= MAX_ABS_VALUE) {
+            return Err(Error::format(
+                path,
+                format!(
+                    "skeleton joint {}: an offset beyond +-{MAX_ABS_VALUE:e}",
+                    j.name
+                ),
+            ));
+        }
         if let Some(p) = j.parent
             && p >= i
         {
@@ -131,6 +160,17 @@ fn skeleton_from_meta(joints: &[JointMeta], path: &Path) -> Result<Skeleton> {
                 "skeleton: exactly the first joint is the root",
             ));
         }
+        let d = j.parent.map_or(1, |p| depth[p] + 1);
+        if d > MAX_JOINT_DEPTH {
+            return Err(Error::format(
+                path,
+                format!(
+                    "skeleton joint {}: nested deeper than {MAX_JOINT_DEPTH}",
+                    j.name
+                ),
+            ));
+        }
+        depth.push(d);
         let channels = j
             .channels
             .iter()
@@ -144,6 +184,20 @@ fn skeleton_from_meta(joints: &[JointMeta], path: &Path) -> Result<Skeleton> {
             })
             .collect::<Result<Vec<_>>>()?;
         let n = channels.len();
+        if n > 6
+            || channels
+                .iter()
+                .enumerate()
+                .any(|(k, c)| channels[..k].contains(c))
+        {
+            return Err(Error::format(
+                path,
+                format!(
+                    "skeleton joint {}: channels must be distinct, at most 6",
+                    j.name
+                ),
+            ));
+        }
         out.push(Joint {
             name: j.name.clone(),
             parent: j.parent,
@@ -181,13 +235,71 @@ fn write_f64_2(dir: &Path, name: &str, v: &[f64], cols: usize) -> Result<()> {
         .map_err(|e| npy_err(&path, e))
 }
 
-fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
-    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    Ok(std::io::BufReader::new(f))
+/// Deepest bracket nesting accepted in an `.npy` header: a plain array's
+/// header (`{'descr': '<f8', 'fortran_order': False, 'shape': (3, 4), }`)
+/// nests 2 deep, and the header's parser recurses once per level.
+const MAX_NPY_HEADER_NESTING: usize = 4;
+
+/// Reads an `.npy` file, checking its header against the file's size before
+/// anything is allocated: ndarray-npy allocates what the header claims (a
+/// header length of up to 4 GB, then the array's shape) before it reads, so a
+/// few crafted bytes could ask for terabytes.
+fn read_npy_bounded<A: ReadNpyExt>(path: &Path, element_size: usize) -> Result<A> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    // Magic, version (major, minor), header length: u16 in version 1, u32 in 2 and 3.
+    const MAGIC: &[u8] = b"\x93NUMPY";
+    let bad = |m: String| Error::format(path, format!("npy: {m}"));
+    if !bytes.starts_with(MAGIC) || bytes.len() < MAGIC.len() + 4 {
+        return Err(bad("not an .npy file (no \\x93NUMPY header)".into()));
+    }
+    let (header_len, start): (usize, usize) = match bytes[MAGIC.len()] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 if bytes.len() >= 12 => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
+        v => return Err(bad(format!("format version {v} (1, 2 or 3 expected)"))),
+    };
+    let data_start = start
+        .checked_add(header_len)
+        .filter(|&e| e <= bytes.len())
+        .ok_or_else(|| {
+            bad(format!(
+                "header of {header_len} bytes, the file holds {}",
+                bytes.len()
+            ))
+        })?;
+    let mut depth = 0usize;
+    for &b in &bytes[start..data_start] {
+        match b {
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if depth > MAX_NPY_HEADER_NESTING {
+            return Err(bad(format!(
+                "header nests brackets deeper than {MAX_NPY_HEADER_NESTING}"
+            )));
+        }
+    }
+    let header = ndarray_npy::npy::header::Header::from_reader(&mut &bytes[..])
+        .map_err(|e| npy_err(path, e))?;
+    let data = bytes.len() - data_start;
+    let needed = header
+        .shape
+        .iter()
+        .try_fold(element_size, |n, &d| n.checked_mul(d));
+    if needed.is_none_or(|n| n > data) {
+        return Err(bad(format!(
+            "shape {:?} needs more than the {data} bytes of data the file holds",
+            header.shape
+        )));
+    }
+    A::read_npy(&bytes[..]).map_err(|e| npy_err(path, e))
 }
 
 fn read_1<T: ndarray_npy::ReadableElement + Clone>(path: &Path, len: usize) -> Result<Vec<T>> {
-    let a = Array1::<T>::read_npy(open(path)?).map_err(|e| npy_err(path, e))?;
+    let a: Array1<T> = read_npy_bounded(path, std::mem::size_of::<T>())?;
     if a.len() != len {
         return Err(Error::format(
             path,
@@ -198,7 +310,7 @@ fn read_1<T: ndarray_npy::ReadableElement + Clone>(path: &Path, len: usize) -> R
 }
 
 fn read_f64_2(path: &Path, rows: usize, cols: usize) -> Result<Vec<f64>> {
-    let a = Array2::<f64>::read_npy(open(path)?).map_err(|e| npy_err(path, e))?;
+    let a: Array2<f64> = read_npy_bounded(path, std::mem::size_of::<f64>())?;
     if a.dim() != (rows, cols) {
         return Err(Error::format(
             path,

@@ -267,6 +267,94 @@ fn load_names_what_is_wrong() {
     assert!(e.contains("mean[3] is not finite"), "{e}");
 }
 
+/// `.npy` bytes with `header` as the header dictionary (version 1), padded
+/// as numpy pads it, then `data`.
+fn npy_bytes(header: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = header.to_string();
+    while !(10 + h.len() + 1).is_multiple_of(64) {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    out.extend_from_slice(h.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+/// Issue 16: sizes in a set's files are checked against the data present
+/// before anything is allocated, and nothing in them can panic the loader.
+#[test]
+fn crafted_set_files_are_refused_without_allocating_issue_16() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("set");
+    learned().save(&dir).unwrap();
+    let points = dir.join("a.points.npy");
+    let good = std::fs::read(&points).unwrap();
+    let load_err = |bytes: &[u8]| {
+        std::fs::write(&points, bytes).unwrap();
+        let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+        std::fs::write(&points, &good).unwrap();
+        assert!(e.contains("a.points.npy"), "{e}");
+        e
+    };
+    // A shape of 2^40 x 3 doubles (24 TiB) over 8 bytes of data.
+    let huge = "{'descr': '<f8', 'fortran_order': False, 'shape': (1099511627776, 3), }";
+    let e = load_err(&npy_bytes(huge, &[0; 8]));
+    assert!(e.contains("needs more than the 8 bytes"), "{e}");
+    // A shape whose byte count overflows.
+    let e = load_err(&npy_bytes(
+        "{'descr': '<f8', 'fortran_order': False, 'shape': (18446744073709551615, 2), }",
+        &[],
+    ));
+    assert!(e.contains("needs more than"), "{e}");
+    // A version-2 header that claims 4 GB.
+    let mut v2 = b"\x93NUMPY\x02\x00".to_vec();
+    v2.extend_from_slice(&u32::MAX.to_le_bytes());
+    v2.extend_from_slice(b"{'descr'");
+    assert!(load_err(&v2).contains("header of 4294967295 bytes"));
+    // Brackets nested deep enough to exhaust the header parser's stack.
+    let nested = format!("{}{}", "(".repeat(5000), ")".repeat(5000));
+    assert!(load_err(&npy_bytes(&nested, &[])).contains("nests brackets"));
+    assert!(load_err(b"\x93NUM").contains("not an .npy file"));
+    assert!(load_err(&good[..good.len() - 1]).contains("a.points.npy"));
+
+    // Skeletons the BVH writer could not write back, or that nest deeper
+    // than the parser reads.
+    let meta_path = dir.join(SET_FILE);
+    let text = std::fs::read_to_string(&meta_path).unwrap();
+    let meta: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let with_skeleton = |edit: &dyn Fn(&mut Vec<serde_json::Value>)| {
+        let mut m = meta.clone();
+        edit(m["skeleton"].as_array_mut().unwrap());
+        std::fs::write(&meta_path, m.to_string()).unwrap();
+        let e = PrimitiveSet::load(&dir).unwrap_err().to_string();
+        std::fs::write(&meta_path, &text).unwrap();
+        assert!(e.contains(SET_FILE), "{e}");
+        e
+    };
+    let e = with_skeleton(&|sk| {
+        let first = sk[0].clone();
+        for i in 0..crate::bvh::MAX_JOINT_DEPTH + 5 {
+            let mut j = first.clone();
+            j["name"] = format!("extra{i}").into();
+            j["parent"] = (sk.len() - 1).into();
+            j["channels"] = serde_json::json!([]);
+            sk.push(j);
+        }
+    });
+    assert!(e.contains("nested deeper than 256"), "{e}");
+    let e = with_skeleton(&|sk| sk[1]["name"] = sk[0]["name"].clone());
+    assert!(e.contains("duplicate name"), "{e}");
+    let e = with_skeleton(&|sk| sk[1]["name"] = "Chest {".into());
+    assert!(e.contains("ends with '{'"), "{e}");
+    let e = with_skeleton(&|sk| sk[0]["offset"] = serde_json::json!([1e300, 0.0, 0.0]));
+    assert!(e.contains("offset beyond"), "{e}");
+    let e = with_skeleton(&|sk| sk[1]["channels"] = serde_json::json!(["Xrotation", "Xrotation"]));
+    assert!(e.contains("distinct"), "{e}");
+    assert!(PrimitiveSet::load(&dir).is_ok());
+}
+
 #[test]
 fn projection_prefers_the_primitive_of_the_motion() {
     let set = learned();
