@@ -75,7 +75,7 @@ fn config_is_validated() {
 /// inside a second at 30 fps.
 #[test]
 fn likelihood_decision_follows_a_swap_after_the_predicted_delay() {
-    for tau in [0.0, 2.0, 5.0, 12.0] {
+    let delay = |tau: f64| {
         let config = ActivityConfig {
             likelihood: LikelihoodVoteConfig {
                 time_constant: tau,
@@ -88,17 +88,25 @@ fn likelihood_decision_follows_a_swap_after_the_predicted_delay() {
         for _ in 0..50 {
             assert_eq!(r.update(obs(&[-1.0, -3.0], &p)).unwrap().activity, Some(0));
         }
-        let expect = ((tau * std::f64::consts::LN_2).ceil() as usize).max(1);
         let switched = (1..=60)
             .find(|_| r.update(obs(&[-3.0, -1.0], &p)).unwrap().activity == Some(1))
-            .unwrap();
-        assert_eq!(switched, expect, "tau {tau}");
+            .unwrap_or_else(|| panic!("tau {tau}: no switch within 60 frames"));
         // And it stays switched.
         for _ in 0..10 {
             assert_eq!(r.update(obs(&[-3.0, -1.0], &p)).unwrap().activity, Some(1));
         }
+        switched
+    };
+    for tau in [0.0, 2.0, 5.0, 12.0] {
+        let expect = ((tau * std::f64::consts::LN_2).ceil() as usize).max(1);
+        assert_eq!(delay(tau), expect, "tau {tau}");
     }
-    assert!(((5.0f64 * std::f64::consts::LN_2).ceil() as usize) < 30);
+    let tau = LikelihoodVoteConfig::default().time_constant;
+    let d = delay(tau);
+    assert!(
+        d < 30,
+        "default time constant {tau}: switches after {d} frames"
+    );
 }
 
 #[test]

@@ -82,10 +82,16 @@ fn weigh_records_best_and_resample_equalizes() {
     assert_eq!(best.progress, m.progress(best.nearest));
     assert_eq!(f.best_point().unwrap(), f.particle(brute));
     assert_eq!(f.log_weights(), f.log_likelihoods());
+    let weighed: Vec<Vec<f64>> = (0..f.len()).map(|i| f.particle(i).to_vec()).collect();
     assert!(f.resample(0));
     assert!(f.log_weights().iter().all(|&w| w == 0.0));
     // Every survivor is one of the weighed particles.
-    assert!(f.best_point().is_some());
+    for i in 0..f.len() {
+        assert!(
+            weighed.iter().any(|w| w.as_slice() == f.particle(i)),
+            "particle {i} after resampling is none of the weighed ones"
+        );
+    }
 }
 
 #[test]

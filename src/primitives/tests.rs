@@ -96,13 +96,28 @@ fn fixed_dims_and_full_variance() {
         ..Default::default()
     });
     assert_eq!(dims, 2);
-    let all = by(LearnConfig {
-        variance: 1.0,
-        ..Default::default()
-    });
+    let full = &learn_set(
+        &t,
+        &LearnConfig {
+            variance: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .primitives[0];
     let p = &learn_set(&t, &LearnConfig::default()).unwrap().primitives[0];
-    assert!(all >= p.dims);
-    assert!(own_reconstruction(p) >= 0.0);
+    assert!(full.dims >= p.dims);
+    // Keeping all the variance leaves (next to) nothing unexplained; the
+    // default 90% leaves a residual, and more of one.
+    let (rest_full, rest) = (own_reconstruction(full), own_reconstruction(p));
+    assert!(
+        rest_full < 1e-3,
+        "{rest_full} degrees with all the variance"
+    );
+    assert!(
+        rest > 10.0 * rest_full.max(1e-6),
+        "{rest} against {rest_full}"
+    );
 }
 
 #[test]
