@@ -99,6 +99,21 @@ fn joint_error(s: &Scenario, out: &[TrackFrame]) -> f64 {
     sum / n as f64
 }
 
+/// [`joint_error`] of a "tracker" that answers the first true pose on every
+/// frame: what a tracker that does not follow the motion scores.
+fn frozen_error(s: &Scenario) -> f64 {
+    let first = s.truth.iter().flatten().next().map(|(_, j)| j.clone());
+    let Some(first) = first else { return 0.0 };
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (_, truth) in s.truth.iter().flatten() {
+        for (a, b) in truth.iter().zip(&first) {
+            sum += ((*a - truth[0]) - (*b - first[0])).length();
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
 #[test]
 fn recognizes_activities_and_follows_the_pose() {
     let s = scenario(false);
@@ -124,7 +139,12 @@ fn recognizes_activities_and_follows_the_pose() {
         "motion model accuracy {acc} (method (a) {acc_a})"
     );
     assert!(acc_a >= 0.9, "method (a) accuracy {acc_a}");
-    assert!(err < 8.0, "mean root-relative joint error {err} cm");
+    // Measured 2.7 cm; answering the first pose throughout scores 7.7 cm.
+    let frozen = frozen_error(&s);
+    assert!(
+        err < 3.5 && err < 0.5 * frozen,
+        "mean root-relative joint error {err} cm (first pose throughout: {frozen} cm)"
+    );
 }
 
 #[test]
