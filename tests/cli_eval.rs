@@ -287,7 +287,31 @@ fn given_silhouettes_are_scored_against_their_truth() {
         .collect();
     assert_eq!(truth, ["wave-left-hand", "raise-arms"]);
     assert!(f(&g["joint_cm"]).is_finite());
-    assert!(f(&g["accuracy_a"]) > 0.5, "{}", g["accuracy_a"]);
+    // Each activity recognized on most of its own frames (measured: all 30
+    // waving frames, 48 of 60 raising, the rest the lag after the change);
+    // a constant answer (raise-arms throughout scores 67% overall) gets
+    // none of the other activity's.
+    let c = &g["confusion_a"];
+    for (t, name) in truth.iter().enumerate() {
+        let col = c["recognized"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|r| r == name)
+            .unwrap();
+        let row: Vec<u64> = c["counts"][t]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_u64().unwrap())
+            .collect();
+        let recall = row[col] as f64 / row.iter().sum::<u64>() as f64;
+        assert!(
+            recall >= 0.7,
+            "{name}: right on {recall} of its frames ({c})"
+        );
+    }
+    assert!(f(&g["accuracy_a"]) > 0.8, "{}", g["accuracy_a"]);
     // A truth file that does not match the silhouettes is refused.
     let short: String = std::fs::read_to_string(dir.join("seq/truth.jsonl"))
         .unwrap()
