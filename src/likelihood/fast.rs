@@ -470,13 +470,16 @@ mod tests {
 
     #[test]
     fn fast_likelihood_ranks_perturbed_poses_like_the_exact_one() {
+        // The README's figure, rho >= 0.98 (measured 0.998 here; 0.995 to
+        // 0.999 over the truths of `print_spearman`).
         let (fast, exact) = fast_and_exact(1000, 11, 320, 240, 0.5);
         let rho = spearman(&fast, &exact);
-        assert!(rho > 0.95, "Spearman rho {rho}");
-        // Near the truth, where the tracker's particles spend their time.
+        assert!(rho >= 0.98, "Spearman rho {rho}");
+        // Near the truth, where the tracker's particles spend their time,
+        // ranks are closer calls: measured 0.980 here (0.977 to 0.993).
         let (fast, exact) = fast_and_exact(1000, 12, 320, 240, 0.1);
         let rho = spearman(&fast, &exact);
-        assert!(rho > 0.95, "Spearman rho {rho} for small perturbations");
+        assert!(rho >= 0.97, "Spearman rho {rho} for small perturbations");
     }
 
     /// Prints rho per truth pose and image size:
