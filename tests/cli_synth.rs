@@ -182,12 +182,10 @@ fn bench_prints_its_keys_as_json() {
         let x = v[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {v}"));
         assert!(x.is_finite() && x > 0.0, "{k} = {x}");
     }
-    for k in ["likelihood_evals_per_s", "likelihood_evals_per_s_1thread"] {
-        assert!(v[k].as_f64().unwrap() > 100.0, "{k}: {v}");
-    }
-    // More particles cost more: 30 times the particles is slower.
-    let fps = |n: usize| v[format!("track_fps_6x{n}_320x240")].as_f64().unwrap();
-    assert!(fps(10) > fps(300), "{v}");
+    // Speeds are not asserted here (a loaded machine would fail them): the
+    // criterion benches measure them: `benches/render.rs` the likelihood,
+    // `benches/tracker.rs` frames/s against particles.
+
     // Every stored point of all six primitives is scored.
     let points: u64 = v["track_points_per_primitive"]
         .as_array()

@@ -536,8 +536,12 @@ mod tests {
         }
     }
 
+    /// The figure itself is a timing (`cargo bench --bench silhouette` is
+    /// where speed is measured); what is tested is that the benchmark's
+    /// extraction runs and that it refuses a size it cannot build.
     #[test]
-    fn benchmark_runs() {
-        assert!(benchmark_fps(64, 48, 3).unwrap() > 0.0);
+    fn benchmark_runs_and_checks_its_size() {
+        assert!(benchmark_fps(64, 48, 3).is_ok());
+        assert!(benchmark_fps(0, 48, 3).is_err());
     }
 }
