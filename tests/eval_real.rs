@@ -57,12 +57,26 @@ fn small_evaluation_on_bandai_and_weizmann() {
     assert_eq!(punch.description, "activity without a primitive");
     assert_eq!(punch.accuracy_a, 0.0);
 
+    // Particles against accuracy: 32 particles a primitive come closer to
+    // the oracle's point than 4 and track better (measured: latent distance
+    // 0.24 against 0.39, 1.32 cm against 1.51, method (a) 100% and 98%).
     assert_eq!(r.particles.len(), 2);
+    let (few, many) = (&r.particles[0], &r.particles[1]);
+    assert_eq!((few.particles, many.particles), (4, 32));
+    assert!(few.frames > 0 && many.frames == few.frames);
     assert!(
-        r.particles
-            .iter()
-            .all(|p| p.frames > 0 && p.joint_cm.is_finite())
+        many.latent_distance < 0.8 * few.latent_distance,
+        "latent distance {} with 32 particles, {} with 4",
+        many.latent_distance,
+        few.latent_distance
     );
+    assert!(
+        many.joint_cm < few.joint_cm && few.joint_cm < 2.5,
+        "{} cm with 32 particles, {} with 4",
+        many.joint_cm,
+        few.joint_cm
+    );
+    assert!(many.accuracy_a >= 0.9, "{}", many.accuracy_a);
 
     // One entry per Weizmann clip, waves judged on one hand against two.
     let index: serde_json::Value =
@@ -81,4 +95,66 @@ fn small_evaluation_on_bandai_and_weizmann() {
         let shares: f64 = w.answers.iter().map(|a| a.1).sum();
         assert!(shares <= 1.0 + 1e-9, "{}: {shares}", w.file);
     }
+}
+
+/// The README's Weizmann figure: with the held-out split's primitives (the
+/// six Bandai arm activities learned from every style, `normal_008..010`
+/// left out) and the default tracker, one-hand against two-hand waving is
+/// right on 10 of the 12 wave clips, online and offline. A recognizer that
+/// answers one hand count throughout gets 6; one that tracks nothing, none.
+#[test]
+fn weizmann_waves_one_hand_against_two_as_the_readme_says() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let activities = [
+        "wave-left-hand",
+        "wave-right-hand",
+        "wave-both-hands",
+        "raise-up-left-hand",
+        "raise-up-right-hand",
+        "raise-up-both-hands",
+    ];
+    let mut takes = Vec::new();
+    for a in activities {
+        for path in common::files_with_ext(&dir.join("bandai/bvh"), "bvh") {
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            let held_out = ["008", "009", "010"]
+                .iter()
+                .any(|n| name.ends_with(&format!("_normal_{n}.bvh")));
+            if name.starts_with(&format!("{a}_")) && !held_out {
+                takes.push(primtrack::primitives::Take {
+                    activity: a.to_string(),
+                    source: path.display().to_string(),
+                    bvh: primtrack::bvh::read(&path).unwrap(),
+                });
+            }
+        }
+    }
+    assert_eq!(takes.len(), 96);
+    let set = primtrack::primitives::learn_set(&takes, &Default::default()).unwrap();
+    let body = primtrack::body::BodyModel::new(set.skeleton().unwrap());
+    let clips = primtrack::eval::weizmann::evaluate(
+        &set,
+        &body,
+        &dir.join("weizmann"),
+        &primtrack::tracker::TrackerConfig::default(),
+    )
+    .unwrap();
+    let waves: Vec<_> = clips.iter().filter(|c| c.correct.is_some()).collect();
+    assert_eq!(waves.len(), 12);
+    let right = waves.iter().filter(|c| c.correct == Some(true)).count();
+    let right_offline = waves
+        .iter()
+        .filter(|c| c.correct_offline == Some(true))
+        .count();
+    let answers: Vec<_> = waves
+        .iter()
+        .map(|c| (&c.file, &c.recognized, &c.recognized_offline))
+        .collect();
+    assert!(right >= 10, "online right on {right} of 12: {answers:?}");
+    assert!(
+        right_offline >= 10,
+        "offline right on {right_offline} of 12: {answers:?}"
+    );
 }
