@@ -43,7 +43,7 @@ impl AtomicDir {
             std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
         }
         std::fs::create_dir(&temp).map_err(|e| Error::io(target, e))?;
-        pending::register(&temp, target);
+        pending::register(&temp, target, true);
         Ok(AtomicDir {
             target: target.to_path_buf(),
             temp,

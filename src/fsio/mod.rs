@@ -42,7 +42,7 @@ impl AtomicFile {
         }
         pending::remove_stale(path);
         let file = File::create(&temp).map_err(|e| Error::io(path, e))?;
-        pending::register(&temp, path);
+        pending::register(&temp, path, false);
         Ok(AtomicFile {
             target: path.to_path_buf(),
             temp,
@@ -116,7 +116,7 @@ impl TempFile {
             .ok_or_else(|| Error::invalid(format!("{}: not a file name", target.display())))?;
         pending::remove_stale(target);
         let file = File::create(&path).map_err(|e| Error::io(target, e))?;
-        pending::register(&path, target);
+        pending::register(&path, target, false);
         Ok(TempFile {
             path,
             writer: Some(BufWriter::new(file)),

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Temporaries in progress, with the final path each stands for.
 static PENDING: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
 
-/// Every temporary this process has made, with its final path, for
+/// Every temporary folder this process has made, with its final path, for
 /// [`user_message`] (errors are often printed after the temporary is gone).
 static ALIASES: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
 
@@ -26,13 +26,22 @@ pub(crate) fn sibling(target: &Path, kind: &str) -> Option<PathBuf> {
     Some(target.with_file_name(s))
 }
 
-/// Registers a temporary standing for `target`.
-pub(crate) fn register(temp: &Path, target: &Path) {
+/// Registers a temporary standing for `target`; with `alias`, messages
+/// that name it will name `target` instead (folders, whose files' errors
+/// name paths inside the temporary; a file's errors name its target).
+pub(crate) fn register(temp: &Path, target: &Path, alias: bool) {
     lock(&PENDING).push((temp.to_path_buf(), target.to_path_buf()));
-    let mut aliases = lock(&ALIASES);
-    // Messages show the temporary with a trailing separator or file name
-    // after it, so the folder's own text is what gets replaced.
-    aliases.push((temp.display().to_string(), target.display().to_string()));
+    if alias {
+        lock(&ALIASES).push((temp.display().to_string(), target.display().to_string()));
+    }
+}
+
+/// Whether `path` lies inside a temporary folder this process is writing
+/// (which is new, so holds no leftovers to look for).
+pub(crate) fn inside_pending(path: &Path) -> bool {
+    lock(&PENDING)
+        .iter()
+        .any(|(temp, _)| path.starts_with(temp) && path != temp)
 }
 
 /// Forgets a temporary (committed or removed).
@@ -89,6 +98,11 @@ pub(crate) fn remove_stale(target: &Path) {
     let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
         return;
     };
+    // Thousands of files go into a new folder: looking there each time
+    // would cost a listing per file, and find nothing.
+    if inside_pending(target) {
+        return;
+    }
     let parent = if parent.as_os_str().is_empty() {
         Path::new(".")
     } else {
