@@ -352,7 +352,7 @@ impl Summary {
             self.person,
             self.frames as f64 / secs.max(1e-9)
         );
-        eprintln!("{:<24} {:>10} {:>10}", "activity", "method a", "method b");
+        eprintln!("{:<24} {:>10} {:>10}", "activity", "answer", "method b");
         for (k, n) in names.iter().enumerate() {
             eprintln!(
                 "{n:<24} {:>10} {:>10}",
@@ -369,7 +369,7 @@ impl Summary {
             }
             if total > 0 {
                 eprintln!(
-                    "method (a) agrees with the truth on {right} of {total} frames ({:.1}%)",
+                    "the answer (activity) agrees with the truth on {right} of {total} frames ({:.1}%)",
                     100.0 * right as f64 / total as f64
                 );
             }
