@@ -745,7 +745,7 @@ fn silhouette_range_and_size_options_pick_and_scale_frames() {
         let want = (RING + HOLE) as f64 / 4.0;
         assert!((c as f64 - want).abs() < 0.25 * want, "{c} against {want}");
     }
-    assert!(d.join("range/overlay/000000.png").is_file());
+    assert!(d.join("range/overlays/000000.png").is_file());
     silhouette_refused(d, &["--background", "bg.png", "--step", "0"]);
     silhouette_refused(d, &["--background", "bg.png", "--start", "9"]);
 }

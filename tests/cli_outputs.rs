@@ -302,6 +302,7 @@ fn numbers_out_of_range_are_refused_before_any_work() {
         ("--switch-prob", "1"),
         ("--refine-heading", "-1"),
         ("--time-constant", "nan"),
+        ("--time-constant", "-1"),
         ("--threads", "0"),
     ] {
         let o = track(d, "seq/silhouettes", &[&format!("{option}={value}")]);

@@ -425,8 +425,8 @@ pub struct TrackerArgs {
     /// Spread across the trajectory, in mean segment lengths per point of step.
     #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.5)]
     pub cross_scale: f64,
-    /// Time constant of the low-pass filter of method (a), in frames.
-    #[arg(long, value_parser = crate::values::positive, default_value_t = 5.0)]
+    /// Time constant of the low-pass filter of method (a), in frames (0: none).
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 5.0)]
     pub time_constant: f64,
     /// Do not search the placement again after each frame's pose estimate.
     #[arg(long)]
