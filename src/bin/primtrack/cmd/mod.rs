@@ -119,7 +119,7 @@ pub(crate) fn camera_arg(s: &str) -> anyhow::Result<CameraArg> {
         return Ok(CameraArg::File(path.to_path_buf()));
     }
     anyhow::bail!(
-        "--camera {s:?}: neither a preset ({}) nor a camera JSON file",
+        "--camera {s:?}: not a preset ({}) nor a camera JSON file",
         Preset::NAMES.join(", ")
     )
 }
