@@ -35,6 +35,7 @@
 //! deterministic.
 
 pub mod phase;
+pub mod rhythm;
 
 use std::collections::VecDeque;
 

@@ -324,7 +324,19 @@ fn track_motion_model_options_move_its_answer() {
     let c = certainty(&base);
     let jumpy = certainty(&track(d, "jumpy", &["--switch-prob", "0.5"]));
     assert!(jumpy < c - 0.01, "{jumpy} against {c}");
-    let vague = certainty(&track(d, "vague", &["--pose-sd", "1"]));
+    // (Rhythm left out: it alone would make the answer certain.)
+    let vague = certainty(&track(
+        d,
+        "vague",
+        &[
+            "--pose-sd",
+            "1",
+            "--rhythm-gain",
+            "0",
+            "--rhythm-penalty",
+            "0",
+        ],
+    ));
     assert!(vague < c - 0.2, "{vague} against {c}");
     assert_ne!(
         track(d, "speed", &["--speed-min", "0.9", "--speed-max", "1.1"]),
@@ -335,9 +347,52 @@ fn track_motion_model_options_move_its_answer() {
         &["--switch-prob", "1"][..],
         &["--pose-sd", "0"][..],
         &["--fit-sd=-1"][..],
+        &["--rhythm-gain=-1"][..],
+        &["--rhythm-penalty", "nan"][..],
+        &["--rhythm-threshold", "1.5"][..],
     ] {
         track_refused(d, "bad", extra);
     }
+}
+
+/// Share of frames `from..to` answered `activity`.
+fn share_answered(frames: &[Value], activity: &str, from: usize, to: usize) -> f64 {
+    let n = frames[from..to]
+        .iter()
+        .filter(|f| f["activity"].as_str() == Some(activity))
+        .count();
+    n as f64 / (to - from) as f64
+}
+
+#[test]
+fn track_rhythm_options_move_the_cyclic_primitives() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    track_setup(d);
+    let frames = (2.0 * TEST_SECONDS * 30.0) as usize;
+    let base = track(d, "base", &[]);
+    assert_eq!(base.len(), frames);
+    let off = track(d, "off", &["--rhythm-gain", "0", "--rhythm-penalty", "0"]);
+    assert_ne!(base, off);
+    // Every frame rhythmic, and a large gain: after the first second the
+    // wave (the cyclic primitive) is the answer, through the raise too.
+    let always = track(
+        d,
+        "always",
+        &["--rhythm-gain", "50", "--rhythm-threshold", "0.000001"],
+    );
+    let wave = "wave-left-hand";
+    let later = share_answered(&always, wave, 40, frames);
+    assert!(later > 0.9, "{later}");
+    // No frame rhythmic, and a large penalty: after the first second the
+    // wave is never the answer.
+    let never = track(
+        d,
+        "never",
+        &["--rhythm-penalty", "50", "--rhythm-threshold", "1"],
+    );
+    let later = share_answered(&never, wave, 40, frames);
+    assert!(later < 0.1, "{later}");
 }
 
 // ---------------------------------------------------------------- learn

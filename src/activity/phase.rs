@@ -23,6 +23,16 @@
 //! `exp(-d2 / (2 sd^2))` for `sd` = [`PhaseConfig::pose_sd`] times the
 //! figure's height. The joint path does not depend on the camera.
 //!
+//! A second observation is the silhouette's **rhythm** ([`super::rhythm`]):
+//! whether it has been moving back and forth over the last seconds. A
+//! primitive whose takes were cut into cycles (a wave) expects it; one
+//! learned whole (a raise) does not. A rhythmic frame raises the cyclic
+//! primitives (and unknown, so that rhythm alone never leaves the
+//! vocabulary) by [`PhaseConfig::rhythm_gain`]; a frame without rhythm
+//! lowers the cyclic ones by [`PhaseConfig::rhythm_penalty`]. This is what
+//! tells a wave from a raise when the swing is too small for the pose to
+//! show, as an older performer's is.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
@@ -74,6 +84,16 @@ pub struct PhaseConfig {
     pub unknown_fit: Option<f64>,
     /// Spread of the fit in that term. Default 0.002.
     pub fit_sd: f64,
+    /// Rhythm score ([`super::rhythm::Rhythm`]) above which a frame counts
+    /// as rhythmic. Default 0.5 (half the motion repeats).
+    pub rhythm_threshold: f64,
+    /// Log-likelihood gained per rhythmic frame by the cyclic primitives
+    /// and unknown. 0 (with a penalty of 0) leaves rhythm out. Default 2.
+    pub rhythm_gain: f64,
+    /// Log-likelihood lost by the cyclic primitives per frame without
+    /// rhythm (once a second of motion has been seen). Default 0.6: a wave's
+    /// lead-in, before the swinging starts, costs less than its swings gain.
+    pub rhythm_penalty: f64,
 }
 
 impl Default for PhaseConfig {
@@ -88,6 +108,9 @@ impl Default for PhaseConfig {
             unknown_distance: Some(0.12),
             unknown_fit: Some(0.005),
             fit_sd: 0.002,
+            rhythm_threshold: 0.5,
+            rhythm_gain: 2.0,
+            rhythm_penalty: 0.6,
         }
     }
 }
@@ -124,6 +147,18 @@ impl PhaseConfig {
                 "unknown_fit must be finite and > 0",
             ),
             (finite_pos(self.fit_sd), "fit_sd must be finite and > 0"),
+            (
+                (0.0..=1.0).contains(&self.rhythm_threshold),
+                "rhythm_threshold must be in [0, 1]",
+            ),
+            (
+                self.rhythm_gain.is_finite() && self.rhythm_gain >= 0.0,
+                "rhythm_gain must be finite and >= 0",
+            ),
+            (
+                self.rhythm_penalty.is_finite() && self.rhythm_penalty >= 0.0,
+                "rhythm_penalty must be finite and >= 0",
+            ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("motion model: {what}"))),
@@ -172,6 +207,8 @@ struct Chains {
     roles: Vec<Role>,
     /// Per role, the first states of the trajectories that may follow it.
     entries: [Vec<usize>; 4],
+    /// Whether a take was cut into cycles: the motion repeats.
+    cyclic: bool,
 }
 
 /// The states and transitions built from a primitive set.
@@ -294,6 +331,7 @@ impl PhaseModel {
                 bounds,
                 roles,
                 entries,
+                cyclic: has_middle,
             });
         }
         let dim = 3 * skeleton.joints.len();
@@ -331,18 +369,36 @@ impl PhaseModel {
         self.states
     }
 
-    /// Values in a frame's features: the pose's, then the fit.
+    /// Values in a frame's features: the pose's, the fit, the rhythm.
     pub fn feature_dim(&self) -> usize {
-        self.dim + 1
+        self.dim + 2
+    }
+
+    /// Whether primitive `k` is cyclic (its takes were cut into cycles).
+    pub fn is_cyclic(&self, k: usize) -> bool {
+        self.chains.get(k).is_some_and(|c| c.cyclic)
     }
 
     /// The features of a frame: `pose` (a pose of the primitives' skeleton,
-    /// unplaced) and `fit`, how well it fits the silhouette
-    /// ([`crate::tracker::TrackFrame::fit`]; NaN when unknown, which leaves
-    /// it out).
-    pub fn features(&self, pose: &Pose, fit: f64, out: &mut Vec<f64>) {
+    /// unplaced), `fit`, how well it fits the silhouette
+    /// ([`crate::tracker::TrackFrame::fit`]), and `rhythm`, the silhouette's
+    /// rhythm score ([`super::rhythm::Rhythm::push`]). NaN leaves either
+    /// of the last two out.
+    pub fn features(&self, pose: &Pose, fit: f64, rhythm: f64, out: &mut Vec<f64>) {
         features_into(pose, self.heading_joint, out);
         out.push(fit);
+        out.push(rhythm);
+    }
+
+    /// Log-likelihood terms of a rhythm score: (cyclic primitives,
+    /// unknown); the others get 0.
+    fn rhythm_terms(&self, rhythm: Option<f64>) -> (f64, f64) {
+        let c = &self.config;
+        match rhythm {
+            Some(r) if r.is_finite() && r > c.rhythm_threshold => (c.rhythm_gain, c.rhythm_gain),
+            Some(r) if r.is_finite() => (-c.rhythm_penalty, 0.0),
+            _ => (0.0, 0.0),
+        }
     }
 
     fn has_unknown(&self) -> bool {
@@ -375,7 +431,9 @@ impl PhaseModel {
     /// Observation likelihoods of `x`, scaled so the largest is 1.
     fn observe(&self, x: &[f64], out: &mut Vec<f64>) {
         out.clear();
-        let (pose, fit) = x.split_at(self.dim.min(x.len()));
+        let (pose, rest) = x.split_at(self.dim.min(x.len()));
+        let fit = &rest[..rest.len().min(1)];
+        let (cyclic, unknown) = self.rhythm_terms(rest.get(1).copied());
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
@@ -383,8 +441,16 @@ impl PhaseModel {
             let d2: f64 = g.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum();
             -d2 * scale
         }));
+        if cyclic != 0.0 {
+            for c in self.chains.iter().filter(|c| c.cyclic) {
+                let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
+                for v in &mut out[b..e] {
+                    *v += cyclic;
+                }
+            }
+        }
         if let Some(u) = self.config.unknown_distance {
-            let mut o = -(u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd);
+            let mut o = unknown - (u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd);
             // A pose the silhouette does not support is evidence for unknown:
             // the tracked pose always comes from some primitive, so it alone
             // cannot leave the vocabulary.

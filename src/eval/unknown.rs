@@ -173,7 +173,7 @@ mod tests {
                 .frames()
                 .map(|f| {
                     let mut x = Vec::new();
-                    model.features(&forward_kinematics(sk, f), f64::NAN, &mut x);
+                    model.features(&forward_kinematics(sk, f), f64::NAN, f64::NAN, &mut x);
                     Some(x)
                 })
                 .collect();

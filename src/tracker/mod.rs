@@ -30,6 +30,7 @@
 pub mod placement;
 
 use crate::activity::phase::{PhaseModel, Posterior};
+use crate::activity::rhythm::{self, Rhythm};
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
@@ -208,6 +209,11 @@ pub struct Tracker {
     renderer: Renderer,
     scratch_mask: Mask,
     frames_seen: usize,
+    /// The silhouette's rhythm since the person appeared, measured at
+    /// their height then (pixels).
+    rhythm: Rhythm,
+    rhythm_height: f64,
+    grid: Vec<f64>,
 }
 
 impl Tracker {
@@ -242,6 +248,7 @@ impl Tracker {
             .with_motion_model(Arc::new(motion))?;
         let work = vec![Work::default(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
+        let rhythm = Rhythm::new(config.activity.motion.fps);
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -260,6 +267,9 @@ impl Tracker {
             renderer: Renderer::new(),
             scratch_mask,
             frames_seen: 0,
+            rhythm,
+            rhythm_height: 0.0,
+            grid: Vec::new(),
         })
     }
 
@@ -347,6 +357,7 @@ impl Tracker {
             // No person: forget the placement, so tracking starts afresh
             // when they return.
             self.placement = None;
+            self.rhythm.reset();
             self.history.push(None);
             let activity = self.recognizer.update(None)?.clone();
             return Ok(TrackFrame {
@@ -372,6 +383,12 @@ impl Tracker {
             (Some(p), false) => p.clone(),
             _ => self.reference_pose(),
         };
+        if reacquire {
+            self.rhythm.reset();
+            self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
+        }
+        rhythm::grid(mask, self.rhythm_height, &mut self.grid);
+        let rhythm = self.rhythm.push(&self.grid);
         let placement = if reacquire {
             self.bank.init_uniform();
             self.acquire(&obs, &moments, &reference)?
@@ -422,7 +439,7 @@ impl Tracker {
         let mut features = Vec::new();
         if let Some(m) = self.recognizer.motion_model() {
             forward_kinematics_into(&self.skeleton, &unplaced, &mut pose);
-            m.features(&pose, fit, &mut features);
+            m.features(&pose, fit, rhythm, &mut features);
         }
         let mut channels = unplaced;
         self.root.apply(&placement, &mut channels);

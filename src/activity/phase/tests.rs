@@ -146,7 +146,7 @@ fn features_of(
             }
             let pose = forward_kinematics(sk, &frame);
             let mut x = Vec::new();
-            model.features(&pose, f64::NAN, &mut x);
+            model.features(&pose, f64::NAN, f64::NAN, &mut x);
             x
         })
         .collect()
@@ -235,4 +235,42 @@ fn a_pose_the_silhouette_does_not_support_turns_to_unknown() {
     assert_eq!(bad.decision(), None, "{bad:?}");
     assert!(bad.unknown > 0.99, "{bad:?}");
     assert_eq!(none.decision(), Some(0), "{none:?}");
+}
+
+#[test]
+fn rhythm_moves_the_cyclic_primitives_and_unknown_by_its_gain() {
+    let model = small_model();
+    // The wave's takes are cut into cycles, the raise's are not.
+    assert!(model.is_cyclic(0) && !model.is_cyclic(1));
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    let with = |r: f64| {
+        let mut y = x.clone();
+        *y.last_mut().unwrap() = r;
+        let mut obs = Vec::new();
+        model.observe(&y, &mut obs);
+        obs
+    };
+    let (none, rhythmic, still) = (with(f64::NAN), with(0.9), with(0.1));
+    let c = &model.config;
+    let wave = model.chains[0].bounds[0]..*model.chains[0].bounds.last().unwrap();
+    let raise = model.chains[1].bounds[0]..*model.chains[1].bounds.last().unwrap();
+    let u = model.states;
+    // Observations are scaled to a largest of 1, so compare ratios to a
+    // raise state, which no rhythm term touches.
+    let r0 = raise.start;
+    let log_ratio = |o: &[f64], s: usize| (o[s] / o[r0]).ln();
+    for s in wave.clone().chain([u]) {
+        let gain = log_ratio(&rhythmic, s) - log_ratio(&none, s);
+        assert!((gain - c.rhythm_gain).abs() < 1e-9, "state {s}: {gain}");
+    }
+    for s in wave {
+        let loss = log_ratio(&still, s) - log_ratio(&none, s);
+        assert!((loss + c.rhythm_penalty).abs() < 1e-9, "state {s}: {loss}");
+    }
+    assert!((log_ratio(&still, u) - log_ratio(&none, u)).abs() < 1e-9);
+    for s in raise {
+        assert!((log_ratio(&rhythmic, s) - log_ratio(&none, s)).abs() < 1e-9);
+    }
 }

@@ -465,4 +465,16 @@ pub struct TrackerArgs {
     /// Motion model: probability per frame of switching activity.
     #[arg(long, value_parser = crate::values::probability, default_value_t = 0.001)]
     pub switch_prob: f64,
+    /// Motion model: log-likelihood a frame of rhythmic silhouette motion
+    /// gives the primitives whose takes repeat (waves); 0 with
+    /// --rhythm-penalty 0 leaves rhythm out.
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 2.0)]
+    pub rhythm_gain: f64,
+    /// Motion model: log-likelihood those primitives lose per frame without
+    /// rhythm.
+    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.6)]
+    pub rhythm_penalty: f64,
+    /// Motion model: rhythm score (0 to 1) above which a frame is rhythmic.
+    #[arg(long, value_parser = crate::values::share, default_value_t = 0.5)]
+    pub rhythm_threshold: f64,
 }

@@ -241,9 +241,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "learn_points": learn_points,
             "quick": a.quick,
             "total_s": total_s,
-            "motion_model_states": motion.0,
-            "motion_model_cpu_ms_per_frame": motion.1.map(|c| c * 1e3),
-            "motion_model_offline_cpu_ms_per_frame": motion.2.map(|c| c * 1e3),
+            "motion_model_states": motion.states,
+            "motion_model_cpu_ms_per_frame": motion.online.map(|c| c * 1e3),
+            "motion_model_offline_cpu_ms_per_frame": motion.offline.map(|c| c * 1e3),
+            "rhythm_cpu_ms_per_frame": motion.rhythm.map(|c| c * 1e3),
         });
         for (k, r) in &by_size {
             v[k] = json!(r.round());
@@ -295,6 +296,15 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
                 );
             }
         }
+        for (k, v) in [
+            ("motion model CPU ms per frame, online", motion.online),
+            ("motion model CPU ms per frame, offline", motion.offline),
+            ("rhythm CPU ms per frame", motion.rhythm),
+        ] {
+            if let Some(c) = v {
+                row(k, format!("{:.3}", c * 1e3));
+            }
+        }
         row(
             &format!("exhaustive search s/frame ({} points)", ex.scored),
             format!("{exhaustive_s:.3}"),
@@ -314,9 +324,18 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What the motion model costs, in CPU seconds per frame on one thread.
+struct MotionCost {
+    states: usize,
+    online: Option<f64>,
+    offline: Option<f64>,
+    /// The silhouette's rhythm (grid and score), which the tracker adds.
+    rhythm: Option<f64>,
+}
+
 /// The motion model's states, and its CPU seconds per frame online (the
-/// forward step) and offline (forward-backward), on one thread.
-fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<(usize, Option<f64>, Option<f64>)> {
+/// forward step), offline (forward-backward) and for the rhythm score.
+fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
     use primtrack::activity::phase::{PhaseConfig, PhaseFilter, smooth};
     let model = primtrack::tracker::motion_model(&ts.primitives, &PhaseConfig::default())?;
     let sk = ts
@@ -330,6 +349,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<(usize, Option<f64>, Opt
             let mut x = Vec::new();
             model.features(
                 &primtrack::kinematics::forward_kinematics(sk, f),
+                f64::NAN,
                 f64::NAN,
                 &mut x,
             );
@@ -349,7 +369,29 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<(usize, Option<f64>, Opt
     let frames: Vec<Option<&[f64]>> = features.iter().map(|x| Some(x.as_slice())).collect();
     std::hint::black_box(smooth(&model, &frames));
     let c2 = thread_cpu_ns();
-    Ok((model.states(), per(c0.zip(c1)), per(c1.zip(c2))))
+    let height = ts
+        .masks
+        .first()
+        .and_then(primtrack::tracker::placement::moments)
+        .map_or(1.0, |m| (m.rows.1 - m.rows.0) as f64);
+    let mut rhythm = primtrack::activity::rhythm::Rhythm::new(model.config().fps);
+    let mut grid = Vec::new();
+    let c3 = thread_cpu_ns();
+    for m in &ts.masks {
+        primtrack::activity::rhythm::grid(m, height, &mut grid);
+        std::hint::black_box(rhythm.push(&grid));
+    }
+    let c4 = thread_cpu_ns();
+    let rhythm = match c3.zip(c4) {
+        Some((a, b)) if b > a => Some((b - a) as f64 * 1e-9 / ts.masks.len().max(1) as f64),
+        _ => None,
+    };
+    Ok(MotionCost {
+        states: model.states(),
+        online: per(c0.zip(c1)),
+        offline: per(c1.zip(c2)),
+        rhythm,
+    })
 }
 
 /// JSON key of the tracker's frames/s at `n` particles per primitive.

@@ -96,6 +96,9 @@ pub(crate) fn tracker_config(
     m.speed_min = a.speed_min;
     m.speed_max = a.speed_max;
     m.switch_prob = a.switch_prob;
+    m.rhythm_gain = a.rhythm_gain;
+    m.rhythm_penalty = a.rhythm_penalty;
+    m.rhythm_threshold = a.rhythm_threshold;
     c.activity.validate()?;
     Ok(c)
 }

@@ -1,0 +1,208 @@
+//! Rhythm: whether the silhouette has been moving back and forth.
+//!
+//! A wave and a raise of the same arm pass through the same poses, and how
+//! far the hand swings depends on the performer: a young performer's wave
+//! crosses half a metre, an older one's a few centimetres. What every wave
+//! has, and no raise, is repetition. This module measures it from the
+//! silhouette alone, so that it holds when the tracked pose is poor (a
+//! performer in a style no primitive was learned from), and in a way that
+//! does not depend on the swing's size.
+//!
+//! Each frame the silhouette is binned into a [`GRID_ROWS`] x [`GRID_COLS`]
+//! occupancy grid anchored at its lowest row and its centre of mass, scaled
+//! by the figure's height when it was first seen, so that the grid moves
+//! with the person and not with the image. Over the last
+//! [`WINDOW_SECONDS`], the grid's sequence is band-passed (a short moving
+//! average less a long one: jitter and slow drift out) and its
+//! autocorrelation `r(L)` is taken over the whole grid. A motion that repeats
+//! with period `L` has `r(L)` near 1 and `r(L/2)` near -1; a single rise or
+//! a drift has both positive or both small. The score is
+//! `max_L (r(L) - r(L/2)) / 2` over periods from [`PERIOD_SECONDS`]`.0` to
+//! `.1`, clamped at 0: 1 for a pure oscillation, near 0 without one.
+
+use crate::imgproc::Mask;
+
+/// Rows of the occupancy grid, over 1.2 heights from the lowest row up.
+pub const GRID_ROWS: usize = 10;
+/// Columns, over +-0.6 heights about the centre of mass.
+pub const GRID_COLS: usize = 12;
+/// Span of the grid, in figure heights (vertical and horizontal): raised
+/// hands reach above the head, spread arms beyond the shoulders.
+const GRID_SPAN: f64 = 1.2;
+/// Seconds of motion the score looks back over: at least two swings of a
+/// slow wave.
+pub const WINDOW_SECONDS: f64 = 2.5;
+/// Shortest and longest period looked for (seconds).
+pub const PERIOD_SECONDS: (f64, f64) = (0.27, 1.33);
+/// The band: moving averages over these many seconds (short, long).
+const BAND_SECONDS: (f64, f64) = (1.0 / 6.0, 5.0 / 6.0);
+/// Seconds of motion before the score is given at all: less cannot tell a
+/// swing from a single movement.
+const MIN_SECONDS: f64 = 1.0;
+
+/// Writes the occupancy grid of `mask` into `out` (`GRID_ROWS * GRID_COLS`
+/// values, row-major from the lowest band up): the share of each cell that
+/// is foreground, for a figure `height` pixels tall. An empty mask gives
+/// zeros.
+pub fn grid(mask: &Mask, height: f64, out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(GRID_ROWS * GRID_COLS, 0.0);
+    let (mut n, mut sx, mut bottom) = (0usize, 0.0, 0usize);
+    for y in 0..mask.height {
+        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+        for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
+            n += 1;
+            sx += x as f64;
+            bottom = y;
+        }
+    }
+    if n == 0 || !(height.is_finite() && height > 0.0) {
+        return;
+    }
+    let cx = sx / n as f64;
+    let cell = GRID_SPAN * height;
+    let rows = GRID_ROWS as f64;
+    let cols = GRID_COLS as f64;
+    for y in 0..=bottom {
+        let u = (bottom - y) as f64 / cell;
+        let gy = ((u * rows) as usize).min(GRID_ROWS - 1);
+        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
+        for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
+            let v = (x as f64 - cx) / cell + 0.5;
+            let gx = ((v * cols).max(0.0) as usize).min(GRID_COLS - 1);
+            out[gy * GRID_COLS + gx] += 1.0;
+        }
+    }
+    let per_cell = cell * cell / (rows * cols);
+    for v in out.iter_mut() {
+        *v /= per_cell;
+    }
+}
+
+/// Frames in `seconds` at `fps`, at least 1.
+fn frames(seconds: f64, fps: f64) -> usize {
+    ((seconds * fps).round() as usize).max(1)
+}
+
+/// The running rhythm score of a sequence of grids.
+#[derive(Debug, Clone)]
+pub struct Rhythm {
+    fps: f64,
+    /// The last grids, oldest first, `GRID_ROWS * GRID_COLS` values each.
+    window: std::collections::VecDeque<Vec<f64>>,
+    band: Vec<f64>,
+    smooth: Vec<f64>,
+}
+
+impl Rhythm {
+    /// A score for a sequence at `fps` frames per second (finite, > 0).
+    pub fn new(fps: f64) -> Self {
+        Rhythm {
+            fps,
+            window: std::collections::VecDeque::new(),
+            band: Vec::new(),
+            smooth: Vec::new(),
+        }
+    }
+
+    /// Forgets the motion seen (the person left the image).
+    pub fn reset(&mut self) {
+        self.window.clear();
+    }
+
+    /// Adds one frame's grid and returns the score over the window, or NaN
+    /// while less than [`MIN_SECONDS`] have been seen.
+    pub fn push(&mut self, grid: &[f64]) -> f64 {
+        let cap = frames(WINDOW_SECONDS, self.fps);
+        if self.window.len() == cap {
+            let mut old = self.window.pop_front().unwrap_or_default();
+            old.clear();
+            old.extend_from_slice(grid);
+            self.window.push_back(old);
+        } else {
+            self.window.push_back(grid.to_vec());
+        }
+        if self.window.len() <= frames(MIN_SECONDS, self.fps) {
+            return f64::NAN;
+        }
+        self.score()
+    }
+
+    fn score(&mut self) -> f64 {
+        let t = self.window.len();
+        let d = self.window[0].len();
+        // Band-pass every cell's series: short average less long average
+        // of the short one, both centred, ends repeated.
+        let (short, long) = (
+            frames(BAND_SECONDS.0, self.fps),
+            frames(BAND_SECONDS.1, self.fps),
+        );
+        self.smooth.clear();
+        self.smooth.resize(t * d, 0.0);
+        self.band.clear();
+        self.band.resize(t * d, 0.0);
+        let series: Vec<&[f64]> = self.window.iter().map(|g| g.as_slice()).collect();
+        moving_average(&series, d, short, &mut self.smooth);
+        let smooth_rows: Vec<&[f64]> = self.smooth.chunks_exact(d).collect();
+        moving_average(&smooth_rows, d, long, &mut self.band);
+        for (b, s) in self.band.iter_mut().zip(&self.smooth) {
+            *b = s - *b;
+        }
+        let (lo, hi) = (
+            frames(PERIOD_SECONDS.0, self.fps),
+            frames(PERIOD_SECONDS.1, self.fps),
+        );
+        let hi = hi.min(t.saturating_sub(lo));
+        let mut best = 0.0f64;
+        let mut lag = lo;
+        while lag <= hi {
+            let r = correlation(&self.band, d, lag) - correlation(&self.band, d, lag / 2);
+            best = best.max(r / 2.0);
+            lag += 2;
+        }
+        best
+    }
+}
+
+/// Centred moving average over `w` rows of `rows` (`d` values each), the
+/// first and last rows repeated beyond the ends, into `out` (`rows.len() *
+/// d`).
+fn moving_average(rows: &[&[f64]], d: usize, w: usize, out: &mut [f64]) {
+    let t = rows.len() as isize;
+    let before = (w / 2) as isize;
+    for (i, o) in out.chunks_exact_mut(d).enumerate() {
+        o.fill(0.0);
+        for k in 0..w as isize {
+            let j = (i as isize + k - before).clamp(0, t - 1) as usize;
+            for (a, b) in o.iter_mut().zip(rows[j]) {
+                *a += b;
+            }
+        }
+        for a in o.iter_mut() {
+            *a /= w as f64;
+        }
+    }
+}
+
+/// Normalized correlation of the series `v` (rows of `d` values) with
+/// itself `lag` rows later, over all values together; 0 when either part
+/// is flat or `lag` is 0.
+fn correlation(v: &[f64], d: usize, lag: usize) -> f64 {
+    let n = v.len() / d.max(1);
+    if lag == 0 || lag >= n {
+        return 0.0;
+    }
+    let a = &v[..(n - lag) * d];
+    let b = &v[lag * d..];
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        ab += x * y;
+        aa += x * x;
+        bb += y * y;
+    }
+    let den = (aa * bb).sqrt();
+    if den > 0.0 { ab / den } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,128 @@
+use super::*;
+
+const FPS: f64 = 30.0;
+
+/// A stick figure 100 pixels tall standing at column `x0`, with a block for
+/// an arm whose hand is `arm` = (dx, dy) pixels from the shoulder.
+fn figure(x0: usize, arm: (f64, f64)) -> Mask {
+    let mut m = Mask::new(200, 140);
+    let mut set = |x: usize, y: usize| m.data[y * 200 + x] = 1;
+    for y in 30..130 {
+        for x in x0..x0 + 16 {
+            set(x, y);
+        }
+    }
+    // The arm: a thick segment from the shoulder (x0 + 16, 45).
+    let (sx, sy) = ((x0 + 16) as f64, 45.0);
+    for s in 0..=40 {
+        let u = s as f64 / 40.0;
+        let (cx, cy) = (sx + u * arm.0, sy + u * arm.1);
+        for dy in -2..=2 {
+            for dx in -2..=2 {
+                set((cx as isize + dx) as usize, (cy as isize + dy) as usize);
+            }
+        }
+    }
+    m
+}
+
+fn scores(masks: &[Mask]) -> Vec<f64> {
+    let height = 100.0;
+    let mut r = Rhythm::new(FPS);
+    let mut g = Vec::new();
+    masks
+        .iter()
+        .map(|m| {
+            grid(m, height, &mut g);
+            r.push(&g)
+        })
+        .collect()
+}
+
+/// The arm raised beside the head, swinging `amplitude` pixels sideways
+/// with a period of 0.8 s.
+fn wave(amplitude: f64, frames: usize) -> Vec<Mask> {
+    (0..frames)
+        .map(|t| {
+            let phase = std::f64::consts::TAU * t as f64 / (0.8 * FPS);
+            figure(60, (10.0 + amplitude * phase.sin(), -35.0))
+        })
+        .collect()
+}
+
+#[test]
+fn a_swing_scores_high_whatever_its_size() {
+    for amplitude in [4.0, 12.0, 25.0] {
+        let s = scores(&wave(amplitude, 120));
+        let last = s[s.len() - 1];
+        assert!(last > 0.7, "amplitude {amplitude}: {last}");
+    }
+}
+
+#[test]
+fn a_single_raise_and_a_walk_across_score_low() {
+    // Up over half a second, held, down, held: no repetition.
+    let raise: Vec<Mask> = (0..120)
+        .map(|t| {
+            let u = match t {
+                0..15 => t as f64 / 15.0,
+                15..60 => 1.0,
+                60..75 => (75 - t) as f64 / 15.0,
+                _ => 0.0,
+            };
+            figure(60, (10.0 + 5.0 * u, 40.0 - 75.0 * u))
+        })
+        .collect();
+    for (t, s) in scores(&raise).iter().enumerate().skip(40) {
+        assert!(*s < 0.3, "raise, frame {t}: {s}");
+    }
+    // Walking across the image with the arm still: the grid moves with
+    // the figure, so nothing repeats.
+    let across: Vec<Mask> = (0..120).map(|t| figure(10 + t, (5.0, 40.0))).collect();
+    for (t, s) in scores(&across).iter().enumerate().skip(40) {
+        assert!(*s < 0.3, "walk across, frame {t}: {s}");
+    }
+}
+
+#[test]
+fn no_score_in_the_first_second_and_none_after_a_reset() {
+    let masks = wave(12.0, 80);
+    let s = scores(&masks);
+    assert!(s[..30].iter().all(|v| v.is_nan()));
+    assert!(s[30..].iter().all(|v| v.is_finite()));
+    let mut r = Rhythm::new(FPS);
+    let mut g = Vec::new();
+    for m in &masks {
+        grid(m, 100.0, &mut g);
+        r.push(&g);
+    }
+    r.reset();
+    grid(&masks[0], 100.0, &mut g);
+    assert!(r.push(&g).is_nan());
+}
+
+#[test]
+fn the_grid_follows_the_figure_and_counts_its_pixels() {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let m = figure(40, (10.0, -30.0));
+    grid(&m, 100.0, &mut a);
+    grid(&figure(90, (10.0, -30.0)), 100.0, &mut b);
+    assert_eq!(a, b);
+    let area = m.data.iter().filter(|v| **v != 0).count() as f64;
+    let per_cell = (GRID_SPAN * 100.0f64).powi(2) / (GRID_ROWS * GRID_COLS) as f64;
+    let total: f64 = a.iter().sum();
+    assert!((total * per_cell - area).abs() < 1e-9);
+    // Brute force: the feet are in the lowest band, the raised hand in a
+    // band above the head's.
+    let cell_rows = |y: f64| ((129.0 - y) / (GRID_SPAN * 100.0) * GRID_ROWS as f64) as usize;
+    assert!(a[..GRID_COLS].iter().sum::<f64>() > 0.0);
+    let hand_band = cell_rows(15.0);
+    assert!(
+        a[hand_band * GRID_COLS..(hand_band + 1) * GRID_COLS]
+            .iter()
+            .sum::<f64>()
+            > 0.0
+    );
+    grid(&Mask::new(10, 10), 100.0, &mut a);
+    assert!(a.iter().all(|v| *v == 0.0));
+}
