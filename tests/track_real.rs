@@ -149,9 +149,12 @@ fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
         if let Some(k) = o.activity.activity {
             s.chosen[k] += 1;
         }
-        assert!(o.person, "frame {i}: person lost");
-        s.joint_cm += js.root_relative(&r.joints[i], &o.joints);
-        s.procrustes_cm += js.procrustes(&r.joints[i], &o.joints);
+        let e = o
+            .estimate
+            .as_ref()
+            .unwrap_or_else(|| panic!("frame {i}: person lost"));
+        s.joint_cm += js.root_relative(&r.joints[i], &e.joints);
+        s.procrustes_cm += js.procrustes(&r.joints[i], &e.joints);
     }
     s
 }
@@ -334,7 +337,7 @@ fn follows_changes_and_survives_a_gap() {
         delays_a.push(da.map(|i| i - c));
     }
     for o in &out[gap.clone()] {
-        assert!(!o.person);
+        assert!(o.estimate.is_none());
         assert_eq!(o.activity.activity, None);
     }
     let back = delay(gap.end, false);

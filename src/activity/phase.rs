@@ -66,7 +66,7 @@ pub struct PhaseConfig {
     /// unknown state explains a pose as well as a primitive's state does;
     /// `None` leaves the unknown state out. Default 0.12.
     pub unknown_distance: Option<f64>,
-    /// Silhouette fit ([`crate::tracker::TrackFrame::fit`]) above which the
+    /// Silhouette fit ([`crate::tracker::Estimate::fit`]) above which the
     /// unknown state gains on the primitives: its log-likelihood rises by
     /// `(fit^2 - unknown_fit^2) / (2 fit_sd^2)`. `None`: the fit is not
     /// used. Default 0.005 (under a pixel of mean outline distance at 170
@@ -338,7 +338,7 @@ impl PhaseModel {
 
     /// The features of a frame: `pose` (a pose of the primitives' skeleton,
     /// unplaced) and `fit`, how well it fits the silhouette
-    /// ([`crate::tracker::TrackFrame::fit`]; NaN when unknown, which leaves
+    /// ([`crate::tracker::Estimate::fit`]; NaN when unknown, which leaves
     /// it out).
     pub fn features(&self, pose: &Pose, fit: f64, out: &mut Vec<f64>) {
         features_into(pose, self.heading_joint, out);

@@ -48,7 +48,10 @@ impl FrameOutcome {
             offline: None,
             method_a: name(t.activity.likelihood_activity),
             method_b: name(t.activity.progress_activity),
-            joint_error: t.person.then(|| scored.root_relative(joints, &t.joints)),
+            joint_error: t
+                .estimate
+                .as_ref()
+                .map(|e| scored.root_relative(joints, &e.joints)),
         }
     }
 }

@@ -230,7 +230,7 @@ pub fn track(
                 .map(|p| p.to_vec())
         });
         let mut motion_probabilities = Vec::new();
-        if f.person {
+        if f.estimate.is_some() {
             motion_probabilities.extend_from_slice(&f.activity.probabilities);
             motion_probabilities.push(f.activity.unknown);
         }
@@ -242,8 +242,8 @@ pub fn track(
             offline_probabilities: Vec::new(),
             features: t.last_features().map(|x| x.to_vec()),
             progress_activity: f.activity.progress_activity,
-            person: f.person,
-            joints: f.joints,
+            person: f.estimate.is_some(),
+            joints: f.estimate.map(|e| e.joints).unwrap_or_default(),
             watched_latent,
         });
     }

@@ -137,7 +137,7 @@ pub fn evaluate(
             scored += 1;
             match f.activity.activity {
                 Some(a) => counts[a] += 1,
-                None => unknown += f.person as usize,
+                None => unknown += f.estimate.is_some() as usize,
             }
             if let Some(a) = f.activity.likelihood_activity {
                 counts_a[a] += 1;

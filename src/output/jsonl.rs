@@ -135,10 +135,10 @@ pub struct TrackLine<'a> {
     /// Likelihood of the best particle; `None` with no person.
     pub likelihood: Option<f64>,
     /// The best pose's silhouette fit, whatever the image size
-    /// ([`crate::tracker::TrackFrame::fit`]); `None` with no person.
+    /// ([`crate::tracker::Estimate::fit`]); `None` with no person.
     pub fit: Option<f64>,
     /// The outlines' mean distance over the figure's height
-    /// ([`crate::tracker::TrackFrame::outline_distance`]); `None` with no
+    /// ([`crate::tracker::Estimate::outline_distance`]); `None` with no
     /// person.
     pub outline_distance: Option<f64>,
 }
@@ -255,10 +255,13 @@ pub fn track_frame_line(
         likelihood_probabilities: &a.likelihood_probabilities,
         progress: &a.progress,
         progress_activity: name(a.progress_activity),
-        joints: t.person.then_some((joint_names, t.joints.as_slice())),
-        likelihood: t.person.then_some(t.likelihood),
-        fit: t.person.then_some(t.fit),
-        outline_distance: t.person.then_some(t.outline_distance),
+        joints: t
+            .estimate
+            .as_ref()
+            .map(|e| (joint_names, e.joints.as_slice())),
+        likelihood: t.estimate.as_ref().map(|e| e.likelihood),
+        fit: t.estimate.as_ref().map(|e| e.fit),
+        outline_distance: t.estimate.as_ref().map(|e| e.outline_distance),
     })
 }
 

@@ -25,8 +25,8 @@ pub fn track_overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Resu
     let panel_h = (h * panel_w / w.max(1)).max(1);
     let mut img = RgbFrame::new(w, h + panel_h);
     let mut renderer = Renderer::new();
-    if t.person {
-        let pose = forward_kinematics(sk, &t.channels);
+    if let Some(e) = &t.estimate {
+        let pose = forward_kinematics(sk, &e.channels);
         let best = renderer.render(tracker.body(), &pose, cam)?;
         let top = crate::synth::overlay(observed, sk, &pose, cam);
         img.data[..w * h * 3].copy_from_slice(&top.data);
@@ -36,27 +36,25 @@ pub fn track_overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Resu
                 px[0] = px[0].saturating_add(BEST_TINT);
             }
         }
-        if let Some(pl) = t.placement {
-            let root = RootChannels::new(sk, tracker.primitives()[0].provenance.up)?;
-            for (k, f) in tracker.bank().filters().iter().enumerate() {
-                let Some(z) = f.best_point() else { continue };
-                let mut frame = vec![0.0; sk.num_channels()];
-                tracker.decode(k, z, &mut frame);
-                root.apply(&pl, &mut frame);
-                let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
-                let bright = if Some(k) == t.activity.activity {
-                    255
-                } else {
-                    150
-                };
-                for y in 0..panel_h {
-                    for x in 0..panel_w {
-                        let sx = x * w / panel_w;
-                        let sy = y * h / panel_h;
-                        if m.get(sx, sy) != 0 {
-                            let i = ((h + y) * w + k * panel_w + x) * 3;
-                            img.data[i..i + 3].copy_from_slice(&[bright / 2, bright, bright / 2]);
-                        }
+        let root = RootChannels::new(sk, tracker.primitives()[0].provenance.up)?;
+        for (k, f) in tracker.bank().filters().iter().enumerate() {
+            let Some(z) = f.best_point() else { continue };
+            let mut frame = vec![0.0; sk.num_channels()];
+            tracker.decode(k, z, &mut frame);
+            root.apply(&e.placement, &mut frame);
+            let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
+            let bright = if Some(k) == t.activity.activity {
+                255
+            } else {
+                150
+            };
+            for y in 0..panel_h {
+                for x in 0..panel_w {
+                    let sx = x * w / panel_w;
+                    let sy = y * h / panel_h;
+                    if m.get(sx, sy) != 0 {
+                        let i = ((h + y) * w + k * panel_w + x) * 3;
+                        img.data[i..i + 3].copy_from_slice(&[bright / 2, bright, bright / 2]);
                     }
                 }
             }

@@ -76,8 +76,8 @@ impl TrackWriter {
     pub fn write(&mut self, tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Result<()> {
         let line = jsonl::track_frame_line(t, &self.names, &self.joint_names);
         writeln!(self.spool, "{line}").map_err(|e| Error::io(&self.frames_path, e))?;
-        if t.person {
-            self.last_pose.clone_from(&t.channels);
+        if let Some(e) = &t.estimate {
+            self.last_pose.clone_from(&e.channels);
         } else if self.last_pose.is_empty() {
             self.last_pose = crate::angles::AngleLayout::rest_frame(tracker.skeleton());
         }
@@ -86,7 +86,7 @@ impl TrackWriter {
             let img = super::overlay::track_overlay(tracker, t, observed)?;
             img.write_png(&dir.join(format!("{:06}.png", t.frame)))?;
         }
-        self.probabilities.push(if t.person {
+        self.probabilities.push(if t.estimate.is_some() {
             t.activity.probabilities.clone()
         } else {
             Vec::new()

@@ -70,7 +70,7 @@ impl Manifold for Primitive {
     }
 }
 
-/// Mean outline distance (pixels) that [`TrackFrame::fit`] forgives: a
+/// Mean outline distance (pixels) that [`Estimate::fit`] forgives: a
 /// silhouette drawn in pixels is off by about half a pixel however right
 /// the pose, which at 64 pixels tall would otherwise weigh as much as a
 /// poor fit at 240.
@@ -117,8 +117,15 @@ pub struct TrackFrame {
     pub frame: usize,
     /// Both recognition methods' output (indices into the primitives).
     pub activity: ActivityFrame,
-    /// Whether a person was seen; the fields below are meaningful only then.
-    pub person: bool,
+    /// The pose found; `None` on a frame with nobody in view.
+    pub estimate: Option<Estimate>,
+    /// Best log-likelihood per primitive (all minus infinity with nobody).
+    pub log_likelihoods: Vec<f64>,
+}
+
+/// The tracker's pose on a frame where it saw someone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
     /// Primitive whose filter holds the best particle.
     pub primitive: usize,
     /// Best particle's latent point.
@@ -133,18 +140,15 @@ pub struct TrackFrame {
     /// the chamfer cost over twice the silhouette's area (about the mean
     /// distance, in pixels, between the two outlines' pixels), less
     /// [`FIT_ALLOWANCE_PX`], divided by the silhouette's height in pixels.
-    /// 0 is a fit as good as pixels allow; NaN with no person.
+    /// 0 is a fit as good as pixels allow.
     pub fit: f64,
     /// The chamfer cost over twice the silhouette's area, over the
     /// silhouette's height in pixels: the mean distance between the two
     /// outlines as a share of the figure's height, with no allowance, so
-    /// that it compares across image sizes (where `likelihood` does not);
-    /// NaN with no person.
+    /// that it compares across image sizes (where `likelihood` does not).
     pub outline_distance: f64,
-    /// Best log-likelihood per primitive.
-    pub log_likelihoods: Vec<f64>,
     /// The placement used.
-    pub placement: Option<Placement>,
+    pub placement: Placement,
 }
 
 /// Scores particles of one primitive at a fixed placement.
@@ -352,16 +356,8 @@ impl Tracker {
             return Ok(TrackFrame {
                 frame: index,
                 activity,
-                person: false,
-                primitive: 0,
-                latent: Vec::new(),
-                channels: Vec::new(),
-                joints: Vec::new(),
-                likelihood: 0.0,
-                fit: f64::NAN,
-                outline_distance: f64::NAN,
+                estimate: None,
                 log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
-                placement: None,
             });
         };
         let obs = FastObservation::with_config(mask, &self.config.likelihood)?;
@@ -442,16 +438,17 @@ impl Tracker {
         Ok(TrackFrame {
             frame: index,
             activity,
-            person: true,
-            primitive: best_k,
-            latent,
-            channels,
-            joints: pose.positions,
-            likelihood: log_l.exp(),
-            fit,
-            outline_distance,
+            estimate: Some(Estimate {
+                primitive: best_k,
+                latent,
+                channels,
+                joints: pose.positions,
+                likelihood: log_l.exp(),
+                fit,
+                outline_distance,
+                placement,
+            }),
             log_likelihoods,
-            placement: Some(placement),
         })
     }
 

@@ -87,11 +87,9 @@ fn joint_error(s: &Scenario, out: &[TrackFrame]) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for (o, t) in out.iter().zip(&s.truth) {
         let Some((_, truth)) = t else { continue };
-        if !o.person {
-            continue;
-        }
-        let (r0, r1) = (truth[0], o.joints[0]);
-        for (a, b) in truth.iter().zip(&o.joints) {
+        let Some(e) = &o.estimate else { continue };
+        let (r0, r1) = (truth[0], e.joints[0]);
+        for (a, b) in truth.iter().zip(&e.joints) {
             sum += ((*a - r0) - (*b - r1)).length();
             n += 1;
         }
@@ -179,7 +177,7 @@ fn survives_frames_with_nobody() {
     let s = scenario(true);
     let out = run(&s, config());
     for o in &out[130..140] {
-        assert!(!o.person);
+        assert!(o.estimate.is_none());
         assert_eq!(o.activity.activity, None);
     }
     // Frames 140.. are raise-arms (until 180): recognized again within a second.

@@ -335,7 +335,7 @@ impl Summary {
 
     fn add(&mut self, t: &TrackFrame) {
         self.frames += 1;
-        self.person += t.person as usize;
+        self.person += t.estimate.is_some() as usize;
         if let Some(k) = t.activity.activity {
             self.votes[k] += 1;
         }
