@@ -104,7 +104,7 @@ fn benches(c: &mut Criterion) {
                     .collect()
             })
             .collect();
-        let name = format!("nearest: {} points, {} dims", p.num_points(), p.dims);
+        let name = format!("nearest: {} points, {} dims", p.num_points(), p.dims());
         let mut g = c.benchmark_group(name);
         g.throughput(Throughput::Elements(queries.len() as u64));
         g.bench_function("k-d tree", |b| {
@@ -117,7 +117,7 @@ fn benches(c: &mut Criterion) {
         g.bench_function("brute force", |b| {
             b.iter(|| {
                 for q in &queries {
-                    black_box(nearest_brute_force(&p.points, p.dims, black_box(q)));
+                    black_box(nearest_brute_force(p.points(), p.dims(), black_box(q)));
                 }
             })
         });

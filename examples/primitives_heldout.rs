@@ -31,8 +31,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for p in &set.primitives {
         println!(
             "{:<22} {:>4} {:>7.1}%",
-            p.activity,
-            p.dims,
+            p.activity(),
+            p.dims(),
             100.0 * p.variance_kept()
         );
     }

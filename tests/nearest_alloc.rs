@@ -38,7 +38,7 @@ fn nearest_does_not_allocate() {
             ..Default::default()
         };
         let p = learn_primitive(&[&take], &config).unwrap();
-        assert_eq!(p.dims, dims);
+        assert_eq!(p.dims(), dims);
         let queries: Vec<Vec<f64>> = (0..200)
             .map(|i| (0..dims).map(|j| ((i * 3 + j) as f64).sin()).collect())
             .collect();

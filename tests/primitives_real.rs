@@ -21,16 +21,19 @@ fn ninety_percent_variance_in_few_dims() {
     let Some((set, _)) = learned() else { return };
     assert_eq!(set.primitives.len(), 10);
     for (p, a) in set.primitives.iter().zip(ACTIVITIES) {
-        assert_eq!(p.activity, a);
-        assert_eq!(p.provenance.heading_joint, "Hips");
+        assert_eq!(p.activity(), a);
+        assert_eq!(p.provenance().heading_joint, "Hips");
         assert!(p.variance_kept() >= 0.9, "{a}: {}", p.variance_kept());
-        assert!((3..=20).contains(&p.dims), "{a}: {} dims", p.dims);
+        assert!((3..=20).contains(&p.dims()), "{a}: {} dims", p.dims());
         // One dimension fewer would not keep 90%, unless the floor of
         // `min_dims` (3) chose the count.
-        let total: f64 = p.singular_values.iter().map(|s| s * s).sum();
-        let fewer: f64 = p.singular_values[..p.dims - 1].iter().map(|s| s * s).sum();
+        let total: f64 = p.singular_values().iter().map(|s| s * s).sum();
+        let fewer: f64 = p.singular_values()[..p.dims() - 1]
+            .iter()
+            .map(|s| s * s)
+            .sum();
         assert!(
-            p.dims == p.provenance.min_dims || fewer < 0.9 * total,
+            p.dims() == p.provenance().min_dims || fewer < 0.9 * total,
             "{a}"
         );
         assert!(p.num_trajectories() >= 7, "{a}");
@@ -44,14 +47,14 @@ fn ninety_percent_variance_in_few_dims() {
 fn latent_to_bvh_and_back_is_exact() {
     let Some((set, _)) = learned() else { return };
     for p in &set.primitives {
-        let nc = p.skeleton.num_channels();
+        let nc = p.skeleton().num_channels();
         let picks: Vec<usize> = (0..p.num_points()).step_by(53).collect();
         let mut values = vec![0.0; picks.len() * nc];
         for (row, &i) in values.chunks_exact_mut(nc).zip(&picks) {
             p.frame_from_latent(p.point(i), row);
         }
         let b = Bvh {
-            skeleton: p.skeleton.clone(),
+            skeleton: p.skeleton().clone(),
             motion: Motion {
                 frame_time: 1.0 / 30.0,
                 num_channels: nc,
@@ -59,17 +62,17 @@ fn latent_to_bvh_and_back_is_exact() {
             },
         };
         let back = bvh::parse(bvh::to_string(&b).as_bytes(), "<round trip>").unwrap();
-        assert_eq!(back.skeleton, p.skeleton);
+        assert_eq!(&back.skeleton, p.skeleton());
         let mut angles = vec![0.0; p.angle_dim()];
-        let mut z = vec![0.0; p.dims];
+        let mut z = vec![0.0; p.dims()];
         for (frame, &i) in back.motion.frames().zip(&picks) {
-            p.layout.vector_into(frame, &mut angles);
+            p.layout().vector_into(frame, &mut angles);
             p.encode_into(&angles, &mut z);
             for (a, b) in z.iter().zip(p.point(i)) {
                 assert!(
                     (a - b).abs() < 1e-9,
                     "{}: point {i}: {a} vs {b}",
-                    p.activity
+                    p.activity()
                 );
             }
         }
@@ -130,8 +133,8 @@ fn real_set_saves_and_loads() {
     set.save(&dir).unwrap();
     let back = PrimitiveSet::load(&dir).unwrap();
     for (a, b) in set.primitives.iter().zip(&back.primitives) {
-        assert_eq!(a.points, b.points);
-        assert_eq!(a.basis, b.basis);
+        assert_eq!(a.points(), b.points());
+        assert_eq!(a.basis(), b.basis());
         let z = a.point(a.num_points() / 2);
         assert_eq!(a.nearest(z), b.nearest(z));
         assert_eq!(b.nearest(z).1, 0.0);

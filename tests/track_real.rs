@@ -164,7 +164,11 @@ fn held_out(set: &PrimitiveSet, dir: &Path, cfg: &TrackerConfig) -> Vec<Score> {
     let runs: Vec<(usize, usize)> = (0..ACTIVITIES.len())
         .flat_map(|a| HELD_OUT.map(|t| (a, t)))
         .collect();
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let scores: Vec<(usize, Score)> = runs
         .par_iter()
         .map(|&(a, t)| {
@@ -254,7 +258,7 @@ fn every_primitive_decodes_facing_the_same_way() {
     let facing = |k: usize| {
         let p = &set.primitives[k];
         let mut f = vec![0.0; sk.num_channels()];
-        t.decode(k, &vec![0.0; p.dims], &mut f);
+        t.decode(k, &vec![0.0; p.dims()], &mut f);
         primtrack::body::facing(sk, &forward_kinematics(sk, &f), DVec3::Y).unwrap()
     };
     let f0 = facing(0);
@@ -271,7 +275,7 @@ fn every_primitive_decodes_facing_the_same_way() {
     let h: Vec<f64> = set
         .primitives
         .iter()
-        .map(|p| p.provenance.start_heading)
+        .map(|p| p.provenance().start_heading)
         .collect();
     assert!(h.iter().any(|x| (x - h[0]).abs() > 1.0), "{h:?}");
 }
@@ -297,7 +301,11 @@ fn follows_changes_and_survives_a_gap() {
         common::bandai_take(&dir, "wave-both-hands", 8),
     ];
     let mut r = render(&files);
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let changes: Vec<usize> = (1..r.activities.len())
         .filter(|&i| r.activities[i] != r.activities[i - 1])
         .collect();

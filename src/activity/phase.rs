@@ -215,9 +215,9 @@ impl PhaseModel {
         let heading_joint = skeleton
             .joints
             .iter()
-            .position(|j| j.name == first.provenance.heading_joint)
+            .position(|j| j.name == first.provenance().heading_joint)
             .unwrap_or(0);
-        let up = first.provenance.up.index();
+        let up = first.provenance().up.index();
         let mut frame = vec![0.0; skeleton.num_channels()];
         let mut pose = Pose::default();
         let mut point_features = Vec::new();
@@ -229,7 +229,7 @@ impl PhaseModel {
         for (k, p) in primitives.iter().enumerate() {
             let mut bounds = vec![features.len() / (3 * skeleton.joints.len()).max(1)];
             let mut roles = Vec::new();
-            let takes = &p.provenance.trajectory_takes;
+            let takes = &p.provenance().trajectory_takes;
             let mut start = 0usize;
             for t in 0..p.num_trajectories() {
                 let len = p.trajectory_len(t);
@@ -252,7 +252,7 @@ impl PhaseModel {
                 // Seconds the trajectory lasted; sets without the record
                 // are taken to hold 30 points a second.
                 let secs = p
-                    .provenance
+                    .provenance()
                     .trajectory_seconds
                     .get(t)
                     .copied()

@@ -152,7 +152,11 @@ pub fn evaluate(
             "nothing to evaluate: give test takes, silhouettes with their truth, or the Weizmann folder",
         ));
     }
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let sk = set
         .skeleton()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?

@@ -19,7 +19,7 @@ use glam::DVec3;
 /// heading turning the primitive's mean pose to face as the frame's pose
 /// does.
 pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
-    let sk = &p.skeleton;
+    let sk = &p.skeleton();
     if frame.len() != sk.num_channels() {
         return Err(Error::invalid(format!(
             "a frame of {} channels for a skeleton of {}",
@@ -27,8 +27,8 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
             sk.num_channels()
         )));
     }
-    let up = p.provenance.up.unit();
-    let root = RootChannels::new(sk, p.provenance.up)?;
+    let up = p.provenance().up.unit();
+    let root = RootChannels::new(sk, p.provenance().up)?;
     let f_mean = facing(sk, &forward_kinematics(sk, &p.mean_frame()), up);
     let f_truth = facing(sk, &forward_kinematics(sk, frame), up);
     let heading = match (f_mean, f_truth) {
@@ -43,11 +43,11 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
 
 /// The world pose of stored point `point` of `p` at `placement`.
 pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result<Pose> {
-    let mut f = vec![0.0; p.skeleton.num_channels()];
+    let mut f = vec![0.0; p.skeleton().num_channels()];
     p.frame_from_latent(p.point(point), &mut f);
-    RootChannels::new(&p.skeleton, p.provenance.up)?.apply(placement, &mut f);
+    RootChannels::new(p.skeleton(), p.provenance().up)?.apply(placement, &mut f);
     let mut pose = Pose::default();
-    forward_kinematics_into(&p.skeleton, &f, &mut pose);
+    forward_kinematics_into(p.skeleton(), &f, &mut pose);
     Ok(pose)
 }
 
@@ -134,7 +134,7 @@ mod tests {
 
         let placement = true_placement(p, &frame).unwrap();
         let mut mean = p.mean_frame();
-        RootChannels::new(sk, p.provenance.up)
+        RootChannels::new(sk, p.provenance().up)
             .unwrap()
             .apply(&placement, &mut mean);
         let mean_err =
@@ -145,7 +145,7 @@ mod tests {
             got.joint_error
         );
         assert!((0.0..=1.0).contains(&got.progress));
-        assert_eq!(got.latent.len(), p.dims);
+        assert_eq!(got.latent.len(), p.dims());
     }
 
     #[test]
@@ -158,7 +158,7 @@ mod tests {
         }];
         let set = learn_set(&takes, &LearnConfig::default()).unwrap();
         let p = &set.primitives[0];
-        let root = RootChannels::new(&p.skeleton, p.provenance.up).unwrap();
+        let root = RootChannels::new(p.skeleton(), p.provenance().up).unwrap();
         let frame = bvh.motion.frame(10).to_vec();
         let a = true_placement(p, &frame).unwrap();
         let mut turned = frame.clone();

@@ -48,8 +48,8 @@ fn oracle_paths(report: &EvalReport, set: &PrimitiveSet, path: &Path) -> Result<
         root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
         for (t, area) in tests.iter().zip(root.split_evenly((rows, cols)).iter()) {
             let p = &set.primitives[t.primitive];
-            let k = p.dims;
-            let c = |i: usize, j: usize| if j < k { p.points[i * k + j] } else { 0.0 };
+            let k = p.dims();
+            let c = |i: usize, j: usize| if j < k { p.points()[i * k + j] } else { 0.0 };
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             for i in 0..p.num_points() {
                 for j in 0..2 {
@@ -83,7 +83,7 @@ fn oracle_paths(report: &EvalReport, set: &PrimitiveSet, path: &Path) -> Result<
                 .map_err(|e| plot_error(path, e))?;
             let mut start = 0;
             while start < p.num_points() {
-                let len = p.trajectory_len(p.trajectory[start] as usize);
+                let len = p.trajectory_len(p.trajectory()[start] as usize);
                 chart
                     .draw_series(LineSeries::new(
                         (start..start + len).map(|i| (c(i, 0), c(i, 1))),

@@ -377,7 +377,11 @@ impl EvalReport {
         unknown_sweep: Vec<UnknownRow>,
         timing: Timing,
     ) -> EvalReport {
-        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let names: Vec<String> = set
+            .primitives
+            .iter()
+            .map(|p| p.activity().to_string())
+            .collect();
         let summaries = conditions
             .iter()
             .map(|c| {
@@ -427,8 +431,8 @@ impl EvalReport {
                 .primitives
                 .iter()
                 .map(|p| PrimitiveLine {
-                    activity: p.activity.clone(),
-                    dims: p.dims,
+                    activity: p.activity().to_string(),
+                    dims: p.dims(),
                     points: p.num_points(),
                 })
                 .collect(),

@@ -97,7 +97,11 @@ pub fn sweep(
     config: &PhaseConfig,
     runs: &[Recorded],
 ) -> Result<Vec<UnknownRow>> {
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let mut values: Vec<(Option<f64>, Option<f64>)> = DISTANCES
         .iter()
         .map(|&d| (Some(d), config.unknown_fit))
@@ -199,7 +203,11 @@ mod tests {
             unknown_distance: Some(1e-4),
             ..Default::default()
         };
-        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let names: Vec<String> = set
+            .primitives
+            .iter()
+            .map(|p| p.activity().to_string())
+            .collect();
         let m = crate::tracker::motion_model(&set, &tiny).unwrap();
         for r in &runs {
             let t = tally(&m, &names, r);

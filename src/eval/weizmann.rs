@@ -103,7 +103,11 @@ pub fn evaluate(
     let text = std::fs::read_to_string(&index).map_err(|e| Error::io(&index, e))?;
     let clips: Vec<Clip> =
         serde_json::from_str(&text).map_err(|e| Error::format(&index, e.to_string()))?;
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     crate::parallel::par_map(&clips, |c| {
         let path = dir.join("masks").join(&c.file);
         let strip = Mask::read(&path)?;

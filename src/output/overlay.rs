@@ -36,7 +36,7 @@ pub fn track_overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Resu
                 px[0] = px[0].saturating_add(BEST_TINT);
             }
         }
-        let root = RootChannels::new(sk, tracker.primitives()[0].provenance.up)?;
+        let root = RootChannels::new(sk, tracker.primitives()[0].provenance().up)?;
         for (k, f) in tracker.bank().filters().iter().enumerate() {
             let Some(z) = f.best_point() else { continue };
             let mut frame = vec![0.0; sk.num_channels()];

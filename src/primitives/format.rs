@@ -346,20 +346,20 @@ impl PrimitiveSet {
     fn write_into(&self, dir: &Path, skeleton: &Skeleton) -> Result<()> {
         let mut prims = Vec::new();
         for p in &self.primitives {
-            let a = &p.activity;
+            let a = &p.activity();
             let file = |arr: &str| format!("{a}.{arr}.npy");
-            write_1(dir, &file("mean"), &p.mean)?;
-            write_f64_2(dir, &file("basis"), &p.basis, p.dims)?;
-            write_1(dir, &file("singular_values"), &p.singular_values)?;
-            write_f64_2(dir, &file("points"), &p.points, p.dims)?;
-            write_1(dir, &file("trajectory"), &p.trajectory)?;
-            write_1(dir, &file("index"), &p.index)?;
-            write_f64_2(dir, &file("directions"), &p.directions, p.dims)?;
-            let pr = &p.provenance;
+            write_1(dir, &file("mean"), p.mean())?;
+            write_f64_2(dir, &file("basis"), p.basis(), p.dims())?;
+            write_1(dir, &file("singular_values"), p.singular_values())?;
+            write_f64_2(dir, &file("points"), p.points(), p.dims())?;
+            write_1(dir, &file("trajectory"), p.trajectory())?;
+            write_1(dir, &file("index"), p.index())?;
+            write_f64_2(dir, &file("directions"), p.directions(), p.dims())?;
+            let pr = &p.provenance();
             prims.push(PrimMeta {
-                activity: a.clone(),
+                activity: a.to_string(),
                 angle_dim: p.angle_dim(),
-                dims: p.dims,
+                dims: p.dims(),
                 points: p.num_points(),
                 trajectories: p.num_trajectories(),
                 variance_kept: p.variance_kept(),
@@ -464,7 +464,7 @@ impl PrimitiveSet {
             };
             let p =
                 Primitive::from_parts(parts).map_err(|e| Error::format(&path, e.to_string()))?;
-            let secs = &p.provenance.trajectory_seconds;
+            let secs = &p.provenance().trajectory_seconds;
             if !secs.is_empty()
                 && (secs.len() != m.trajectories
                     || secs.iter().any(|s| !(s.is_finite() && *s > 0.0)))
@@ -477,20 +477,20 @@ impl PrimitiveSet {
                     ),
                 ));
             }
-            let takes = &p.provenance.trajectory_takes;
+            let takes = &p.provenance().trajectory_takes;
             if !takes.is_empty()
                 && (takes.len() != m.trajectories
                     || takes.windows(2).any(|w| w[1] < w[0])
                     || takes
                         .iter()
-                        .any(|&t| t as usize >= p.provenance.files.len()))
+                        .any(|&t| t as usize >= p.provenance().files.len()))
             {
                 return Err(Error::format(
                     &path,
                     format!(
                         "primitive {}: trajectory_takes must name one of its {} files for each of its {} trajectories, in order",
                         m.activity,
-                        p.provenance.files.len(),
+                        p.provenance().files.len(),
                         m.trajectories
                     ),
                 ));

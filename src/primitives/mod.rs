@@ -76,19 +76,52 @@ pub struct Provenance {
     pub trajectory_takes: Vec<u32>,
 }
 
-/// One activity's motion primitive. Points are stored trajectory by
+/// One activity's motion primitive: its [`PrimitiveParts`], checked, with
+/// the search index over its points. Points are stored trajectory by
 /// trajectory, each trajectory's points in order.
 ///
-/// Build with [`Primitive::from_parts`] (which checks shapes and builds the
-/// search index); after changing `points` directly, call
-/// [`Primitive::rebuild_index`].
+/// Build with [`Primitive::from_parts`], which checks shapes; the fields
+/// are private so that the index and the derived lengths always match the
+/// points.
 pub struct Primitive {
+    parts: PrimitiveParts,
+    layout: AngleLayout,
+    traj_len: Vec<u32>,
+    rest: Vec<f64>,
+    tree: LatentIndex,
+}
+
+impl std::fmt::Debug for Primitive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Primitive")
+            .field("activity", &self.parts.activity)
+            .field("dims", &self.parts.dims)
+            .field("points", &self.num_points())
+            .field("trajectories", &self.num_trajectories())
+            .field("index", &self.tree)
+            .finish()
+    }
+}
+
+impl Clone for Primitive {
+    fn clone(&self) -> Self {
+        Primitive {
+            parts: self.parts.clone(),
+            layout: self.layout.clone(),
+            traj_len: self.traj_len.clone(),
+            rest: self.rest.clone(),
+            tree: LatentIndex::build(&self.parts.points, self.parts.dims),
+        }
+    }
+}
+
+/// The arrays of a primitive, as learned or loaded.
+#[derive(Debug, Clone)]
+pub struct PrimitiveParts {
     /// Activity name.
     pub activity: String,
     /// The skeleton the angles refer to.
     pub skeleton: Skeleton,
-    /// Which frame channels the `D` joint angles are.
-    pub layout: AngleLayout,
     /// Mean joint-angle vector (`D`, radians).
     pub mean: Vec<f64>,
     /// `V` restricted to the kept dimensions: `D x k`, row-major.
@@ -109,70 +142,6 @@ pub struct Primitive {
     /// (zero if there is none).
     pub directions: Vec<f64>,
     /// How it was made.
-    pub provenance: Provenance,
-    traj_len: Vec<u32>,
-    rest: Vec<f64>,
-    tree: LatentIndex,
-}
-
-impl std::fmt::Debug for Primitive {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Primitive")
-            .field("activity", &self.activity)
-            .field("dims", &self.dims)
-            .field("points", &self.num_points())
-            .field("trajectories", &self.num_trajectories())
-            .field("index", &self.tree)
-            .finish()
-    }
-}
-
-impl Clone for Primitive {
-    fn clone(&self) -> Self {
-        Primitive {
-            activity: self.activity.clone(),
-            skeleton: self.skeleton.clone(),
-            layout: self.layout.clone(),
-            mean: self.mean.clone(),
-            basis: self.basis.clone(),
-            singular_values: self.singular_values.clone(),
-            dims: self.dims,
-            points: self.points.clone(),
-            trajectory: self.trajectory.clone(),
-            index: self.index.clone(),
-            directions: self.directions.clone(),
-            provenance: self.provenance.clone(),
-            traj_len: self.traj_len.clone(),
-            rest: self.rest.clone(),
-            tree: LatentIndex::build(&self.points, self.dims),
-        }
-    }
-}
-
-/// The arrays of a primitive, as learned or loaded.
-#[derive(Debug, Clone)]
-pub struct PrimitiveParts {
-    /// See [`Primitive::activity`].
-    pub activity: String,
-    /// See [`Primitive::skeleton`].
-    pub skeleton: Skeleton,
-    /// See [`Primitive::mean`].
-    pub mean: Vec<f64>,
-    /// See [`Primitive::basis`].
-    pub basis: Vec<f64>,
-    /// See [`Primitive::singular_values`].
-    pub singular_values: Vec<f64>,
-    /// See [`Primitive::dims`].
-    pub dims: usize,
-    /// See [`Primitive::points`].
-    pub points: Vec<f64>,
-    /// See [`Primitive::trajectory`].
-    pub trajectory: Vec<u32>,
-    /// See [`Primitive::index`].
-    pub index: Vec<u32>,
-    /// See [`Primitive::directions`].
-    pub directions: Vec<f64>,
-    /// See [`Primitive::provenance`].
     pub provenance: Provenance,
 }
 
@@ -244,39 +213,95 @@ impl Primitive {
                 *l += 1;
             }
         }
-        let tree = LatentIndex::build(&p.points, k);
         Ok(Primitive {
             rest: AngleLayout::rest_frame(&p.skeleton),
-            activity: p.activity,
-            skeleton: p.skeleton,
+            tree: LatentIndex::build(&p.points, k),
+            parts: p,
             layout,
-            mean: p.mean,
-            basis: p.basis,
-            singular_values: p.singular_values,
-            dims: k,
-            points: p.points,
-            trajectory: p.trajectory,
-            index: p.index,
-            directions: p.directions,
-            provenance: p.provenance,
             traj_len,
-            tree,
         })
     }
 
-    /// Rebuilds the nearest-point index after `points` changed.
-    pub fn rebuild_index(&mut self) {
-        self.tree = LatentIndex::build(&self.points, self.dims);
+    /// The checked parts.
+    pub fn parts(&self) -> &PrimitiveParts {
+        &self.parts
+    }
+
+    /// The parts back, to change and check again with
+    /// [`Primitive::from_parts`].
+    pub fn into_parts(self) -> PrimitiveParts {
+        self.parts
+    }
+
+    /// See [`PrimitiveParts::activity`].
+    pub fn activity(&self) -> &str {
+        &self.parts.activity
+    }
+
+    /// See [`PrimitiveParts::skeleton`].
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.parts.skeleton
+    }
+
+    /// Which frame channels of [`Primitive::skeleton`] the `D` joint angles
+    /// are.
+    pub fn layout(&self) -> &AngleLayout {
+        &self.layout
+    }
+
+    /// See [`PrimitiveParts::mean`].
+    pub fn mean(&self) -> &[f64] {
+        &self.parts.mean
+    }
+
+    /// See [`PrimitiveParts::basis`].
+    pub fn basis(&self) -> &[f64] {
+        &self.parts.basis
+    }
+
+    /// See [`PrimitiveParts::singular_values`].
+    pub fn singular_values(&self) -> &[f64] {
+        &self.parts.singular_values
+    }
+
+    /// See [`PrimitiveParts::dims`].
+    pub fn dims(&self) -> usize {
+        self.parts.dims
+    }
+
+    /// See [`PrimitiveParts::points`].
+    pub fn points(&self) -> &[f64] {
+        &self.parts.points
+    }
+
+    /// See [`PrimitiveParts::trajectory`].
+    pub fn trajectory(&self) -> &[u32] {
+        &self.parts.trajectory
+    }
+
+    /// See [`PrimitiveParts::index`].
+    pub fn index(&self) -> &[u32] {
+        &self.parts.index
+    }
+
+    /// See [`PrimitiveParts::directions`].
+    pub fn directions(&self) -> &[f64] {
+        &self.parts.directions
+    }
+
+    /// See [`PrimitiveParts::provenance`].
+    pub fn provenance(&self) -> &Provenance {
+        &self.parts.provenance
     }
 
     /// Length `D` of the joint-angle vector.
     pub fn angle_dim(&self) -> usize {
-        self.mean.len()
+        self.parts.mean.len()
     }
 
     /// Number of stored points `n`.
     pub fn num_points(&self) -> usize {
-        self.trajectory.len()
+        self.parts.trajectory.len()
     }
 
     /// Number of trajectories.
@@ -291,18 +316,18 @@ impl Primitive {
 
     /// Latent coordinates of point `i` (`k` values).
     pub fn point(&self, i: usize) -> &[f64] {
-        &self.points[i * self.dims..(i + 1) * self.dims]
+        &self.parts.points[i * self.parts.dims..(i + 1) * self.parts.dims]
     }
 
     /// Unit direction of motion at point `i` (`k` values).
     pub fn direction(&self, i: usize) -> &[f64] {
-        &self.directions[i * self.dims..(i + 1) * self.dims]
+        &self.parts.directions[i * self.parts.dims..(i + 1) * self.parts.dims]
     }
 
     /// Share of the data's variance the kept dimensions explain.
     pub fn variance_kept(&self) -> f64 {
-        let total: f64 = self.singular_values.iter().map(|s| s * s).sum();
-        let kept: f64 = self.singular_values[..self.dims]
+        let total: f64 = self.parts.singular_values.iter().map(|s| s * s).sum();
+        let kept: f64 = self.parts.singular_values[..self.parts.dims]
             .iter()
             .map(|s| s * s)
             .sum();
@@ -312,11 +337,11 @@ impl Primitive {
     /// Latent point `z` (`k`) to a joint-angle vector (`D`, radians):
     /// `mean + V z`.
     pub fn decode_into(&self, z: &[f64], angles: &mut [f64]) {
-        let k = self.dims;
+        let k = self.parts.dims;
         for ((a, m), row) in angles
             .iter_mut()
-            .zip(&self.mean)
-            .zip(self.basis.chunks_exact(k))
+            .zip(&self.parts.mean)
+            .zip(self.parts.basis.chunks_exact(k))
         {
             *a = m + row.iter().zip(z).map(|(v, x)| v * x).sum::<f64>();
         }
@@ -325,12 +350,12 @@ impl Primitive {
     /// Joint-angle vector (`D`) to its latent point (`k`): `V^T (angles - mean)`,
     /// the orthogonal projection onto the primitive's subspace.
     pub fn encode_into(&self, angles: &[f64], z: &mut [f64]) {
-        let k = self.dims;
+        let k = self.parts.dims;
         z[..k].fill(0.0);
         for ((a, m), row) in angles
             .iter()
-            .zip(&self.mean)
-            .zip(self.basis.chunks_exact(k))
+            .zip(&self.parts.mean)
+            .zip(self.parts.basis.chunks_exact(k))
         {
             let c = a - m;
             for (zj, v) in z.iter_mut().zip(row) {
@@ -344,13 +369,13 @@ impl Primitive {
     /// decoded angles in the rotation channels. Does not allocate.
     pub fn frame_from_latent(&self, z: &[f64], frame: &mut [f64]) {
         frame.copy_from_slice(&self.rest);
-        let k = self.dims;
+        let k = self.parts.dims;
         for ((&c, m), row) in self
             .layout
             .channel_of
             .iter()
-            .zip(&self.mean)
-            .zip(self.basis.chunks_exact(k))
+            .zip(&self.parts.mean)
+            .zip(self.parts.basis.chunks_exact(k))
         {
             frame[c] = m + row.iter().zip(z).map(|(v, x)| v * x).sum::<f64>();
         }
@@ -360,7 +385,7 @@ impl Primitive {
     /// [`Primitive::frame_from_latent`] gives it.
     pub fn mean_frame(&self) -> Vec<f64> {
         let mut f = vec![0.0; self.rest.len()];
-        self.frame_from_latent(&vec![0.0; self.dims], &mut f);
+        self.frame_from_latent(&vec![0.0; self.parts.dims], &mut f);
         f
     }
 
@@ -371,15 +396,15 @@ impl Primitive {
     pub fn nearest(&self, z: &[f64]) -> (usize, f64) {
         match self.tree.nearest(z) {
             Some(r) => r,
-            None => nearest_brute_force(&self.points, self.dims, z),
+            None => nearest_brute_force(&self.parts.points, self.parts.dims, z),
         }
     }
 
     /// The point `steps` points further along point `point`'s own trajectory
     /// (backwards when negative), clamped to the trajectory's ends.
     pub fn step_along(&self, point: usize, steps: i64) -> usize {
-        let ix = self.index[point] as i64;
-        let len = self.traj_len[self.trajectory[point] as usize] as i64;
+        let ix = self.parts.index[point] as i64;
+        let len = self.traj_len[self.parts.trajectory[point] as usize] as i64;
         let target = (ix + steps).clamp(0, len - 1);
         (point as i64 - ix + target) as usize
     }
@@ -387,11 +412,11 @@ impl Primitive {
     /// Relative position of `point` along its trajectory: index / (len - 1),
     /// 0 at the start, 1 at the end (0 for a one-point trajectory).
     pub fn progress(&self, point: usize) -> f64 {
-        let len = self.traj_len[self.trajectory[point] as usize];
+        let len = self.traj_len[self.parts.trajectory[point] as usize];
         if len <= 1 {
             0.0
         } else {
-            self.index[point] as f64 / (len - 1) as f64
+            self.parts.index[point] as f64 / (len - 1) as f64
         }
     }
 }
@@ -409,20 +434,21 @@ impl PrimitiveSet {
     pub fn new(primitives: Vec<Primitive>) -> Result<PrimitiveSet> {
         if let Some(first) = primitives.first() {
             for p in &primitives[1..] {
-                if p.skeleton != first.skeleton {
+                if p.skeleton() != first.skeleton() {
                     return Err(Error::invalid(format!(
                         "primitive {} is on another skeleton than {}",
-                        p.activity, first.activity
+                        p.activity(),
+                        first.activity()
                     )));
                 }
             }
         }
         for (i, p) in primitives.iter().enumerate() {
-            check_activity_name(&p.activity)?;
-            if primitives[..i].iter().any(|q| q.activity == p.activity) {
+            check_activity_name(p.activity())?;
+            if primitives[..i].iter().any(|q| q.activity() == p.activity()) {
                 return Err(Error::invalid(format!(
                     "activity {} appears twice",
-                    p.activity
+                    p.activity()
                 )));
             }
         }
@@ -431,12 +457,12 @@ impl PrimitiveSet {
 
     /// The shared skeleton, if the set is not empty.
     pub fn skeleton(&self) -> Option<&Skeleton> {
-        self.primitives.first().map(|p| &p.skeleton)
+        self.primitives.first().map(|p| p.skeleton())
     }
 
     /// The primitive of `activity`.
     pub fn get(&self, activity: &str) -> Option<&Primitive> {
-        self.primitives.iter().find(|p| p.activity == activity)
+        self.primitives.iter().find(|p| p.activity() == activity)
     }
 }
 

@@ -25,8 +25,8 @@ pub fn plot_latent(set: &PrimitiveSet, path: &Path) -> Result<()> {
         root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
         let panels = root.split_evenly((rows, cols));
         for (p, area) in set.primitives.iter().zip(panels.iter()) {
-            let k = p.dims;
-            let coord = |i: usize, j: usize| if j < k { p.points[i * k + j] } else { 0.0 };
+            let k = p.dims();
+            let coord = |i: usize, j: usize| if j < k { p.points()[i * k + j] } else { 0.0 };
             let mut lo = [f64::INFINITY; 3];
             let mut hi = [f64::NEG_INFINITY; 3];
             for i in 0..p.num_points() {
@@ -43,8 +43,8 @@ pub fn plot_latent(set: &PrimitiveSet, path: &Path) -> Result<()> {
             }
             let caption = format!(
                 "{} ({} dims, {} trajectories)",
-                p.activity,
-                p.dims,
+                p.activity(),
+                p.dims(),
                 p.num_trajectories()
             );
             let mut chart = ChartBuilder::on(area)
@@ -66,7 +66,7 @@ pub fn plot_latent(set: &PrimitiveSet, path: &Path) -> Result<()> {
                 .map_err(|e| plot_error(path, e))?;
             let mut start = 0;
             while start < p.num_points() {
-                let t = p.trajectory[start] as usize;
+                let t = p.trajectory()[start] as usize;
                 let len = p.trajectory_len(t);
                 let color = Palette99::pick(t).mix(0.8);
                 let pts = (start..start + len).map(|i| (coord(i, 0), coord(i, 1), coord(i, 2)));

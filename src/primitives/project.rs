@@ -90,14 +90,15 @@ pub fn project(
 
 fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Projection> {
     let hj = skeleton
-        .joint_index(&p.provenance.heading_joint)
+        .joint_index(&p.provenance().heading_joint)
         .ok_or_else(|| {
             Error::invalid(format!(
                 "primitive {}: heading joint {} not in the take's skeleton",
-                p.activity, p.provenance.heading_joint
+                p.activity(),
+                p.provenance().heading_joint
             ))
         })?;
-    let ex = AngleExtractor::new(skeleton, p.provenance.up, hj)?;
+    let ex = AngleExtractor::new(skeleton, p.provenance().up, hj)?;
     let d = p.angle_dim();
     let frames = motion.num_frames();
     let vectors = ex.vectors(
@@ -105,11 +106,11 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
         motion,
         0,
         frames - 1,
-        p.provenance.start_heading,
-        Some(&p.mean),
+        p.provenance().start_heading,
+        Some(p.mean()),
     );
-    let rest = AngleLayout::rest_frame(&p.skeleton);
-    let mut z = vec![0.0; p.dims];
+    let rest = AngleLayout::rest_frame(p.skeleton());
+    let mut z = vec![0.0; p.dims()];
     let mut decoded = vec![0.0; d];
     let mut frame_a = rest.clone();
     let mut frame_b = rest.clone();
@@ -126,8 +127,8 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
             .sum();
         p.layout.write_channels(a, &mut frame_a);
         p.layout.write_channels(&decoded, &mut frame_b);
-        forward_kinematics_into(&p.skeleton, &frame_a, &mut pose_a);
-        forward_kinematics_into(&p.skeleton, &frame_b, &mut pose_b);
+        forward_kinematics_into(p.skeleton(), &frame_a, &mut pose_a);
+        forward_kinematics_into(p.skeleton(), &frame_b, &mut pose_b);
         let pos: f64 = pose_a
             .positions
             .iter()
@@ -143,7 +144,7 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
         });
     }
     Ok(Projection {
-        activity: p.activity.clone(),
+        activity: p.activity().to_string(),
         frames: out,
     })
 }
@@ -153,7 +154,7 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
 /// singular values `s`, the residual of keeping `k` dimensions is
 /// `sqrt(sum_{i>k} s_i^2 / (n D))` exactly.
 pub fn own_reconstruction(p: &Primitive) -> f64 {
-    let dropped: f64 = p.singular_values[p.dims..].iter().map(|s| s * s).sum();
+    let dropped: f64 = p.singular_values()[p.dims()..].iter().map(|s| s * s).sum();
     let count = (p.num_points() * p.angle_dim()).max(1) as f64;
     (dropped / count).sqrt().to_degrees()
 }

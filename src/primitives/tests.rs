@@ -73,13 +73,13 @@ fn learns_one_primitive_per_activity() {
         assert_eq!(p.num_trajectories(), 9);
         assert_eq!(p.num_points(), 900);
         assert!(p.variance_kept() >= 0.9);
-        assert!(p.dims >= 1 && p.dims <= p.angle_dim());
+        assert!(p.dims() >= 1 && p.dims() <= p.angle_dim());
         // Basis columns are orthonormal.
-        let k = p.dims;
+        let k = p.dims();
         for a in 0..k {
             for b in 0..k {
                 let dot: f64 = (0..p.angle_dim())
-                    .map(|d| p.basis[d * k + a] * p.basis[d * k + b])
+                    .map(|d| p.basis()[d * k + a] * p.basis()[d * k + b])
                     .sum();
                 assert!((dot - if a == b { 1.0 } else { 0.0 }).abs() < 1e-10);
             }
@@ -90,7 +90,7 @@ fn learns_one_primitive_per_activity() {
 #[test]
 fn fixed_dims_and_full_variance() {
     let t = takes();
-    let by = |c: LearnConfig| learn_set(&t, &c).unwrap().primitives[0].dims;
+    let by = |c: LearnConfig| learn_set(&t, &c).unwrap().primitives[0].dims();
     let dims = by(LearnConfig {
         dims: Some(2),
         ..Default::default()
@@ -106,7 +106,7 @@ fn fixed_dims_and_full_variance() {
     .unwrap()
     .primitives[0];
     let p = &learn_set(&t, &LearnConfig::default()).unwrap().primitives[0];
-    assert!(full.dims >= p.dims);
+    assert!(full.dims() >= p.dims());
     // Keeping all the variance leaves (next to) nothing unexplained; the
     // default 90% leaves a residual, and more of one.
     let (rest_full, rest) = (own_reconstruction(full), own_reconstruction(p));
@@ -125,7 +125,7 @@ fn decode_then_encode_is_identity_on_points() {
     let set = learned();
     let p = &set.primitives[0];
     let mut a = vec![0.0; p.angle_dim()];
-    let mut z = vec![0.0; p.dims];
+    let mut z = vec![0.0; p.dims()];
     for i in (0..p.num_points()).step_by(37) {
         p.decode_into(p.point(i), &mut a);
         p.encode_into(&a, &mut z);
@@ -139,11 +139,11 @@ fn decode_then_encode_is_identity_on_points() {
 fn frame_from_latent_is_rest_plus_decoded_angles() {
     let set = learned();
     let p = &set.primitives[1];
-    let mut frame = vec![7.0; p.skeleton.num_channels()];
+    let mut frame = vec![7.0; p.skeleton().num_channels()];
     p.frame_from_latent(p.point(5), &mut frame);
     let mut a = vec![0.0; p.angle_dim()];
     p.decode_into(p.point(5), &mut a);
-    let mut want = crate::angles::AngleLayout::rest_frame(&p.skeleton);
+    let mut want = crate::angles::AngleLayout::rest_frame(p.skeleton());
     p.layout.write_channels(&a, &mut want);
     assert_eq!(frame, want);
 }
@@ -169,14 +169,14 @@ fn trajectories_are_contiguous_and_progress_runs_0_to_1() {
     let set = learned();
     let p = &set.primitives[0];
     for i in 0..p.num_points() {
-        let t = p.trajectory[i] as usize;
+        let t = p.trajectory()[i] as usize;
         let len = p.trajectory_len(t);
-        let first = i - p.index[i] as usize;
-        assert!((0..len).all(|j| p.trajectory[first + j] as usize == t));
+        let first = i - p.index()[i] as usize;
+        assert!((0..len).all(|j| p.trajectory()[first + j] as usize == t));
         assert_eq!(p.progress(first), 0.0);
         assert_eq!(p.progress(first + len - 1), 1.0);
         for steps in [-1000i64, -3, -1, 0, 1, 5, 1000] {
-            let want = (p.index[i] as i64 + steps).clamp(0, len as i64 - 1) as usize + first;
+            let want = (p.index()[i] as i64 + steps).clamp(0, len as i64 - 1) as usize + first;
             assert_eq!(p.step_along(i, steps), want);
         }
     }
@@ -186,12 +186,12 @@ fn trajectories_are_contiguous_and_progress_runs_0_to_1() {
 fn directions_point_to_the_next_point() {
     let set = learned();
     let p = &set.primitives[0];
-    let k = p.dims;
+    let k = p.dims();
     for i in 0..p.num_points() - 1 {
         let d = p.direction(i);
         let norm: f64 = d.iter().map(|x| x * x).sum::<f64>().sqrt();
         assert!((norm - 1.0).abs() < 1e-9 || norm == 0.0);
-        if p.trajectory[i + 1] == p.trajectory[i] {
+        if p.trajectory()[i + 1] == p.trajectory()[i] {
             let step: Vec<f64> = (0..k).map(|j| p.point(i + 1)[j] - p.point(i)[j]).collect();
             let dot: f64 = step.iter().zip(d).map(|(a, b)| a * b).sum();
             let sn: f64 = step.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -214,16 +214,16 @@ fn save_load_round_trip_and_replace() {
     set.save_replacing(&dir).unwrap();
     let back = PrimitiveSet::load(&dir).unwrap();
     for (a, b) in set.primitives.iter().zip(&back.primitives) {
-        assert_eq!(a.activity, b.activity);
-        assert_eq!(a.skeleton, b.skeleton);
-        assert_eq!(a.mean, b.mean);
-        assert_eq!(a.basis, b.basis);
-        assert_eq!(a.points, b.points);
-        assert_eq!(a.directions, b.directions);
-        assert_eq!(a.trajectory, b.trajectory);
-        assert_eq!(a.index, b.index);
-        assert_eq!(a.singular_values, b.singular_values);
-        assert_eq!(a.provenance, b.provenance);
+        assert_eq!(a.activity(), b.activity());
+        assert_eq!(a.skeleton(), b.skeleton());
+        assert_eq!(a.mean(), b.mean());
+        assert_eq!(a.basis(), b.basis());
+        assert_eq!(a.points(), b.points());
+        assert_eq!(a.directions(), b.directions());
+        assert_eq!(a.trajectory(), b.trajectory());
+        assert_eq!(a.index(), b.index());
+        assert_eq!(a.singular_values(), b.singular_values());
+        assert_eq!(a.provenance(), b.provenance());
     }
     let leftovers: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "temporary folders left behind");
@@ -429,7 +429,7 @@ fn learn_joins_takes_whose_offsets_differ() {
         Some(&set_skeleton(&t[0].bvh, crate::math::Axis::Y))
     );
     for (a, b) in plain.primitives.iter().zip(&joined.primitives) {
-        assert_eq!(a.points, b.points);
+        assert_eq!(a.points(), b.points());
     }
 }
 
@@ -489,12 +489,12 @@ fn own_reconstruction_matches_the_residual_of_the_data() {
     };
     let p = learn_primitive(&[&take], &config).unwrap();
     let (sk, m) = (&take.bvh.skeleton, &take.bvh.motion);
-    let hj = sk.joint_index(&p.provenance.heading_joint).unwrap();
-    let ex = AngleExtractor::new(sk, p.provenance.up, hj).unwrap();
-    let v = ex.vectors(sk, m, 0, 79, p.provenance.start_heading, None);
+    let hj = sk.joint_index(&p.provenance().heading_joint).unwrap();
+    let ex = AngleExtractor::new(sk, p.provenance().up, hj).unwrap();
+    let v = ex.vectors(sk, m, 0, 79, p.provenance().start_heading, None);
     let d = p.angle_dim();
     let data = resample(&v, d, 100);
-    let mut z = vec![0.0; p.dims];
+    let mut z = vec![0.0; p.dims()];
     let mut back = vec![0.0; d];
     let mut sq = 0.0;
     for (i, x) in data.chunks_exact(d).enumerate() {

@@ -259,7 +259,7 @@ pub fn exhaustive(
     let roots = set
         .primitives
         .iter()
-        .map(|p| RootChannels::new(&p.skeleton, p.provenance.up))
+        .map(|p| RootChannels::new(p.skeleton(), p.provenance().up))
         .collect::<Result<Vec<_>>>()?;
     let jobs: Vec<(usize, usize)> = set
         .primitives
@@ -269,10 +269,10 @@ pub fn exhaustive(
         .collect();
     let score_one = |w: &mut (FastScorer, Vec<f64>, Pose), &(k, i): &(usize, usize)| {
         let p = &set.primitives[k];
-        w.1.resize(p.skeleton.num_channels(), 0.0);
+        w.1.resize(p.skeleton().num_channels(), 0.0);
         p.frame_from_latent(p.point(i), &mut w.1);
         roots[k].apply(&placements[k], &mut w.1);
-        forward_kinematics_into(&p.skeleton, &w.1, &mut w.2);
+        forward_kinematics_into(p.skeleton(), &w.1, &mut w.2);
         let l =
             w.0.score(observation, body, &w.2, camera)
                 .map(|s| s.log_likelihood)
@@ -328,7 +328,7 @@ mod tests {
             .primitives
             .primitives
             .iter()
-            .map(|p| p.activity.as_str())
+            .map(|p| p.activity())
             .collect();
         assert_eq!(names.len(), 6);
         assert_eq!(names[5], "wave-left-hand-2");
@@ -364,14 +364,14 @@ mod tests {
         let pl = s.true_placement(0, 5).unwrap();
         let got = exhaustive(&one, &s.body, &s.camera, &obs, &[pl]).unwrap();
         let p = &one.primitives[0];
-        let root = RootChannels::new(&p.skeleton, p.provenance.up).unwrap();
+        let root = RootChannels::new(p.skeleton(), p.provenance().up).unwrap();
         let mut scorer = FastScorer::new();
         let mut best = (0, f64::NEG_INFINITY);
         for i in 0..p.num_points() {
-            let mut f = vec![0.0; p.skeleton.num_channels()];
+            let mut f = vec![0.0; p.skeleton().num_channels()];
             p.frame_from_latent(p.point(i), &mut f);
             root.apply(&pl, &mut f);
-            let pose = forward_kinematics(&p.skeleton, &f);
+            let pose = forward_kinematics(p.skeleton(), &f);
             let l = scorer
                 .score(&obs, &s.body, &pose, &s.camera)
                 .unwrap()

@@ -48,7 +48,7 @@ use std::sync::Arc;
 
 impl Manifold for Primitive {
     fn dims(&self) -> usize {
-        self.dims
+        self.dims()
     }
     fn num_points(&self) -> usize {
         Primitive::num_points(self)
@@ -174,10 +174,11 @@ struct Work {
 impl Likelihood for ParticleScorer<'_> {
     fn log_likelihood(&mut self, z: &[f64]) -> f64 {
         let w = &mut *self.work;
-        w.frame.resize(self.primitive.skeleton.num_channels(), 0.0);
+        w.frame
+            .resize(self.primitive.skeleton().num_channels(), 0.0);
         self.primitive.frame_from_latent(z, &mut w.frame);
         self.root.apply(&self.placement, &mut w.frame);
-        forward_kinematics_into(&self.primitive.skeleton, &w.frame, &mut w.pose);
+        forward_kinematics_into(self.primitive.skeleton(), &w.frame, &mut w.pose);
         match w
             .scorer
             .score(self.observation, self.body, &w.pose, self.camera)
@@ -227,9 +228,13 @@ impl Tracker {
             .skeleton()
             .ok_or_else(|| Error::invalid("the primitive set is empty"))?
             .clone();
-        let up = set.primitives[0].provenance.up;
+        let up = set.primitives[0].provenance().up;
         let root = RootChannels::new(&skeleton, up)?;
-        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let names: Vec<String> = set
+            .primitives
+            .iter()
+            .map(|p| p.activity().to_string())
+            .collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
         let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
         let heading_offsets = heading_offsets(&refs);
@@ -559,10 +564,10 @@ impl Tracker {
 fn heading_offsets(primitives: &[&Primitive]) -> Vec<f64> {
     let h0 = primitives
         .first()
-        .map_or(0.0, |p| p.provenance.start_heading);
+        .map_or(0.0, |p| p.provenance().start_heading);
     primitives
         .iter()
-        .map(|p| h0 - p.provenance.start_heading)
+        .map(|p| h0 - p.provenance().start_heading)
         .collect()
 }
 
@@ -589,7 +594,7 @@ pub fn motion_model(
     let skeleton = set
         .skeleton()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
-    let root = RootChannels::new(skeleton, set.primitives[0].provenance.up)?;
+    let root = RootChannels::new(skeleton, set.primitives[0].provenance().up)?;
     let refs: Vec<&Primitive> = set.primitives.iter().collect();
     build_motion_model(&refs, &heading_offsets(&refs), skeleton, &root, config)
 }
@@ -618,8 +623,8 @@ pub fn preset_camera(
         .primitives
         .first()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
-    let pose = crate::kinematics::forward_kinematics(&p.skeleton, &p.mean_frame());
-    let subject = crate::scene::subject_of(&p.skeleton, body, &pose)?;
+    let pose = crate::kinematics::forward_kinematics(p.skeleton(), &p.mean_frame());
+    let subject = crate::scene::subject_of(p.skeleton(), body, &pose)?;
     Camera::preset(preset, &subject, size.0, size.1)
 }
 

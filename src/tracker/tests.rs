@@ -203,7 +203,7 @@ fn learning_does_not_depend_on_the_thread_count() {
     let a = pool(1).install(primitives);
     let b = pool(3).install(primitives);
     for (p, q) in a.primitives.iter().zip(&b.primitives) {
-        assert_eq!(p.points, q.points);
-        assert_eq!(p.basis, q.basis);
+        assert_eq!(p.points(), q.points());
+        assert_eq!(p.basis(), q.basis());
     }
 }

@@ -164,7 +164,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     let t_ex = Instant::now();
     let ex = exhaustive(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
     let exhaustive_s = t_ex.elapsed().as_secs_f64();
-    let ex_activity = ts.primitives.primitives[ex.primitive].activity.clone();
+    let ex_activity = ts.primitives.primitives[ex.primitive]
+        .activity()
+        .to_string();
     walls.push(("exhaustive", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
@@ -205,7 +207,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             ts.primitives
                 .primitives
                 .iter()
-                .map(|p| p.activity.as_str())
+                .map(|p| p.activity())
                 .collect::<Vec<_>>()
                 .join(", "),
             ts.held_out

@@ -70,11 +70,11 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     for p in &set.primitives {
         println!(
             "{:<22} {:>5} {:>6} {:>6} {:>4} {:>7.1}% {:>9.2}",
-            p.activity,
-            p.provenance.files.len(),
+            p.activity(),
+            p.provenance().files.len(),
             p.num_trajectories(),
             p.num_points(),
-            p.dims,
+            p.dims(),
             100.0 * p.variance_kept(),
             primitives::own_reconstruction(p)
         );

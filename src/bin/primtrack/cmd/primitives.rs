@@ -19,14 +19,14 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
         .iter()
         .map(|p| {
             json!({
-                "activity": p.activity,
-                "dims": p.dims,
+                "activity": p.activity(),
+                "dims": p.dims(),
                 "variance_kept": p.variance_kept(),
                 "trajectories": p.num_trajectories(),
                 "points": p.num_points(),
                 "reconstruction_rms_deg": primitives::own_reconstruction(p),
-                "segmentation": p.provenance.segmentation.to_string(),
-                "files": p.provenance.files.len(),
+                "segmentation": p.provenance().segmentation.to_string(),
+                "files": p.provenance().files.len(),
             })
         })
         .collect();
@@ -76,8 +76,8 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
     for p in &set.primitives {
         println!(
             "{:<22} {:>4} {:>7.1}% {:>6} {:>6} {:>9.2}",
-            p.activity,
-            p.dims,
+            p.activity(),
+            p.dims(),
             100.0 * p.variance_kept(),
             p.num_trajectories(),
             p.num_points(),
