@@ -9,8 +9,11 @@
 //! `{"width": 320, "height": 240, "fx": 312.0, "fy": 312.0, "cx": 160.0,
 //! "cy": 120.0, "position": [x, y, z], "look_at": [x, y, z], "up": [0, 1, 0]}`.
 
+use crate::body::{BodyModel, bounds, facing};
+use crate::bvh::Skeleton;
 use crate::error::{Error, Result};
 use crate::imgproc::check_size;
+use crate::kinematics::Pose;
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -265,6 +268,24 @@ pub struct Subject {
     pub forward: DVec3,
     /// World up direction.
     pub up: DVec3,
+}
+
+/// Where a figure stands in `pose`: centre and height of its capsules' bounds
+/// along the up axis (y, or z when the figure is taller along z), and the
+/// direction it faces (+z when that cannot be told).
+pub fn subject_of(skeleton: &Skeleton, body: &BodyModel, pose: &Pose) -> Result<Subject> {
+    let caps = body.capsules(pose)?;
+    let (lo, hi) = bounds(&caps)
+        .ok_or_else(|| Error::invalid("figure has no finite capsules to place a camera by"))?;
+    let ext = hi - lo;
+    let up = if ext.z > ext.y { DVec3::Z } else { DVec3::Y };
+    let default_forward = if up == DVec3::Y { DVec3::Z } else { DVec3::Y };
+    Ok(Subject {
+        centre: (lo + hi) / 2.0,
+        height: ext.dot(up),
+        forward: facing(skeleton, pose, up).unwrap_or(default_forward),
+        up,
+    })
 }
 
 /// Camera placements relative to the subject.

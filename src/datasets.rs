@@ -33,6 +33,15 @@ pub fn activity_of(path: &std::path::Path) -> String {
     }
 }
 
+/// The style field of a take's file name (empty when it has none).
+pub fn style_of(path: &std::path::Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    stem.split('_').nth(1).unwrap_or("").to_string()
+}
+
 /// The ten activities of Bandai dataset 2 (`bandai/bvh/{activity}_{style}_{take}.bvh`),
 /// in the order primitives are learned and reported.
 pub const BANDAI_ACTIVITIES: [&str; 10] = [

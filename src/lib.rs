@@ -98,6 +98,8 @@ pub mod output;
 pub mod parallel;
 pub mod parametric;
 pub mod particle;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod primitives;
 pub mod render;
 pub mod rng;

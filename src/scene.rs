@@ -5,38 +5,19 @@
 
 pub mod track;
 
-use crate::body::{BodyModel, bounds, facing, standard_figure};
-use crate::bvh::{Bvh, Skeleton};
-use crate::camera::{Camera, Preset, Subject};
+use crate::body::{BodyModel, standard_figure};
+use crate::bvh::Bvh;
+use crate::camera::{Camera, Preset, subject_of};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics};
 use crate::render::Renderer;
-use glam::DVec3;
 use rand::RngExt;
 
 /// The take the benchmark scene uses when the data folder is present.
 pub const BANDAI_TAKE: &str = "bandai/bvh/walk_normal_001.bvh";
 /// Frame of [`BANDAI_TAKE`] used as the true pose.
 pub const BANDAI_FRAME: usize = 30;
-
-/// Where a figure stands in `pose`: centre and height of its capsules' bounds
-/// along the up axis (y, or z when the figure is taller along z), and the
-/// direction it faces (+z when that cannot be told).
-pub fn subject_of(skeleton: &Skeleton, body: &BodyModel, pose: &Pose) -> Result<Subject> {
-    let caps = body.capsules(pose)?;
-    let (lo, hi) = bounds(&caps)
-        .ok_or_else(|| Error::invalid("figure has no finite capsules to place a camera by"))?;
-    let ext = hi - lo;
-    let up = if ext.z > ext.y { DVec3::Z } else { DVec3::Y };
-    let default_forward = if up == DVec3::Y { DVec3::Z } else { DVec3::Y };
-    Ok(Subject {
-        centre: (lo + hi) / 2.0,
-        height: ext.dot(up),
-        forward: facing(skeleton, pose, up).unwrap_or(default_forward),
-        up,
-    })
-}
 
 /// Everything needed to time rendering and scoring.
 #[derive(Debug, Clone)]

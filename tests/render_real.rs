@@ -3,6 +3,7 @@
 mod common;
 
 use primtrack::body::BodyModel;
+use primtrack::camera::subject_of;
 use primtrack::camera::{Camera, Preset};
 use primtrack::imgproc::Mask;
 use primtrack::imgproc::distance::Metric;
@@ -10,7 +11,7 @@ use primtrack::kinematics::forward_kinematics;
 use primtrack::likelihood::exact::{Observation, Workspace};
 use primtrack::likelihood::fast::{FastObservation, FastScorer};
 use primtrack::render::Renderer;
-use primtrack::scene::{Scene, subject_of};
+use primtrack::scene::Scene;
 
 /// Rows `(first, last)` holding foreground.
 fn row_extent(m: &Mask) -> Option<(usize, usize)> {

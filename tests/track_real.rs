@@ -66,7 +66,7 @@ fn render(files: &[PathBuf]) -> Rendered {
     let sk = &seq.skeleton;
     let body = BodyModel::new(sk);
     let p0 = forward_kinematics(sk, &seq.frames[0]);
-    let subject = primtrack::scene::subject_of(sk, &body, &p0).unwrap();
+    let subject = primtrack::camera::subject_of(sk, &body, &p0).unwrap();
     let camera = Camera::preset(Preset::Front, &subject, 320, 240).unwrap();
     let mut renderer = Renderer::new();
     let (mut masks, mut joints) = (Vec::new(), Vec::new());

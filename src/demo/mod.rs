@@ -186,7 +186,7 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
     let body = BodyModel::new(sk);
     let mut pose = Pose::default();
     forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-    let subject = crate::scene::subject_of(sk, &body, &pose)?;
+    let subject = crate::camera::subject_of(sk, &body, &pose)?;
     let camera = Camera::preset(Preset::Front, &subject, cfg.size.0, cfg.size.1)?;
 
     let seq_dir = dir.join("sequence");

@@ -140,7 +140,7 @@ pub fn render(
     let body = BodyModel::with_config(sk, &config)?;
     let mut pose = Pose::default();
     forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-    let subject = crate::scene::subject_of(sk, &body, &pose)
+    let subject = crate::camera::subject_of(sk, &body, &pose)
         .map_err(|e| Error::format(path, e.to_string()))?;
     let camera = Camera::preset(
         Preset::from_name(condition.camera)?,

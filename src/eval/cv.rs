@@ -10,7 +10,7 @@
 
 use super::report::{EvalReport, Summary, pct, pretty_json};
 use super::{EvalConfig, evaluate};
-use crate::datasets::activity_of;
+use crate::datasets::{activity_of, style_of};
 use crate::error::{Error, Result};
 use crate::primitives::{LearnConfig, Take, learn_set};
 use serde::Serialize;
@@ -55,15 +55,6 @@ pub struct CvReport {
     pub mean_style_accuracy: f64,
     /// Mean over the style splits of their offline accuracy.
     pub mean_style_accuracy_offline: f64,
-}
-
-/// The style field of a take's file name (empty when it has none).
-pub fn style_of(path: &Path) -> String {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    stem.split('_').nth(1).unwrap_or("").to_string()
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {

@@ -31,7 +31,8 @@ use crate::tracker::TrackerConfig;
 use crate::tracker::placement::Placement;
 use condition::Condition;
 use metrics::JointSet;
-use report::{EvalReport, OracleReport, OracleTest, SweepRow, Timing};
+use oracle::OracleTest;
+use report::{EvalReport, OracleReport, SweepRow, Timing};
 use run::{Sequence, TestResult};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -313,13 +314,7 @@ pub fn evaluate(
                 .iter()
                 .map(|p| oracle::true_placement(p, &seq.rendered.frames[i]))
                 .collect::<Result<_>>()?;
-            let best = crate::scene::track::exhaustive(
-                set,
-                &body,
-                &seq.rendered.camera,
-                &obs,
-                &placements,
-            )?;
+            let best = oracle::exhaustive(set, &body, &seq.rendered.camera, &obs, &placements)?;
             timed += 1;
             all_right += (names[best.primitive] == seq.activity) as usize;
             let pose = oracle::placed_pose(

@@ -1,25 +1,27 @@
 //! The oracle: with the true placement (hips position and heading), every
 //! stored point of a primitive is rendered and scored, and the best is the
 //! pose the likelihood prefers when nothing has to be tracked. It bounds
-//! what the particle filters can reach with that primitive.
+//! what the particle filters can reach with that primitive. [`exhaustive`]
+//! is the search itself, over every primitive of a set; [`OracleTest`]
+//! gathers the oracle's frames of one take.
 
 use super::metrics::JointSet;
 use crate::body::{BodyModel, facing};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::kinematics::{Pose, forward_kinematics, forward_kinematics_into};
-use crate::likelihood::fast::FastObservation;
+use crate::likelihood::fast::{FastObservation, FastScorer};
 use crate::primitives::{Primitive, PrimitiveSet};
-use crate::scene::track::exhaustive;
 use crate::tracker::placement::{Placement, RootChannels, signed_angle};
 use glam::DVec3;
+use serde::Serialize;
 
 /// The placement that puts primitive `p`'s poses where the true `frame`
 /// (a BVH frame of the same skeleton) is: the frame's root position, and the
 /// heading turning the primitive's mean pose to face as the frame's pose
 /// does.
 pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
-    let sk = &p.skeleton();
+    let sk = p.skeleton();
     if frame.len() != sk.num_channels() {
         return Err(Error::invalid(format!(
             "a frame of {} channels for a skeleton of {}",
@@ -49,6 +51,95 @@ pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result
     let mut pose = Pose::default();
     forward_kinematics_into(p.skeleton(), &f, &mut pose);
     Ok(pose)
+}
+
+/// Best stored point of an exhaustive search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExhaustiveBest {
+    /// Primitive index.
+    pub primitive: usize,
+    /// Stored point index within it.
+    pub point: usize,
+    /// Its log-likelihood.
+    pub log_likelihood: f64,
+    /// Points scored in all.
+    pub scored: usize,
+}
+
+/// Scores every stored point of every primitive of `set` against
+/// `observation`: each point's decoded pose, placed by `placements[k]`
+/// (one per primitive), rendered and scored. Points spread over the rayon
+/// pool (feature `rayon`); ties go to the lowest (primitive, point), so the
+/// result does not depend on the thread count.
+pub fn exhaustive(
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    camera: &Camera,
+    observation: &FastObservation,
+    placements: &[Placement],
+) -> Result<ExhaustiveBest> {
+    if placements.len() != set.primitives.len() {
+        return Err(Error::invalid(format!(
+            "{} placements for {} primitives",
+            placements.len(),
+            set.primitives.len()
+        )));
+    }
+    let roots = set
+        .primitives
+        .iter()
+        .map(|p| RootChannels::new(p.skeleton(), p.provenance().up))
+        .collect::<Result<Vec<_>>>()?;
+    let jobs: Vec<(usize, usize)> = set
+        .primitives
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| (0..p.num_points()).map(move |i| (k, i)))
+        .collect();
+    let score_one = |w: &mut (FastScorer, Vec<f64>, Pose), &(k, i): &(usize, usize)| {
+        let p = &set.primitives[k];
+        w.1.resize(p.skeleton().num_channels(), 0.0);
+        p.frame_from_latent(p.point(i), &mut w.1);
+        roots[k].apply(&placements[k], &mut w.1);
+        forward_kinematics_into(p.skeleton(), &w.1, &mut w.2);
+        let l =
+            w.0.score(observation, body, &w.2, camera)
+                .map(|s| s.log_likelihood)
+                .unwrap_or(f64::NEG_INFINITY);
+        (k, i, l)
+    };
+    let better = |a: (usize, usize, f64), b: (usize, usize, f64)| {
+        if b.2 > a.2 || (b.2 == a.2 && (b.0, b.1) < (a.0, a.1)) {
+            b
+        } else {
+            a
+        }
+    };
+    let none = (usize::MAX, usize::MAX, f64::NEG_INFINITY);
+    #[cfg(feature = "rayon")]
+    let best = {
+        use rayon::prelude::*;
+        jobs.par_iter()
+            .map_init(
+                || (FastScorer::new(), Vec::new(), Pose::default()),
+                score_one,
+            )
+            .reduce(|| none, better)
+    };
+    #[cfg(not(feature = "rayon"))]
+    let best = {
+        let mut w = (FastScorer::new(), Vec::new(), Pose::default());
+        jobs.iter().map(|j| score_one(&mut w, j)).fold(none, better)
+    };
+    if best.0 == usize::MAX {
+        return Err(Error::invalid("no points to search"));
+    }
+    Ok(ExhaustiveBest {
+        primitive: best.0,
+        point: best.1,
+        log_likelihood: best.2,
+        scored: jobs.len(),
+    })
 }
 
 /// The oracle's answer on one frame.
@@ -96,6 +187,45 @@ pub fn oracle_frame(
     })
 }
 
+/// The oracle on one take.
+#[derive(Debug, Clone, Serialize)]
+pub struct OracleTest {
+    /// The take.
+    pub file: String,
+    /// Index of its activity's primitive.
+    pub primitive: usize,
+    /// Its activity.
+    pub activity: String,
+    /// Mean root-relative joint error of the oracle's poses.
+    pub joint_cm: f64,
+    /// The same after rigid alignment.
+    pub procrustes_cm: f64,
+    /// The oracle's relative progress along its trajectory, per frame.
+    pub progress: Vec<f64>,
+    /// Its best point per frame.
+    pub points: Vec<usize>,
+    /// Per-frame details (latent points for the sweep and the plot).
+    #[serde(skip)]
+    pub frames: Vec<OracleFrame>,
+}
+
+impl OracleTest {
+    /// Gathers the oracle's frames of one take.
+    pub fn new(file: &str, primitive: usize, activity: &str, frames: Vec<OracleFrame>) -> Self {
+        let n = frames.len().max(1) as f64;
+        OracleTest {
+            file: file.to_string(),
+            primitive,
+            activity: activity.to_string(),
+            joint_cm: frames.iter().map(|f| f.joint_error).sum::<f64>() / n,
+            procrustes_cm: frames.iter().map(|f| f.procrustes_error).sum::<f64>() / n,
+            progress: frames.iter().map(|f| f.progress).collect(),
+            points: frames.iter().map(|f| f.point).collect(),
+            frames,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,7 +254,7 @@ mod tests {
         let i = 40;
         let frame = bvh.motion.frame(i).to_vec();
         let pose = forward_kinematics(sk, &frame);
-        let subject = crate::scene::subject_of(sk, &body, &pose).unwrap();
+        let subject = crate::camera::subject_of(sk, &body, &pose).unwrap();
         let camera = Camera::preset(Preset::Front, &subject, 160, 120).unwrap();
         let mask = Renderer::new().render(&body, &pose, &camera).unwrap();
         let obs = FastObservation::new(&mask).unwrap();

@@ -4,7 +4,7 @@
 
 use super::report::EvalReport;
 use crate::error::Result;
-use crate::output::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
+use crate::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
 use crate::primitives::PrimitiveSet;
 use plotters::prelude::*;
 use std::path::Path;

@@ -4,7 +4,7 @@
 
 use super::condition::Condition;
 use super::metrics::{CALIBRATION_BINS, Calibration, Confusion};
-use super::oracle::OracleFrame;
+use super::oracle::OracleTest;
 use super::run::{SweepRun, TestResult};
 use super::unknown::UnknownRow;
 use super::weizmann::WeizmannClip;
@@ -13,45 +13,6 @@ use crate::error::{Error, Result};
 use crate::primitives::PrimitiveSet;
 use serde::Serialize;
 use std::fmt::Write as _;
-
-/// The oracle on one take.
-#[derive(Debug, Clone, Serialize)]
-pub struct OracleTest {
-    /// The take.
-    pub file: String,
-    /// Index of its activity's primitive.
-    pub primitive: usize,
-    /// Its activity.
-    pub activity: String,
-    /// Mean root-relative joint error of the oracle's poses.
-    pub joint_cm: f64,
-    /// The same after rigid alignment.
-    pub procrustes_cm: f64,
-    /// The oracle's relative progress along its trajectory, per frame.
-    pub progress: Vec<f64>,
-    /// Its best point per frame.
-    pub points: Vec<usize>,
-    /// Per-frame details (latent points for the sweep and the plot).
-    #[serde(skip)]
-    pub frames: Vec<OracleFrame>,
-}
-
-impl OracleTest {
-    /// Gathers the oracle's frames of one take.
-    pub fn new(file: &str, primitive: usize, activity: &str, frames: Vec<OracleFrame>) -> Self {
-        let n = frames.len().max(1) as f64;
-        OracleTest {
-            file: file.to_string(),
-            primitive,
-            activity: activity.to_string(),
-            joint_cm: frames.iter().map(|f| f.joint_error).sum::<f64>() / n,
-            procrustes_cm: frames.iter().map(|f| f.procrustes_error).sum::<f64>() / n,
-            progress: frames.iter().map(|f| f.progress).collect(),
-            points: frames.iter().map(|f| f.point).collect(),
-            frames,
-        }
-    }
-}
 
 /// The exhaustive search over every primitive, on a sample of frames.
 #[derive(Debug, Clone, Serialize)]

@@ -4,8 +4,7 @@
 use super::Given;
 use super::condition::{Condition, Rendered, render};
 use super::metrics::{Calibration, Confusion, JointSet, majority};
-use super::oracle::OracleFrame;
-use super::report::OracleTest;
+use super::oracle::{OracleFrame, OracleTest};
 use crate::body::BodyModel;
 use crate::bvh::{Bvh, Skeleton};
 use crate::error::{Error, Result};
@@ -35,8 +34,6 @@ pub struct Sequence {
     pub also: bool,
 }
 
-use super::cv::style_of;
-
 impl Sequence {
     /// `bvh` (read from `path`) rendered under `condition`.
     pub fn render(
@@ -52,7 +49,7 @@ impl Sequence {
         Ok(Sequence {
             file: path.display().to_string(),
             activity: crate::datasets::activity_of(path),
-            style: style_of(path),
+            style: crate::datasets::style_of(path),
             warmup: first_second(rendered.fps),
             rendered,
             also: false,

@@ -3,7 +3,7 @@
 //! ground truth, when known, as a coloured band along the top.
 
 use crate::error::Result;
-use crate::output::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
+use crate::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
 use plotters::prelude::*;
 use std::path::Path;
 

@@ -5,7 +5,6 @@
 //! joints in skeleton order, world coordinates in the BVH's units.
 //! `overlay` draws the tracker's estimate over the observed silhouette;
 //! `track_writer` writes a tracked sequence's folder.
-//! `plot` (feature `plot`) sets up the font that every plot draws text with.
 
 #[cfg(feature = "plot")]
 pub mod activity_plot;
@@ -14,5 +13,3 @@ pub mod overlay;
 pub mod track_writer;
 
 pub use track_writer::TrackWriter;
-#[cfg(feature = "plot")]
-pub mod plot;

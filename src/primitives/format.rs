@@ -346,7 +346,7 @@ impl PrimitiveSet {
     fn write_into(&self, dir: &Path, skeleton: &Skeleton) -> Result<()> {
         let mut prims = Vec::new();
         for p in &self.primitives {
-            let a = &p.activity();
+            let a = p.activity();
             let file = |arr: &str| format!("{a}.{arr}.npy");
             write_1(dir, &file("mean"), p.mean())?;
             write_f64_2(dir, &file("basis"), p.basis(), p.dims())?;
@@ -355,7 +355,7 @@ impl PrimitiveSet {
             write_1(dir, &file("trajectory"), p.trajectory())?;
             write_1(dir, &file("index"), p.index())?;
             write_f64_2(dir, &file("directions"), p.directions(), p.dims())?;
-            let pr = &p.provenance();
+            let pr = p.provenance();
             prims.push(PrimMeta {
                 activity: a.to_string(),
                 angle_dim: p.angle_dim(),

@@ -4,7 +4,7 @@
 
 use super::PrimitiveSet;
 use crate::error::Result;
-use crate::output::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
+use crate::plot::{FONT_FAMILY, plot_error, setup_fonts, write_rgb_png};
 use plotters::prelude::*;
 use std::path::Path;
 

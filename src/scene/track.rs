@@ -1,6 +1,6 @@
-//! A ready-made tracking workload for benchmarks: six primitives, a
-//! held-out take rendered to silhouettes through a front camera, and the
-//! exhaustive search over every stored point of every primitive.
+//! A ready-made tracking workload for benchmarks: six primitives and a
+//! held-out take rendered to silhouettes through a front camera, with the
+//! true placements that [`crate::eval::oracle::exhaustive`] searches at.
 //!
 //! With the data folder ([`crate::datasets::find_data_dir`]) the primitives
 //! are learned from Bandai `normal_001..007` takes and the held-out take is
@@ -13,11 +13,10 @@ use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics, forward_kinematics_into};
-use crate::likelihood::fast::{FastObservation, FastScorer};
 use crate::parametric::{self, Activity};
 use crate::primitives::{LearnConfig, PrimitiveSet, Take, learn_set};
 use crate::render::Renderer;
-use crate::tracker::placement::{Placement, RootChannels};
+use crate::tracker::placement::Placement;
 
 /// The six Bandai activities the tracking workload learns primitives of.
 pub const TRACK_ACTIVITIES: [&str; 6] = [
@@ -176,7 +175,7 @@ impl TrackScene {
         let frames: Vec<Vec<f64>> = (0..n).map(|i| bvh.motion.frame(i).to_vec()).collect();
         let body = BodyModel::new(&skeleton);
         let p0 = forward_kinematics(&bvh.skeleton, &frames[0]);
-        let subject = super::subject_of(&bvh.skeleton, &body, &p0)?;
+        let subject = crate::camera::subject_of(&bvh.skeleton, &body, &p0)?;
         let camera = Camera::preset(Preset::Front, &subject, width, height)?;
         let mut renderer = Renderer::new();
         let mut pose = Pose::default();
@@ -224,98 +223,12 @@ impl TrackScene {
     }
 }
 
-/// Best stored point of an exhaustive search.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExhaustiveBest {
-    /// Primitive index.
-    pub primitive: usize,
-    /// Stored point index within it.
-    pub point: usize,
-    /// Its log-likelihood.
-    pub log_likelihood: f64,
-    /// Points scored in all.
-    pub scored: usize,
-}
-
-/// Scores every stored point of every primitive of `set` against
-/// `observation`: each point's decoded pose, placed by `placements[k]`
-/// (one per primitive), rendered and scored. Points spread over the rayon
-/// pool (feature `rayon`); ties go to the lowest (primitive, point), so the
-/// result does not depend on the thread count.
-pub fn exhaustive(
-    set: &PrimitiveSet,
-    body: &BodyModel,
-    camera: &Camera,
-    observation: &FastObservation,
-    placements: &[Placement],
-) -> Result<ExhaustiveBest> {
-    if placements.len() != set.primitives.len() {
-        return Err(Error::invalid(format!(
-            "{} placements for {} primitives",
-            placements.len(),
-            set.primitives.len()
-        )));
-    }
-    let roots = set
-        .primitives
-        .iter()
-        .map(|p| RootChannels::new(p.skeleton(), p.provenance().up))
-        .collect::<Result<Vec<_>>>()?;
-    let jobs: Vec<(usize, usize)> = set
-        .primitives
-        .iter()
-        .enumerate()
-        .flat_map(|(k, p)| (0..p.num_points()).map(move |i| (k, i)))
-        .collect();
-    let score_one = |w: &mut (FastScorer, Vec<f64>, Pose), &(k, i): &(usize, usize)| {
-        let p = &set.primitives[k];
-        w.1.resize(p.skeleton().num_channels(), 0.0);
-        p.frame_from_latent(p.point(i), &mut w.1);
-        roots[k].apply(&placements[k], &mut w.1);
-        forward_kinematics_into(p.skeleton(), &w.1, &mut w.2);
-        let l =
-            w.0.score(observation, body, &w.2, camera)
-                .map(|s| s.log_likelihood)
-                .unwrap_or(f64::NEG_INFINITY);
-        (k, i, l)
-    };
-    let better = |a: (usize, usize, f64), b: (usize, usize, f64)| {
-        if b.2 > a.2 || (b.2 == a.2 && (b.0, b.1) < (a.0, a.1)) {
-            b
-        } else {
-            a
-        }
-    };
-    let none = (usize::MAX, usize::MAX, f64::NEG_INFINITY);
-    #[cfg(feature = "rayon")]
-    let best = {
-        use rayon::prelude::*;
-        jobs.par_iter()
-            .map_init(
-                || (FastScorer::new(), Vec::new(), Pose::default()),
-                score_one,
-            )
-            .reduce(|| none, better)
-    };
-    #[cfg(not(feature = "rayon"))]
-    let best = {
-        let mut w = (FastScorer::new(), Vec::new(), Pose::default());
-        jobs.iter().map(|j| score_one(&mut w, j)).fold(none, better)
-    };
-    if best.0 == usize::MAX {
-        return Err(Error::invalid("no points to search"));
-    }
-    Ok(ExhaustiveBest {
-        primitive: best.0,
-        point: best.1,
-        log_likelihood: best.2,
-        scored: jobs.len(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::eval::oracle::exhaustive;
+    use crate::likelihood::fast::{FastObservation, FastScorer};
+    use crate::tracker::placement::RootChannels;
 
     fn scene() -> TrackScene {
         TrackScene::build(Source::Parametric, 160, 120, 40).unwrap()

@@ -624,7 +624,7 @@ pub fn preset_camera(
         .first()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
     let pose = crate::kinematics::forward_kinematics(p.skeleton(), &p.mean_frame());
-    let subject = crate::scene::subject_of(p.skeleton(), body, &pose)?;
+    let subject = crate::camera::subject_of(p.skeleton(), body, &pose)?;
     Camera::preset(preset, &subject, size.0, size.1)
 }
 

@@ -40,7 +40,7 @@ fn scenario(gap: bool) -> Scenario {
     let seq = build_sequence(&takes, 5, 1).unwrap();
     let body = BodyModel::new(&seq.skeleton);
     let p0 = crate::kinematics::forward_kinematics(&seq.skeleton, &seq.frames[0]);
-    let subject = crate::scene::subject_of(&seq.skeleton, &body, &p0).unwrap();
+    let subject = crate::camera::subject_of(&seq.skeleton, &body, &p0).unwrap();
     let camera = Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
     let mut renderer = Renderer::new();
     let mut masks = Vec::new();

@@ -9,7 +9,7 @@ use primtrack::imgproc::Mask;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
 use primtrack::output::jsonl;
 use primtrack::render::Renderer;
-use primtrack::{bvh, fsio::AtomicFile, scene::subject_of, synth};
+use primtrack::{bvh, camera::subject_of, fsio::AtomicFile, synth};
 use std::io::Write as _;
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {

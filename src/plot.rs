@@ -1,4 +1,6 @@
-//! Shared plot setup: plotters draws text with the font the repository
+//! What every plot shares (the activity, latent-space and evaluation
+//! plots alike), kept apart from their modules so that none of them imports
+//! another for it. Plotters draws text with the font the repository
 //! ships (DejaVu Sans, `assets/DejaVuSans.ttf`, licence beside it), so plots
 //! need no system font libraries. Call [`setup_fonts`] before drawing text.
 
@@ -8,7 +10,7 @@ use std::sync::OnceLock;
 /// The family name plots use for text.
 pub const FONT_FAMILY: &str = "sans-serif";
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTERED: OnceLock<bool> = OnceLock::new();
 
 /// Registers the shipped font under [`FONT_FAMILY`] (normal style) once per
