@@ -9,9 +9,10 @@ use super::metrics::JointSet;
 use crate::body::{BodyModel, facing};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::kinematics::{Pose, forward_kinematics, forward_kinematics_into};
-use crate::likelihood::fast::{FastObservation, FastScorer};
+use crate::kinematics::{Pose, forward_kinematics};
+use crate::likelihood::fast::FastObservation;
 use crate::primitives::{Primitive, PrimitiveSet};
+use crate::tracker::Hypothesis;
 use crate::tracker::placement::{Placement, RootChannels, signed_angle};
 use glam::DVec3;
 use serde::Serialize;
@@ -45,12 +46,10 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
 
 /// The world pose of stored point `point` of `p` at `placement`.
 pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result<Pose> {
-    let mut f = vec![0.0; p.skeleton().num_channels()];
-    p.frame_from_latent(p.point(point), &mut f);
-    RootChannels::new(p.skeleton(), p.provenance().up)?.apply(placement, &mut f);
-    let mut pose = Pose::default();
-    forward_kinematics_into(p.skeleton(), &f, &mut pose);
-    Ok(pose)
+    let root = RootChannels::new(p.skeleton(), p.provenance().up)?;
+    let mut h = Hypothesis::new();
+    h.place_latent(p, &root, p.point(point), placement);
+    Ok(h.into_pose())
 }
 
 /// Best stored point of an exhaustive search.
@@ -96,17 +95,10 @@ pub fn exhaustive(
         .enumerate()
         .flat_map(|(k, p)| (0..p.num_points()).map(move |i| (k, i)))
         .collect();
-    let score_one = |w: &mut (FastScorer, Vec<f64>, Pose), &(k, i): &(usize, usize)| {
+    let score_one = |h: &mut Hypothesis, &(k, i): &(usize, usize)| {
         let p = &set.primitives[k];
-        w.1.resize(p.skeleton().num_channels(), 0.0);
-        p.frame_from_latent(p.point(i), &mut w.1);
-        roots[k].apply(&placements[k], &mut w.1);
-        forward_kinematics_into(p.skeleton(), &w.1, &mut w.2);
-        let l =
-            w.0.score(observation, body, &w.2, camera)
-                .map(|s| s.log_likelihood)
-                .unwrap_or(f64::NEG_INFINITY);
-        (k, i, l)
+        h.place_latent(p, &roots[k], p.point(i), &placements[k]);
+        (k, i, h.score(observation, body, camera))
     };
     let better = |a: (usize, usize, f64), b: (usize, usize, f64)| {
         if b.2 > a.2 || (b.2 == a.2 && (b.0, b.1) < (a.0, a.1)) {
@@ -120,16 +112,13 @@ pub fn exhaustive(
     let best = {
         use rayon::prelude::*;
         jobs.par_iter()
-            .map_init(
-                || (FastScorer::new(), Vec::new(), Pose::default()),
-                score_one,
-            )
+            .map_init(Hypothesis::new, score_one)
             .reduce(|| none, better)
     };
     #[cfg(not(feature = "rayon"))]
     let best = {
-        let mut w = (FastScorer::new(), Vec::new(), Pose::default());
-        jobs.iter().map(|j| score_one(&mut w, j)).fold(none, better)
+        let mut h = Hypothesis::new();
+        jobs.iter().map(|j| score_one(&mut h, j)).fold(none, better)
     };
     if best.0 == usize::MAX {
         return Err(Error::invalid("no points to search"));

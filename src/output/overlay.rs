@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::imgproc::{Mask, RgbFrame};
 use crate::kinematics::forward_kinematics;
 use crate::render::Renderer;
-use crate::tracker::{TrackFrame, Tracker, placement::RootChannels};
+use crate::tracker::{Hypothesis, TrackFrame, Tracker, placement::RootChannels};
 
 /// Red added to pixels inside the best pose's silhouette.
 const BEST_TINT: u8 = 90;
@@ -37,12 +37,13 @@ pub fn track_overlay(tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Resu
             }
         }
         let root = RootChannels::new(sk, tracker.primitives()[0].provenance().up)?;
+        let mut frame = vec![0.0; sk.num_channels()];
+        let mut hypothesis = Hypothesis::new();
         for (k, f) in tracker.bank().filters().iter().enumerate() {
             let Some(z) = f.best_point() else { continue };
-            let mut frame = vec![0.0; sk.num_channels()];
             tracker.decode(k, z, &mut frame);
-            root.apply(&e.placement, &mut frame);
-            let m = renderer.render(tracker.body(), &forward_kinematics(sk, &frame), cam)?;
+            let pose = hypothesis.place_frame(sk, &root, &frame, &e.placement);
+            let m = renderer.render(tracker.body(), pose, cam)?;
             let bright = if Some(k) == t.activity.activity {
                 255
             } else {

@@ -29,6 +29,8 @@
 
 pub mod placement;
 
+pub use placement::Hypothesis;
+
 use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
@@ -37,7 +39,7 @@ use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
-use crate::likelihood::fast::{FastConfig, FastObservation, FastScorer};
+use crate::likelihood::fast::{FastConfig, FastObservation};
 use crate::particle::motion::Manifold;
 use crate::particle::{FilterBank, FilterConfig, Likelihood};
 use crate::primitives::{Primitive, PrimitiveSet};
@@ -48,7 +50,7 @@ use std::sync::Arc;
 
 impl Manifold for Primitive {
     fn dims(&self) -> usize {
-        self.dims()
+        Primitive::dims(self)
     }
     fn num_points(&self) -> usize {
         Primitive::num_points(self)
@@ -160,32 +162,14 @@ struct ParticleScorer<'a> {
     body: &'a BodyModel,
     camera: &'a Camera,
     observation: &'a FastObservation,
-    work: &'a mut Work,
-}
-
-/// Per-filter scratch kept between frames.
-#[derive(Debug, Default, Clone)]
-struct Work {
-    scorer: FastScorer,
-    frame: Vec<f64>,
-    pose: Pose,
+    work: &'a mut Hypothesis,
 }
 
 impl Likelihood for ParticleScorer<'_> {
     fn log_likelihood(&mut self, z: &[f64]) -> f64 {
-        let w = &mut *self.work;
-        w.frame
-            .resize(self.primitive.skeleton().num_channels(), 0.0);
-        self.primitive.frame_from_latent(z, &mut w.frame);
-        self.root.apply(&self.placement, &mut w.frame);
-        forward_kinematics_into(self.primitive.skeleton(), &w.frame, &mut w.pose);
-        match w
-            .scorer
-            .score(self.observation, self.body, &w.pose, self.camera)
-        {
-            Ok(s) => s.log_likelihood,
-            Err(_) => f64::NEG_INFINITY,
-        }
+        self.work
+            .place_latent(self.primitive, self.root, z, &self.placement);
+        self.work.score(self.observation, self.body, self.camera)
     }
 }
 
@@ -206,7 +190,8 @@ pub struct Tracker {
     /// The motion model's features of every frame's pose (`None`: nobody),
     /// for the offline pass.
     history: Vec<Option<Vec<f64>>>,
-    work: Vec<Work>,
+    /// Per-filter scratch kept between frames.
+    work: Vec<Hypothesis>,
     placement: Option<Placement>,
     /// The previous best pose, unplaced (root channels as decoded).
     previous: Option<Vec<f64>>,
@@ -249,7 +234,7 @@ impl Tracker {
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
             .with_motion_model(Arc::new(motion))?;
-        let work = vec![Work::default(); primitives.len()];
+        let work = vec![Hypothesis::new(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
         Ok(Tracker {
             primitives,
@@ -466,8 +451,7 @@ impl Tracker {
     fn positioner<'a>(
         &'a self,
         obs: &'a FastObservation,
-        work: &'a mut Work,
-        frame: &'a mut Vec<f64>,
+        work: &'a mut Hypothesis,
     ) -> Positioner<'a> {
         Positioner {
             skeleton: &self.skeleton,
@@ -475,9 +459,7 @@ impl Tracker {
             body: &self.body,
             camera: &self.camera,
             observation: obs,
-            scorer: &mut work.scorer,
-            frame,
-            pose: &mut work.pose,
+            hypothesis: work,
         }
     }
 
@@ -488,12 +470,9 @@ impl Tracker {
         start: Placement,
     ) -> (Placement, f64) {
         let mut work = std::mem::take(&mut self.work[0]);
-        let mut frame = Vec::new();
-        let r = self.positioner(obs, &mut work, &mut frame).search(
-            unplaced,
-            start,
-            &self.config.positioning,
-        );
+        let r = self
+            .positioner(obs, &mut work)
+            .search(unplaced, start, &self.config.positioning);
         self.work[0] = work;
         r
     }

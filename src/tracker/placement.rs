@@ -6,6 +6,11 @@
 //! channels, and its rotation turned by the heading), so a placed frame is an
 //! ordinary BVH frame: FK of it gives the world joints, and written as BVH it
 //! reads back to the same pose.
+//!
+//! A [`Hypothesis`] is one pose placed so and scored against a silhouette:
+//! the particle filters, the placement search, the oracle's exhaustive
+//! search and the overlays all place poses through it, so a latent point
+//! means the same pose in each of them.
 
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
@@ -15,6 +20,7 @@ use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::likelihood::fast::{FastObservation, FastScorer};
 use crate::math::{Axis, EulerOrder, euler_to_matrix, matrix_to_euler_near};
+use crate::primitives::Primitive;
 use glam::{DVec2, DVec3};
 
 /// Root position (world units) and heading (radians about the up axis).
@@ -143,27 +149,16 @@ pub struct Positioner<'a> {
     /// The observed frame.
     pub observation: &'a FastObservation,
     /// Scratch.
-    pub scorer: &'a mut FastScorer,
-    /// Scratch.
-    pub frame: &'a mut Vec<f64>,
-    /// Scratch.
-    pub pose: &'a mut Pose,
+    pub hypothesis: &'a mut Hypothesis,
 }
 
 impl Positioner<'_> {
     /// Log-likelihood of `unplaced` at `placement` (-inf if it cannot be scored).
     pub fn score(&mut self, unplaced: &[f64], placement: &Placement) -> f64 {
-        self.frame.clear();
-        self.frame.extend_from_slice(unplaced);
-        self.root.apply(placement, self.frame);
-        forward_kinematics_into(self.skeleton, self.frame, self.pose);
-        match self
-            .scorer
-            .score(self.observation, self.body, self.pose, self.camera)
-        {
-            Ok(s) => s.log_likelihood,
-            Err(_) => f64::NEG_INFINITY,
-        }
+        self.hypothesis
+            .place_frame(self.skeleton, self.root, unplaced, placement);
+        self.hypothesis
+            .score(self.observation, self.body, self.camera)
     }
 
     /// Coarse-to-fine search over image translation and scale around
@@ -379,6 +374,80 @@ pub fn signed_angle(from: DVec3, to: DVec3, up: DVec3) -> f64 {
     }
     let (a, b) = (a.normalize(), b.normalize());
     a.cross(b).dot(up).atan2(a.dot(b))
+}
+
+/// Scratch for placing and scoring hypotheses: the placed frame, its pose
+/// and the scorer's buffers, kept between calls so that scoring one does
+/// not allocate.
+#[derive(Debug, Default, Clone)]
+pub struct Hypothesis {
+    scorer: FastScorer,
+    frame: Vec<f64>,
+    pose: Pose,
+}
+
+impl Hypothesis {
+    /// Empty scratch; buffers grow on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Poses latent point `z` of `p` at `placement`: the primitive's frame
+    /// for `z` ([`Primitive::frame_from_latent`]) with its root channels set
+    /// by `root`.
+    pub fn place_latent(
+        &mut self,
+        p: &Primitive,
+        root: &RootChannels,
+        z: &[f64],
+        placement: &Placement,
+    ) -> &Pose {
+        self.frame.resize(p.skeleton().num_channels(), 0.0);
+        p.frame_from_latent(z, &mut self.frame);
+        root.apply(placement, &mut self.frame);
+        forward_kinematics_into(p.skeleton(), &self.frame, &mut self.pose);
+        &self.pose
+    }
+
+    /// Poses `unplaced` (a frame of `skeleton`) at `placement`.
+    pub fn place_frame(
+        &mut self,
+        skeleton: &Skeleton,
+        root: &RootChannels,
+        unplaced: &[f64],
+        placement: &Placement,
+    ) -> &Pose {
+        self.frame.clear();
+        self.frame.extend_from_slice(unplaced);
+        root.apply(placement, &mut self.frame);
+        forward_kinematics_into(skeleton, &self.frame, &mut self.pose);
+        &self.pose
+    }
+
+    /// The pose last placed.
+    pub fn pose(&self) -> &Pose {
+        &self.pose
+    }
+
+    /// The pose last placed, keeping none of the scratch.
+    pub fn into_pose(self) -> Pose {
+        self.pose
+    }
+
+    /// Log-likelihood of the pose last placed, `body` seen through `camera`
+    /// against `observation`; minus infinity when it cannot be scored, so
+    /// that a search passes over it.
+    pub fn score(
+        &mut self,
+        observation: &FastObservation,
+        body: &BodyModel,
+        camera: &Camera,
+    ) -> f64 {
+        match self.scorer.score(observation, body, &self.pose, camera) {
+            Ok(s) => s.log_likelihood,
+            Err(_) => f64::NEG_INFINITY,
+        }
+    }
 }
 
 #[cfg(test)]
