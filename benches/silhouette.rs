@@ -8,8 +8,9 @@
 //!   re-encoded at 320x240 into a temporary file) plus extraction, whole clip.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use primtrack::fixtures::synthetic;
 use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
-use primtrack::imgproc::{Mask, RgbFrame, synthetic};
+use primtrack::imgproc::{Mask, RgbFrame};
 use primtrack::video::{FrameRange, FrameSource, VideoReader};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};

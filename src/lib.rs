@@ -9,7 +9,7 @@
 //! print the activity:
 //!
 //! ```
-//! use primtrack::parametric::{self, Activity};
+//! use primtrack::fixtures::parametric::{self, Activity};
 //! use primtrack::{BodyModel, Mask, PrimitiveSet, Tracker, TrackerConfig};
 //!
 //! let activities = [Activity::WaveLeftHand, Activity::RaiseArms];
@@ -52,8 +52,10 @@
 //! - [`primitives`] learns, stores and queries motion primitives (SVD latent
 //!   spaces of joint-angle trajectories); [`math`] holds the rotation helpers.
 //! - [`output`] holds the shared JSON-lines format for joint positions.
-//! - [`parametric`] makes motion capture of its own (built-in skeleton and
-//!   activities), so everything runs without a data set.
+//! - [`fixtures`] generates inputs of its own: motion capture
+//!   ([`parametric`]: built-in skeleton and activities), frames with known
+//!   silhouettes and benchmark scenes, so everything runs without a data
+//!   set; the pipeline itself imports nothing from it.
 //! - [`rng`] derives reproducible random streams from one user seed.
 //! - [`imgproc`] holds the image types: RGB frames and binary masks.
 //! - [`video`] streams frames from video files (via `ffmpeg`) and image
@@ -65,8 +67,7 @@
 //!   [`parallel`] spreads work over threads without changing its outcome.
 //! - [`body`] covers a skeleton with capsules, [`camera`] projects them and
 //!   [`render`] draws the silhouette a pose would cast; [`likelihood::fast`]
-//!   scores it in the tracker's inner loop; [`scene`] sets up benchmarks;
-//!   [`synth`] builds synthetic sequences with ground truth.
+//!   scores it in the tracker's inner loop; [`synth`] builds synthetic sequences with ground truth.
 //! - [`likelihood`] scores a rendered silhouette against the observed one
 //!   (chamfer distance-transform likelihood and xor overlap).
 //! - [`particle`] runs a bank of particle filters, one per motion primitive,
@@ -89,6 +90,7 @@ pub mod demo;
 pub mod error;
 pub mod eval;
 pub mod extract;
+pub mod fixtures;
 pub mod fsio;
 pub mod imgproc;
 pub mod kinematics;
@@ -96,17 +98,18 @@ pub mod likelihood;
 pub mod math;
 pub mod output;
 pub mod parallel;
-pub mod parametric;
 pub mod particle;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod primitives;
 pub mod render;
 pub mod rng;
-pub mod scene;
 pub mod synth;
 pub mod tracker;
 pub mod video;
+
+// The fixtures' first homes, which tests and benchmarks name.
+pub use fixtures::{parametric, scene};
 
 pub use body::BodyModel;
 pub use camera::Camera;

@@ -4,8 +4,9 @@
 
 mod common;
 
+use primtrack::fixtures::synthetic;
 use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
-use primtrack::imgproc::{Mask, RgbFrame, synthetic};
+use primtrack::imgproc::{Mask, RgbFrame};
 use primtrack::video::{FrameRange, FrameSource, VideoReader};
 use std::path::Path;
 

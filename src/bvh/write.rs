@@ -195,8 +195,13 @@ mod tests {
 
     #[test]
     fn streamed_file_equals_whole_file() {
-        let b =
-            crate::parametric::take(crate::parametric::Activity::WaveBothHands, 0, 1.0, 5).unwrap();
+        let b = crate::fixtures::parametric::take(
+            crate::fixtures::parametric::Activity::WaveBothHands,
+            0,
+            1.0,
+            5,
+        )
+        .unwrap();
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("m.bvh");
         let mut w = BvhStreamWriter::create(&p, &b.skeleton, b.motion.frame_time).unwrap();

@@ -1,5 +1,5 @@
 //! The built-in demo: the whole job on motion the project makes itself, for
-//! a machine with nothing else. Takes of the [`parametric`](crate::parametric)
+//! a machine with nothing else. Takes of the [`parametric`](crate::fixtures::parametric)
 //! activities are generated, primitives learned from some takes, a
 //! continuous multi-activity sequence rendered from other takes, tracked,
 //! and scored against its ground truth.
@@ -15,11 +15,11 @@ use crate::body::BodyModel;
 use crate::bvh::Bvh;
 use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
+use crate::fixtures::parametric::{Activity, FRAME_RATE, take};
 use crate::fsio::AtomicFile;
 use crate::imgproc::{Mask, RgbFrame};
 use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::output::jsonl;
-use crate::parametric::{Activity, FRAME_RATE, take};
 use crate::primitives::{LearnConfig, Take, learn_set};
 use crate::render::Renderer;
 use crate::tracker::{Tracker, TrackerConfig};
@@ -155,7 +155,7 @@ pub fn run(cfg: &DemoConfig, out: &Path, replace: bool) -> Result<DemoReport> {
 
 /// The learning takes: `train_takes` per activity.
 fn learning_takes(cfg: &DemoConfig) -> Result<Vec<Take>> {
-    crate::parametric::learning_takes(
+    crate::fixtures::parametric::learning_takes(
         &cfg.activities,
         cfg.train_takes,
         cfg.train_seconds,

@@ -4,7 +4,7 @@
 use super::{DemoConfig, REPORT_KIND};
 use crate::error::{Error, Result};
 use crate::eval::metrics::JointSet;
-use crate::parametric::FRAME_RATE;
+use crate::fixtures::parametric::FRAME_RATE;
 use crate::tracker::TrackFrame;
 use glam::DVec3;
 use serde::Serialize;

@@ -178,7 +178,7 @@ pub fn render(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::parametric::{Activity, take};
+    use crate::fixtures::parametric::{Activity, take};
 
     #[test]
     fn every_name_parses_and_unknown_ones_fail() {

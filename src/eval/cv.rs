@@ -326,7 +326,7 @@ impl CvReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::parametric::{Activity, take};
+    use crate::fixtures::parametric::{Activity, take};
 
     /// Two activities in three styles (takes with their own seeds), on disk.
     fn takes(dir: &Path) -> Vec<PathBuf> {

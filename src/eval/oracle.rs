@@ -219,7 +219,7 @@ impl OracleTest {
 mod tests {
     use super::*;
     use crate::camera::Preset;
-    use crate::parametric::{Activity, take};
+    use crate::fixtures::parametric::{Activity, take};
     use crate::primitives::{LearnConfig, Take, learn_set};
     use crate::render::Renderer;
 

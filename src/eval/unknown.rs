@@ -158,14 +158,14 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fixtures::parametric::{Activity, take};
     use crate::kinematics::forward_kinematics;
-    use crate::parametric::{Activity, take};
     use crate::primitives::{LearnConfig, learn_set};
 
     #[test]
     fn without_an_unknown_state_nothing_is_rejected_and_a_tiny_distance_rejects_all() {
         let acts = [Activity::WaveLeftHand, Activity::RaiseArms];
-        let takes = crate::parametric::learning_takes(&acts, 2, 3.0, 5).unwrap();
+        let takes = crate::fixtures::parametric::learning_takes(&acts, 2, 3.0, 5).unwrap();
         let set = learn_set(&takes, &LearnConfig::default()).unwrap();
         let model = crate::tracker::motion_model(&set, &PhaseConfig::default()).unwrap();
         let sk = set.skeleton().unwrap();

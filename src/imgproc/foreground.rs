@@ -14,7 +14,8 @@
 //!
 //! ```
 //! use primtrack::imgproc::foreground::{Extractor, ExtractorConfig};
-//! use primtrack::imgproc::{Mask, synthetic};
+//! use primtrack::fixtures::synthetic;
+//! use primtrack::imgproc::Mask;
 //!
 //! // A background and frames of a drawn person walking over it, with noise.
 //! let (background, frames) = synthetic::scene(160, 120, 4, 7)?;
@@ -435,31 +436,10 @@ fn color_distance(kind: ColorDistance, frame: &RgbFrame, bg: &RgbFrame, dst: &mu
     }
 }
 
-/// Frames per second of the whole extraction (subtraction, threshold, median
-/// 5, hole filling, largest component) on synthetic `width` x `height`
-/// frames of a person-sized blob over a textured background with noise,
-/// timed over `frames` frames after a short warm-up. For `primtrack bench`.
-pub fn benchmark_fps(width: usize, height: usize, frames: usize) -> Result<f64> {
-    super::check_size(width, height)?;
-    let (bg, seq) = super::synthetic::scene(width, height, 8, 1)?;
-    let mut ex = Extractor::new(bg, ExtractorConfig::default())?;
-    ex.calibrate(seq.iter().map(|(f, _)| f))?;
-    let mut out = Mask::new(width, height);
-    for (f, _) in &seq {
-        ex.process(f, &mut out)?;
-    }
-    let n = frames.max(1);
-    let start = std::time::Instant::now();
-    for i in 0..n {
-        ex.process(&seq[i % seq.len()].0, &mut out)?;
-    }
-    Ok(n as f64 / start.elapsed().as_secs_f64())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::imgproc::synthetic;
+    use crate::fixtures::synthetic;
 
     #[test]
     fn synthetic_scene_is_recovered() {
@@ -534,14 +514,5 @@ mod tests {
             let want: Vec<u8> = d.iter().map(|&d2| u8::from(d2 >= t * t)).collect();
             assert_eq!(fused, want, "t {t}");
         }
-    }
-
-    /// The figure itself is a timing (`cargo bench --bench silhouette` is
-    /// where speed is measured); what is tested is that the benchmark's
-    /// extraction runs and that it refuses a size it cannot build.
-    #[test]
-    fn benchmark_runs_and_checks_its_size() {
-        assert!(benchmark_fps(64, 48, 3).is_ok());
-        assert!(benchmark_fps(0, 48, 3).is_err());
     }
 }

@@ -9,7 +9,6 @@ pub mod distance;
 pub mod foreground;
 pub mod median;
 pub mod morphology;
-pub mod synthetic;
 pub mod threshold;
 
 use crate::error::{Error, Result};

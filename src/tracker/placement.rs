@@ -453,7 +453,7 @@ impl Hypothesis {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::parametric;
+    use crate::fixtures::parametric;
 
     #[test]
     fn applied_placement_moves_and_turns_the_whole_body() {

@@ -3,7 +3,7 @@
 //! tracked; checked against the rendering's ground truth.
 
 use super::*;
-use crate::parametric::{Activity, take};
+use crate::fixtures::parametric::{Activity, take};
 use crate::primitives::{LearnConfig, learn_set};
 use crate::synth::build_sequence;
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ const ACTS: [Activity; 3] = [
 ];
 
 fn primitives() -> PrimitiveSet {
-    let takes = crate::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
+    let takes = crate::fixtures::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
     learn_set(&takes, &LearnConfig::default()).unwrap()
 }
 

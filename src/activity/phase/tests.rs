@@ -2,14 +2,14 @@
 //! the built-in parametric motions.
 
 use super::*;
+use crate::fixtures::parametric::{Activity, take};
 use crate::kinematics::forward_kinematics;
-use crate::parametric::{Activity, take};
 use crate::primitives::{LearnConfig, PrimitiveSet, learn_set};
 use crate::rng::stream;
 use rand::RngExt;
 
 fn set_of(activities: &[Activity]) -> PrimitiveSet {
-    let takes = crate::parametric::learning_takes(activities, 3, 4.0, 7).unwrap();
+    let takes = crate::fixtures::parametric::learning_takes(activities, 3, 4.0, 7).unwrap();
     learn_set(&takes, &LearnConfig::default()).unwrap()
 }
 

@@ -4,13 +4,13 @@ use crate::args::BenchArgs;
 use anyhow::Context;
 use primtrack::datasets::BANDAI_ACTIVITIES;
 use primtrack::eval::oracle::exhaustive;
-use primtrack::imgproc::foreground::benchmark_fps;
-use primtrack::likelihood::fast::{FastObservation, FastScorer};
-use primtrack::primitives::{LearnConfig, learn_set};
-use primtrack::scene::Scene;
-use primtrack::scene::track::{
+use primtrack::fixtures::scene::Scene;
+use primtrack::fixtures::scene::track::{
     Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, read_takes,
 };
+use primtrack::fixtures::synthetic::benchmark_fps;
+use primtrack::likelihood::fast::{FastObservation, FastScorer};
+use primtrack::primitives::{LearnConfig, learn_set};
 use primtrack::tracker::{Tracker, TrackerConfig};
 use serde_json::json;
 use std::time::{Duration, Instant};
