@@ -52,6 +52,16 @@ pub enum Error {
         /// What the decoder or encoder said.
         message: String,
     },
+    /// One frame of a sequence failed; `source` says how.
+    // The message says the cause too, as for `Io`.
+    #[error("frame {index}: {source}")]
+    Frame {
+        /// The frame's index (from 0).
+        index: usize,
+        /// What went wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
     /// A numerical decomposition did not converge.
     #[error("decomposition of a {rows}x{cols} matrix did not converge")]
     NoConvergence {

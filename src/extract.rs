@@ -5,6 +5,8 @@
 //! Opening reads the clip once (only when needed) to estimate the
 //! background and to sample frames for the automatic threshold; then each
 //! [`SilhouetteSource::next_mask`] decodes one frame and extracts its mask.
+//! [`MaskSource`] is what the tracker reads: such a clip, or mask images
+//! made earlier.
 
 use crate::error::{Error, Result};
 use crate::imgproc::background::{self, BackgroundBuilder, BackgroundStat};
@@ -247,5 +249,135 @@ impl SilhouetteSource {
     /// records one.
     pub fn fps(&self) -> Option<f64> {
         self.source.fps()
+    }
+}
+
+/// Frames per second assumed when nothing records one.
+pub const DEFAULT_FPS: f64 = 30.0;
+
+/// Highest frame rate a silhouette folder's `summary.json` may record.
+const MAX_RECORDED_FPS: f64 = 1000.0;
+
+/// The silhouettes a tracker reads: mask images made earlier (as
+/// `primtrack silhouette` writes them), or a clip whose masks are extracted
+/// as its frames are read.
+pub enum MaskSource {
+    /// Mask images, in name order.
+    Files {
+        /// The folder or glob given.
+        dir: PathBuf,
+        /// Its images.
+        files: Vec<PathBuf>,
+    },
+    /// A clip through the extractor.
+    Extracted {
+        /// The extraction.
+        source: Box<SilhouetteSource>,
+        /// Its frame step (every `step`-th frame of the clip is kept).
+        step: usize,
+    },
+}
+
+impl MaskSource {
+    /// The mask images of a folder or glob; an error when it has none.
+    pub fn files(dir: &Path) -> Result<MaskSource> {
+        let files = video::list_images(dir)?;
+        if files.is_empty() {
+            return Err(Error::invalid(format!(
+                "{}: no silhouette images",
+                dir.display()
+            )));
+        }
+        Ok(MaskSource::Files {
+            dir: dir.to_path_buf(),
+            files,
+        })
+    }
+
+    /// The masks extracted from a clip: a folder of images, or else a
+    /// video file.
+    pub fn extract(path: &Path, opts: &ExtractOptions) -> Result<MaskSource> {
+        let clip = if path.is_dir() {
+            Clip::Images(path.to_path_buf())
+        } else {
+            Clip::Video(path.to_path_buf())
+        };
+        Ok(MaskSource::Extracted {
+            source: Box::new(SilhouetteSource::open(&clip, opts)?),
+            step: opts.range.step,
+        })
+    }
+
+    /// Frames the source will yield, when known.
+    pub fn len_hint(&self) -> Option<usize> {
+        match self {
+            MaskSource::Files { files, .. } => Some(files.len()),
+            MaskSource::Extracted { source, .. } => source.len_hint(),
+        }
+    }
+
+    /// Source frames per tracked frame: the extraction's step, 1 for mask
+    /// images.
+    pub fn step(&self) -> usize {
+        match self {
+            MaskSource::Files { .. } => 1,
+            MaskSource::Extracted { step, .. } => *step,
+        }
+    }
+
+    /// Reads the silhouette of tracked frame `index` (from 0, each in turn)
+    /// into `mask`, and returns its frame's index in the source; `None` at
+    /// the end.
+    pub fn next(&mut self, index: usize, mask: &mut Mask) -> Result<Option<usize>> {
+        match self {
+            MaskSource::Files { files, .. } => {
+                let Some(p) = files.get(index) else {
+                    return Ok(None);
+                };
+                *mask = Mask::read(p).map_err(|e| Error::Frame {
+                    index,
+                    source: Box::new(e),
+                })?;
+                Ok(Some(index))
+            }
+            MaskSource::Extracted { source, .. } => {
+                let Some(i) = source.next_mask()? else {
+                    return Ok(None);
+                };
+                mask.clone_from(source.mask());
+                Ok(Some(i))
+            }
+        }
+    }
+
+    /// The tracked frames' rate and where it comes from: a clip's own rate
+    /// over the step (`"video"`), else the `output_fps` that `primtrack
+    /// silhouette` records in the folder's `summary.json`
+    /// (`"summary.json"`), else [`DEFAULT_FPS`] (`"default"`).
+    pub fn fps(&self) -> Result<(f64, &'static str)> {
+        match self {
+            MaskSource::Extracted { source, step } => {
+                if let Some(f) = source.fps() {
+                    return Ok((f / *step as f64, "video"));
+                }
+            }
+            MaskSource::Files { dir, .. } => {
+                let summary = dir.join("summary.json");
+                if let Ok(text) = std::fs::read_to_string(&summary) {
+                    let v: serde_json::Value = serde_json::from_str(&text)
+                        .map_err(|e| Error::format(&summary, format!("not valid JSON: {e}")))?;
+                    if let Some(f) = v.get("output_fps").and_then(|f| f.as_f64()) {
+                        if !(f.is_finite() && f > 0.0 && f <= MAX_RECORDED_FPS) {
+                            return Err(Error::format(
+                                &summary,
+                                format!("output_fps {f} is out of range"),
+                            ));
+                        }
+                        return Ok((f, "summary.json"));
+                    }
+                }
+            }
+        }
+        Ok((DEFAULT_FPS, "default"))
     }
 }

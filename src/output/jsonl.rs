@@ -101,6 +101,20 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
     Ok(out)
 }
 
+/// The activity of each line of a joints JSON-lines file (`truth.jsonl`) as
+/// an index into `names`; `None` where a line has none or one not in
+/// `names`.
+pub fn read_activities(path: &Path, names: &[String]) -> Result<Vec<Option<usize>>> {
+    Ok(read_joints(path)?
+        .iter()
+        .map(|r| {
+            r.activity
+                .as_ref()
+                .and_then(|a| names.iter().position(|n| n == a))
+        })
+        .collect())
+}
+
 /// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
 /// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`

@@ -4,12 +4,15 @@
 //! one JSON object per line, `{"frame": i, ..., "joints": {"Hips": [x, y, z], ...}}`,
 //! joints in skeleton order, world coordinates in the BVH's units.
 //! `overlay` draws the tracker's estimate over the observed silhouette;
-//! `track_writer` writes a tracked sequence's folder.
+//! `track_writer` writes a tracked sequence's folder, and `run_record` its
+//! `run.json`.
 
 #[cfg(feature = "plot")]
 pub mod activity_plot;
 pub mod jsonl;
 pub mod overlay;
+pub mod run_record;
 pub mod track_writer;
 
+pub use run_record::RunRecord;
 pub use track_writer::TrackWriter;

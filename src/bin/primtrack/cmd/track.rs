@@ -10,109 +10,31 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::camera::Camera;
-use primtrack::extract::{Clip, SilhouetteSource};
+use primtrack::extract::MaskSource;
 use primtrack::imgproc::Mask;
-use primtrack::output::{TrackWriter, jsonl};
+use primtrack::output::{RunRecord, TrackWriter, jsonl};
 use primtrack::primitives::PrimitiveSet;
 use primtrack::tracker::{TrackFrame, Tracker};
-use primtrack::video;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 pub fn run(a: TrackArgs) -> anyhow::Result<()> {
     super::with_threads(a.threads, || track(&a))
 }
 
-/// Where silhouettes come from.
-enum Input {
-    Files(Vec<PathBuf>),
-    Video(Box<SilhouetteSource>),
-}
-
-impl Input {
-    fn len_hint(&self) -> Option<usize> {
-        match self {
-            Input::Files(f) => Some(f.len()),
-            Input::Video(v) => v.len_hint(),
-        }
-    }
-
-    /// The next silhouette and its frame's index in the source, `None` at
-    /// the end.
-    fn next(&mut self, index: usize, mask: &mut Mask) -> anyhow::Result<Option<usize>> {
-        match self {
-            Input::Files(files) => {
-                let Some(p) = files.get(index) else {
-                    return Ok(None);
-                };
-                *mask = Mask::read(p).with_context(|| format!("frame {index}"))?;
-                Ok(Some(index))
-            }
-            Input::Video(v) => {
-                let Some(i) = v.next_mask()? else {
-                    return Ok(None);
-                };
-                mask.clone_from(v.mask());
-                Ok(Some(i))
-            }
-        }
-    }
-}
-
-fn open_input(a: &TrackArgs) -> anyhow::Result<Input> {
+fn open_input(a: &TrackArgs) -> anyhow::Result<MaskSource> {
     if let Some(dir) = &a.silhouettes {
         if a.extract.background.is_some() {
             bail!("--background goes with --video, not --silhouettes");
         }
-        let files = video::list_images(dir)?;
-        if files.is_empty() {
-            bail!("{}: no silhouette images", dir.display());
-        }
-        return Ok(Input::Files(files));
+        return Ok(MaskSource::files(dir)?);
     }
     let Some(v) = &a.video else {
         bail!("give --silhouettes DIR or --video FILE");
     };
     let opts = super::extract_options(&a.extract)?;
-    let clip = if v.is_dir() {
-        Clip::Images(v.clone())
-    } else {
-        Clip::Video(v.clone())
-    };
-    Ok(Input::Video(Box::new(SilhouetteSource::open(
-        &clip, &opts,
-    )?)))
+    Ok(MaskSource::extract(v, &opts)?)
 }
-
-/// Frames per second of the input: as given, else the video's own (over
-/// the step), else what `silhouette` recorded beside the masks, else 30.
-fn input_fps(a: &TrackArgs, input: &Input) -> anyhow::Result<(f64, &'static str)> {
-    if let Some(f) = a.fps {
-        return Ok((f, "--fps"));
-    }
-    if let Input::Video(v) = input
-        && let Some(f) = v.fps()
-    {
-        return Ok((f / a.extract.step as f64, "video"));
-    }
-    if let Some(dir) = &a.silhouettes {
-        let summary = dir.join("summary.json");
-        if let Ok(text) = std::fs::read_to_string(&summary) {
-            let v: serde_json::Value = serde_json::from_str(&text)
-                .with_context(|| format!("{}: not valid JSON", summary.display()))?;
-            if let Some(f) = v.get("output_fps").and_then(|f| f.as_f64()) {
-                if !(f.is_finite() && f > 0.0 && f <= 1000.0) {
-                    bail!("{}: output_fps {f} is out of range", summary.display());
-                }
-                return Ok((f, "summary.json"));
-            }
-        }
-    }
-    Ok((DEFAULT_FPS, "default"))
-}
-
-/// The frame rate assumed when nothing records one.
-const DEFAULT_FPS: f64 = 30.0;
 
 /// The camera: a file, or a preset placed for the primitives' mean pose
 /// standing at the origin, at the size of the first silhouette.
@@ -142,19 +64,6 @@ fn camera(
     Ok(primtrack::tracker::preset_camera(set, body, preset, size)?)
 }
 
-/// Ground-truth activity per frame, as indices into `names`.
-fn read_truth(path: &Path, names: &[String]) -> anyhow::Result<Vec<Option<usize>>> {
-    let recs = jsonl::read_joints(path)?;
-    Ok(recs
-        .iter()
-        .map(|r| {
-            r.activity
-                .as_ref()
-                .and_then(|a| names.iter().position(|n| n == a))
-        })
-        .collect())
-}
-
 fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let mut inputs: Vec<&Path> = vec![a.primitives.as_path()];
     inputs.extend(a.silhouettes.as_deref());
@@ -182,7 +91,10 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
             .map_or("the default body".to_string(), |p| p.display().to_string())
     })?;
     let mut input = open_input(a)?;
-    let (fps, fps_source) = input_fps(a, &input)?;
+    let (fps, fps_source) = match a.fps {
+        Some(f) => (f, "--fps"),
+        None => input.fps()?,
+    };
     let mut mask = Mask::new(1, 1);
     let Some(first) = input.next(0, &mut mask)? else {
         bail!("no frames to track");
@@ -197,7 +109,7 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     let truth = a
         .truth
         .as_ref()
-        .map(|p| read_truth(p, &names))
+        .map(|p| jsonl::read_activities(p, &names))
         .transpose()?;
 
     let staged = primtrack::fsio::AtomicDir::create(&a.out, "track", a.force)?;
@@ -232,85 +144,30 @@ fn track(a: &TrackArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     result?;
     out.finish(&tracker.offline(), truth.as_deref())?;
-    let run = RunRecord {
-        a,
-        camera: tracker.camera(),
+    let (input_kind, input_path) = match (&a.silhouettes, &a.video) {
+        (Some(p), _) => ("silhouettes", p),
+        (None, Some(p)) => ("video", p),
+        (None, None) => bail!("no input"),
+    };
+    RunRecord {
+        command: &std::env::args().collect::<Vec<_>>(),
+        options: &serde_json::to_value(a)?,
+        primitives: &a.primitives,
         activities: &names,
+        input_kind,
+        input: input_path,
+        camera: tracker.camera(),
         fps,
         fps_source,
-        input: &input,
+        step: input.step(),
         source_frames: &source_frames,
-    };
-    primtrack::fsio::write_atomic(&dir.join("run.json"), run.to_json()?.as_bytes())?;
+    }
+    .write(dir)?;
     staged.commit()?;
     let secs = start.elapsed().as_secs_f64();
     summary.print(&names, secs, truth.as_deref());
     eprintln!("wrote {}", a.out.display());
     Ok(())
-}
-
-/// What `run.json` records: how the output was made, and when each frame
-/// was.
-struct RunRecord<'a> {
-    a: &'a TrackArgs,
-    camera: &'a Camera,
-    activities: &'a [String],
-    fps: f64,
-    fps_source: &'static str,
-    input: &'a Input,
-    source_frames: &'a [usize],
-}
-
-impl RunRecord<'_> {
-    fn to_json(&self) -> anyhow::Result<String> {
-        let a = self.a;
-        let (kind, path) = match (&a.silhouettes, &a.video) {
-            (Some(p), _) => ("silhouettes", p),
-            (None, Some(p)) => ("video", p),
-            (None, None) => bail!("no input"),
-        };
-        // A tracked frame's time is its index in the source over the
-        // source's rate (the tracked rate times the frame step).
-        let step = match self.input {
-            Input::Video(_) => a.extract.step,
-            Input::Files(_) => 1,
-        };
-        let source_rate = self.fps * step as f64;
-        let frames: Vec<serde_json::Value> = self
-            .source_frames
-            .iter()
-            .enumerate()
-            .map(|(k, &i)| {
-                serde_json::json!({
-                    "frame": k,
-                    "source_frame": i,
-                    "time_s": i as f64 / source_rate,
-                })
-            })
-            .collect();
-        let camera: serde_json::Value = serde_json::from_str(&self.camera.to_json())?;
-        let v = serde_json::json!({
-            "primtrack_version": env!("CARGO_PKG_VERSION"),
-            "command": std::env::args().collect::<Vec<_>>(),
-            "options": a,
-            "primitives": {
-                "path": a.primitives.display().to_string(),
-                "activities": self.activities,
-            },
-            "input": {"kind": kind, "path": path.display().to_string()},
-            "camera": camera,
-            "fps": self.fps,
-            "fps_source": self.fps_source,
-            "units": {
-                "joints": "the primitive set's skeleton units (centimetres for Bandai and CMU takes)",
-                "motion.bvh": "BVH: positions in skeleton units, rotations in degrees",
-                "time": "seconds",
-            },
-            "frames_schema_version": jsonl::FRAMES_SCHEMA_VERSION,
-            "frames": frames,
-        });
-        Ok(serde_json::to_string_pretty(&v)? + "\n")
-    }
 }
 
 /// Counts for the closing summary.
