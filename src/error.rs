@@ -33,6 +33,17 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// An image size the crate does not handle, typed so that a caller can
+    /// tell it from other bad input (and, say, offer a smaller size).
+    #[error("image size {width}x{height} {limit}")]
+    ImageSize {
+        /// Width asked for (pixels).
+        width: usize,
+        /// Height asked for (pixels).
+        height: usize,
+        /// The bound it breaks.
+        limit: SizeLimit,
+    },
     /// A value a user supplied is out of range or inconsistent.
     #[error("{0}")]
     Invalid(String),
@@ -72,6 +83,25 @@ pub enum Error {
     },
 }
 
+/// The bound an [`Error::ImageSize`] breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SizeLimit {
+    /// Each side must be 1 to this many pixels.
+    Side(usize),
+    /// The image may have at most this many pixels.
+    Pixels(usize),
+}
+
+impl std::fmt::Display for SizeLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SizeLimit::Side(n) => write!(f, "is out of range (1..={n} per side)"),
+            SizeLimit::Pixels(n) => write!(f, "has more than {n} pixels (8K video)"),
+        }
+    }
+}
+
 /// Shorthand for results in this crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
@@ -89,11 +119,48 @@ impl Error {
         Error::Invalid(message.into())
     }
 
+    /// Whether this is a file that does not exist (an [`Error::Io`] of kind
+    /// `NotFound`, or a frame that failed so), as opposed to one that could
+    /// not be read.
+    pub fn is_not_found(&self) -> bool {
+        match self {
+            Error::Io { source, .. } => source.kind() == std::io::ErrorKind::NotFound,
+            Error::Frame { source, .. } => source.is_not_found(),
+            _ => false,
+        }
+    }
+
     /// An [`Error::Format`] for a file.
     pub fn format(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
         Error::Format {
             path: path.into(),
             message: message.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_file_is_told_from_an_unreadable_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("absent.png");
+        let e = crate::imgproc::Mask::read(&missing).unwrap_err();
+        assert!(e.is_not_found(), "{e:?}");
+        let framed = Error::Frame {
+            index: 3,
+            source: Box::new(e),
+        };
+        assert!(framed.is_not_found());
+        assert!(std::error::Error::source(&framed).is_some());
+        let junk = dir.path().join("junk.png");
+        std::fs::write(&junk, b"not a png").unwrap();
+        assert!(
+            !crate::imgproc::Mask::read(&junk)
+                .unwrap_err()
+                .is_not_found()
+        );
     }
 }

@@ -11,7 +11,7 @@ pub mod median;
 pub mod morphology;
 pub mod threshold;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, SizeLimit};
 use std::path::Path;
 
 /// An 8-bit RGB image, row-major, 3 bytes per pixel.
@@ -44,19 +44,33 @@ pub const MAX_SIDE: usize = 16384;
 /// tens of GB that two maximal sides would.
 pub const MAX_PIXELS: usize = 7680 * 4320;
 
+/// An image that could not be opened: a file that is missing or unreadable
+/// stays an [`Error::Io`] (so that callers can tell a missing file by its
+/// kind), anything else is an [`Error::Image`].
+fn open_error(path: &Path, e: image::ImageError) -> Error {
+    match e {
+        image::ImageError::IoError(source) => Error::io(path, source),
+        e => Error::Image {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
+    }
+}
+
 /// Checks an image size given by a user (or read from a file's header).
 pub fn check_size(width: usize, height: usize) -> Result<()> {
-    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-        return Err(Error::invalid(format!(
-            "image size {width}x{height} is out of range (1..={MAX_SIDE} per side)"
-        )));
-    }
-    if width * height > MAX_PIXELS {
-        return Err(Error::invalid(format!(
-            "image size {width}x{height} has more than {MAX_PIXELS} pixels (8K video)"
-        )));
-    }
-    Ok(())
+    let limit = if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        SizeLimit::Side(MAX_SIDE)
+    } else if width * height > MAX_PIXELS {
+        SizeLimit::Pixels(MAX_PIXELS)
+    } else {
+        return Ok(());
+    };
+    Err(Error::ImageSize {
+        width,
+        height,
+        limit,
+    })
 }
 
 impl Mask {
@@ -109,10 +123,7 @@ impl Mask {
 
     /// Reads a mask from an image file: pixels brighter than mid-grey are foreground.
     pub fn read(path: &Path) -> Result<Mask> {
-        let img = image::open(path).map_err(|e| Error::Image {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let img = image::open(path).map_err(|e| open_error(path, e))?;
         let g = img.to_luma8();
         Ok(Mask {
             width: g.width() as usize,
@@ -144,10 +155,7 @@ impl RgbFrame {
 
     /// Reads any image file the `image` crate decodes, as RGB.
     pub fn read(path: &Path) -> Result<RgbFrame> {
-        let img = image::open(path).map_err(|e| Error::Image {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let img = image::open(path).map_err(|e| open_error(path, e))?;
         let rgb = img.to_rgb8();
         Ok(RgbFrame {
             width: rgb.width() as usize,
@@ -214,8 +222,28 @@ mod tests {
 
     #[test]
     fn sizes_are_checked() {
-        assert!(check_size(0, 10).is_err());
+        assert!(matches!(
+            check_size(0, 10),
+            Err(Error::ImageSize {
+                limit: SizeLimit::Side(MAX_SIDE),
+                ..
+            })
+        ));
         assert!(check_size(10, MAX_SIDE + 1).is_err());
+        let e = check_size(MAX_SIDE, MAX_SIDE).unwrap_err();
+        assert!(matches!(
+            e,
+            Error::ImageSize {
+                limit: SizeLimit::Pixels(MAX_PIXELS),
+                ..
+            }
+        ));
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "image size {MAX_SIDE}x{MAX_SIDE} has more than {MAX_PIXELS} pixels (8K video)"
+            )
+        );
         assert!(check_size(320, 240).is_ok());
     }
 }
