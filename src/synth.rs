@@ -2,11 +2,13 @@
 //! cross-fade), silhouette noise, and overlays of the skeleton for people to
 //! look at. `primtrack synth` is these plus file writing.
 
+use crate::body::BodyModel;
 use crate::bvh::{Bvh, Skeleton};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::imgproc::{Mask, RgbFrame};
-use crate::kinematics::Pose;
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::render::Renderer;
 use rand::RngExt;
 use std::path::PathBuf;
 
@@ -100,6 +102,93 @@ impl Default for NoiseConfig {
             max_blob_radius: 0.04,
             morphology: true,
         }
+    }
+}
+
+/// How silhouette noise is drawn over a sequence's frames.
+#[derive(Debug, Clone)]
+pub enum Noise {
+    /// Clean silhouettes.
+    Off,
+    /// Frame `i` from its own stream, `rng::stream(seed, &[i])`: a frame's
+    /// noise does not depend on the frames before it (`primtrack synth`).
+    PerFrame {
+        /// What to draw.
+        config: NoiseConfig,
+        /// The user's seed.
+        seed: u64,
+    },
+    /// Every frame from one stream, in frame order (the evaluation's
+    /// conditions, whose figures are recorded with it).
+    Shared {
+        /// What to draw.
+        config: NoiseConfig,
+        /// The stream.
+        rng: crate::rng::Rng,
+    },
+}
+
+/// Renders the frames of a sequence one at a time: forward kinematics, the
+/// silhouette through the camera, then the noise. The one way every command
+/// that plays motion as silhouettes (`synth`, the demo, eval's conditions,
+/// the benchmark scenes) renders a frame; it keeps its buffers between
+/// frames.
+pub struct FrameRenderer<'a> {
+    skeleton: &'a Skeleton,
+    body: &'a BodyModel,
+    camera: &'a Camera,
+    noise: Noise,
+    renderer: Renderer,
+    pose: Pose,
+    mask: Mask,
+}
+
+impl<'a> FrameRenderer<'a> {
+    /// A renderer of frames of `skeleton`, covered by `body`, seen through
+    /// `camera`.
+    pub fn new(
+        skeleton: &'a Skeleton,
+        body: &'a BodyModel,
+        camera: &'a Camera,
+        noise: Noise,
+    ) -> Self {
+        FrameRenderer {
+            skeleton,
+            body,
+            camera,
+            noise,
+            renderer: Renderer::new(),
+            pose: Pose::default(),
+            mask: Mask::new(camera.width(), camera.height()),
+        }
+    }
+
+    /// Renders frame `index` of the sequence, whose channel values are
+    /// `frame`, into [`FrameRenderer::mask`] and [`FrameRenderer::pose`].
+    pub fn render(&mut self, index: usize, frame: &[f64]) -> Result<()> {
+        forward_kinematics_into(self.skeleton, frame, &mut self.pose);
+        self.renderer
+            .render_into(self.body, &self.pose, self.camera, &mut self.mask)?;
+        match &mut self.noise {
+            Noise::Off => {}
+            Noise::PerFrame { config, seed } => add_noise(
+                &mut self.mask,
+                config,
+                &mut crate::rng::stream(*seed, &[index as u64]),
+            ),
+            Noise::Shared { config, rng } => add_noise(&mut self.mask, config, rng),
+        }
+        Ok(())
+    }
+
+    /// The silhouette of the frame last rendered.
+    pub fn mask(&self) -> &Mask {
+        &self.mask
+    }
+
+    /// The pose of the frame last rendered.
+    pub fn pose(&self) -> &Pose {
+        &self.pose
     }
 }
 

@@ -17,11 +17,11 @@ use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::fixtures::parametric::{Activity, FRAME_RATE, take};
 use crate::fsio::AtomicFile;
-use crate::imgproc::{Mask, RgbFrame};
+use crate::imgproc::RgbFrame;
 use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::output::jsonl;
 use crate::primitives::{LearnConfig, Take, learn_set};
-use crate::render::Renderer;
+use crate::synth::{FrameRenderer, Noise};
 use crate::tracker::{Tracker, TrackerConfig};
 use report::{DemoReport, FrameOutcome};
 use std::io::Write as _;
@@ -210,25 +210,24 @@ fn run_into(cfg: &DemoConfig, dir: &Path) -> Result<DemoReport> {
     let truth_path = seq_dir.join("truth.jsonl");
     let mut truth_file = AtomicFile::create(&truth_path)?;
     let mut writer = crate::output::TrackWriter::create(dir, &tracker, FRAME_RATE, false)?;
-    let mut renderer = Renderer::new();
-    let mut mask = Mask::new(cfg.size.0, cfg.size.1);
+    let mut renderer = FrameRenderer::new(sk, &body, &camera, Noise::Off);
     let mut gif_frames: Vec<RgbFrame> = Vec::new();
     let mut outcomes = Vec::with_capacity(seq.frames.len());
     let mut track_seconds = 0.0;
     for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
-        forward_kinematics_into(sk, frame, &mut pose);
-        renderer.render_into(&body, &pose, &camera, &mut mask)?;
+        renderer.render(i, frame)?;
+        let (mask, pose) = (renderer.mask(), renderer.pose());
         mask.write_png(&sil_dir.join(format!("{i:06}.png")))?;
         let line = jsonl::truth_line(i, activity, &joint_names, &pose.positions);
         writeln!(truth_file, "{line}").map_err(|e| Error::io(&truth_path, e))?;
 
         let t0 = Instant::now();
-        let t = tracker.process(Some(&mask))?;
+        let t = tracker.process(Some(mask))?;
         track_seconds += t0.elapsed().as_secs_f64();
 
-        writer.write(&tracker, &t, &mask)?;
+        writer.write(&tracker, &t, mask)?;
         if i % cfg.gif_every == 0 {
-            gif_frames.push(crate::output::overlay::track_overlay(&tracker, &t, &mask)?);
+            gif_frames.push(crate::output::overlay::track_overlay(&tracker, &t, mask)?);
         }
         outcomes.push(FrameOutcome::new(
             &t,

@@ -9,8 +9,7 @@ use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
-use crate::render::Renderer;
-use crate::synth::{NoiseConfig, add_noise, build_sequence};
+use crate::synth::{FrameRenderer, Noise, NoiseConfig, build_sequence};
 use glam::DVec3;
 use serde::Serialize;
 use std::path::Path;
@@ -149,9 +148,14 @@ pub fn render(
         size.1,
     )?;
     let n = seq.frames.len().min(max_frames);
-    let mut renderer = Renderer::new();
-    let mut rng = crate::rng::stream(seed, &[0xE7A1, stream]);
-    let noise = NoiseConfig::default();
+    let noise = if condition.noise {
+        Noise::Shared {
+            config: NoiseConfig::default(),
+            rng: crate::rng::stream(seed, &[0xE7A1, stream]),
+        }
+    } else {
+        Noise::Off
+    };
     let mut out = Rendered {
         masks: Vec::with_capacity(n),
         frames: seq.frames[..n].to_vec(),
@@ -160,17 +164,13 @@ pub fn render(
         camera,
         fps: 1.0 / (bvh.motion.frame_time * condition.every as f64),
     };
+    let mut frames = FrameRenderer::new(sk, &body, &out.camera, noise);
     for (i, f) in out.frames.iter().enumerate() {
-        forward_kinematics_into(sk, f, &mut pose);
-        let mut m = Mask::new(size.0, size.1);
-        renderer
-            .render_into(&body, &pose, &camera, &mut m)
+        frames
+            .render(i, f)
             .map_err(|e| Error::format(path, format!("frame {i}: {e}")))?;
-        if condition.noise {
-            add_noise(&mut m, &noise, &mut rng);
-        }
-        out.masks.push(m);
-        out.joints.push(pose.positions.clone());
+        out.masks.push(frames.mask().clone());
+        out.joints.push(frames.pose().positions.clone());
     }
     Ok(out)
 }

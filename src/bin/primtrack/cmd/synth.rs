@@ -5,10 +5,8 @@ use crate::args::SynthArgs;
 use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::camera::Camera;
-use primtrack::imgproc::Mask;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
 use primtrack::output::jsonl;
-use primtrack::render::Renderer;
 use primtrack::{bvh, camera::subject_of, fsio::AtomicFile, synth};
 use std::io::Write as _;
 
@@ -57,7 +55,6 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             c
         }
     };
-    let noise = synth::NoiseConfig::default();
     let out = primtrack::fsio::AtomicDir::create(&a.out, "synth", a.force)?;
     let dir = out.path();
     let sil_dir = dir.join("silhouettes");
@@ -70,24 +67,24 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let truth_path = dir.join("truth.jsonl");
     let mut truth = AtomicFile::create(&truth_path)?;
     let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();
-    let mut renderer = Renderer::new();
-    let mut mask = Mask::new(camera.width(), camera.height());
-    for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
-        forward_kinematics_into(sk, frame, &mut pose);
-        renderer
-            .render_into(&body, &pose, &camera, &mut mask)
-            .with_context(|| format!("sequence frame {i} ({activity})"))?;
-        if a.noise {
-            synth::add_noise(
-                &mut mask,
-                &noise,
-                &mut primtrack::rng::stream(a.seed, &[i as u64]),
-            );
+    let noise = if a.noise {
+        synth::Noise::PerFrame {
+            config: synth::NoiseConfig::default(),
+            seed: a.seed,
         }
+    } else {
+        synth::Noise::Off
+    };
+    let mut renderer = synth::FrameRenderer::new(sk, &body, &camera, noise);
+    for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
+        renderer
+            .render(i, frame)
+            .with_context(|| format!("sequence frame {i} ({activity})"))?;
+        let (mask, pose) = (renderer.mask(), renderer.pose());
         let name = format!("{i:06}.png");
         mask.write_png(&sil_dir.join(&name))?;
         if a.overlay {
-            synth::overlay(&mask, sk, &pose, &camera).write_png(&ov_dir.join(&name))?;
+            synth::overlay(mask, sk, pose, &camera).write_png(&ov_dir.join(&name))?;
         }
         let line = jsonl::truth_line(i, activity, &names, &pose.positions);
         writeln!(truth, "{line}").map_err(|e| primtrack::Error::io(&truth_path, e))?;
