@@ -66,7 +66,7 @@ fn render(files: &[PathBuf]) -> Rendered {
     let sk = &seq.skeleton;
     let body = BodyModel::new(sk);
     let p0 = forward_kinematics(sk, &seq.frames[0]);
-    let subject = primtrack::scene::subject_of(sk, &body, &p0).unwrap();
+    let subject = primtrack::camera::subject_of(sk, &body, &p0).unwrap();
     let camera = Camera::preset(Preset::Front, &subject, 320, 240).unwrap();
     let mut renderer = Renderer::new();
     let (mut masks, mut joints) = (Vec::new(), Vec::new());
@@ -149,9 +149,12 @@ fn score(r: &Rendered, out: &[TrackFrame], activities: &[String]) -> Score {
         if let Some(k) = o.activity.activity {
             s.chosen[k] += 1;
         }
-        assert!(o.person, "frame {i}: person lost");
-        s.joint_cm += js.root_relative(&r.joints[i], &o.joints);
-        s.procrustes_cm += js.procrustes(&r.joints[i], &o.joints);
+        let e = o
+            .estimate
+            .as_ref()
+            .unwrap_or_else(|| panic!("frame {i}: person lost"));
+        s.joint_cm += js.root_relative(&r.joints[i], &e.joints);
+        s.procrustes_cm += js.procrustes(&r.joints[i], &e.joints);
     }
     s
 }
@@ -161,7 +164,11 @@ fn held_out(set: &PrimitiveSet, dir: &Path, cfg: &TrackerConfig) -> Vec<Score> {
     let runs: Vec<(usize, usize)> = (0..ACTIVITIES.len())
         .flat_map(|a| HELD_OUT.map(|t| (a, t)))
         .collect();
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let scores: Vec<(usize, Score)> = runs
         .par_iter()
         .map(|&(a, t)| {
@@ -251,7 +258,7 @@ fn every_primitive_decodes_facing_the_same_way() {
     let facing = |k: usize| {
         let p = &set.primitives[k];
         let mut f = vec![0.0; sk.num_channels()];
-        t.decode(k, &vec![0.0; p.dims], &mut f);
+        t.decode(k, &vec![0.0; p.dims()], &mut f);
         primtrack::body::facing(sk, &forward_kinematics(sk, &f), DVec3::Y).unwrap()
     };
     let f0 = facing(0);
@@ -268,7 +275,7 @@ fn every_primitive_decodes_facing_the_same_way() {
     let h: Vec<f64> = set
         .primitives
         .iter()
-        .map(|p| p.provenance.start_heading)
+        .map(|p| p.provenance().start_heading)
         .collect();
     assert!(h.iter().any(|x| (x - h[0]).abs() > 1.0), "{h:?}");
 }
@@ -294,7 +301,11 @@ fn follows_changes_and_survives_a_gap() {
         common::bandai_take(&dir, "wave-both-hands", 8),
     ];
     let mut r = render(&files);
-    let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
     let changes: Vec<usize> = (1..r.activities.len())
         .filter(|&i| r.activities[i] != r.activities[i - 1])
         .collect();
@@ -334,7 +345,7 @@ fn follows_changes_and_survives_a_gap() {
         delays_a.push(da.map(|i| i - c));
     }
     for o in &out[gap.clone()] {
-        assert!(!o.person);
+        assert!(o.estimate.is_none());
         assert_eq!(o.activity.activity, None);
     }
     let back = delay(gap.end, false);

@@ -76,7 +76,7 @@ pub struct PhaseConfig {
     /// unknown state explains a pose as well as a primitive's state does;
     /// `None` leaves the unknown state out. Default 0.12.
     pub unknown_distance: Option<f64>,
-    /// Silhouette fit ([`crate::tracker::TrackFrame::fit`]) above which the
+    /// Silhouette fit ([`crate::tracker::Estimate::fit`]) above which the
     /// unknown state gains on the primitives: its log-likelihood rises by
     /// `(fit^2 - unknown_fit^2) / (2 fit_sd^2)`. `None`: the fit is not
     /// used. Default 0.005 (under a pixel of mean outline distance at 170
@@ -252,9 +252,9 @@ impl PhaseModel {
         let heading_joint = skeleton
             .joints
             .iter()
-            .position(|j| j.name == first.provenance.heading_joint)
+            .position(|j| j.name == first.provenance().heading_joint)
             .unwrap_or(0);
-        let up = first.provenance.up.index();
+        let up = first.provenance().up.index();
         let mut frame = vec![0.0; skeleton.num_channels()];
         let mut pose = Pose::default();
         let mut point_features = Vec::new();
@@ -266,7 +266,7 @@ impl PhaseModel {
         for (k, p) in primitives.iter().enumerate() {
             let mut bounds = vec![features.len() / (3 * skeleton.joints.len()).max(1)];
             let mut roles = Vec::new();
-            let takes = &p.provenance.trajectory_takes;
+            let takes = &p.provenance().trajectory_takes;
             let mut start = 0usize;
             for t in 0..p.num_trajectories() {
                 let len = p.trajectory_len(t);
@@ -289,7 +289,7 @@ impl PhaseModel {
                 // Seconds the trajectory lasted; sets without the record
                 // are taken to hold 30 points a second.
                 let secs = p
-                    .provenance
+                    .provenance()
                     .trajectory_seconds
                     .get(t)
                     .copied()
@@ -381,7 +381,7 @@ impl PhaseModel {
 
     /// The features of a frame: `pose` (a pose of the primitives' skeleton,
     /// unplaced), `fit`, how well it fits the silhouette
-    /// ([`crate::tracker::TrackFrame::fit`]), and `rhythm`, the silhouette's
+    /// ([`crate::tracker::Estimate::fit`]), and `rhythm`, the silhouette's
     /// rhythm score ([`super::rhythm::Rhythm::push`]). NaN leaves either
     /// of the last two out.
     pub fn features(&self, pose: &Pose, fit: f64, rhythm: f64, out: &mut Vec<f64>) {

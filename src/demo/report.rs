@@ -4,7 +4,7 @@
 use super::{DemoConfig, REPORT_KIND};
 use crate::error::{Error, Result};
 use crate::eval::metrics::JointSet;
-use crate::parametric::FRAME_RATE;
+use crate::fixtures::parametric::FRAME_RATE;
 use crate::tracker::TrackFrame;
 use glam::DVec3;
 use serde::Serialize;
@@ -48,7 +48,10 @@ impl FrameOutcome {
             offline: None,
             method_a: name(t.activity.likelihood_activity),
             method_b: name(t.activity.progress_activity),
-            joint_error: t.person.then(|| scored.root_relative(joints, &t.joints)),
+            joint_error: t
+                .estimate
+                .as_ref()
+                .map(|e| scored.root_relative(joints, &e.joints)),
         }
     }
 }

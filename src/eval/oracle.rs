@@ -1,25 +1,28 @@
 //! The oracle: with the true placement (hips position and heading), every
 //! stored point of a primitive is rendered and scored, and the best is the
 //! pose the likelihood prefers when nothing has to be tracked. It bounds
-//! what the particle filters can reach with that primitive.
+//! what the particle filters can reach with that primitive. [`exhaustive`]
+//! is the search itself, over every primitive of a set; [`OracleTest`]
+//! gathers the oracle's frames of one take.
 
 use super::metrics::JointSet;
 use crate::body::{BodyModel, facing};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::kinematics::{Pose, forward_kinematics, forward_kinematics_into};
+use crate::kinematics::{Pose, forward_kinematics};
 use crate::likelihood::fast::FastObservation;
 use crate::primitives::{Primitive, PrimitiveSet};
-use crate::scene::track::exhaustive;
+use crate::tracker::Hypothesis;
 use crate::tracker::placement::{Placement, RootChannels, signed_angle};
 use glam::DVec3;
+use serde::Serialize;
 
 /// The placement that puts primitive `p`'s poses where the true `frame`
 /// (a BVH frame of the same skeleton) is: the frame's root position, and the
 /// heading turning the primitive's mean pose to face as the frame's pose
 /// does.
 pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
-    let sk = &p.skeleton;
+    let sk = p.skeleton();
     if frame.len() != sk.num_channels() {
         return Err(Error::invalid(format!(
             "a frame of {} channels for a skeleton of {}",
@@ -27,8 +30,8 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
             sk.num_channels()
         )));
     }
-    let up = p.provenance.up.unit();
-    let root = RootChannels::new(sk, p.provenance.up)?;
+    let up = p.provenance().up.unit();
+    let root = RootChannels::new(sk, p.provenance().up)?;
     let f_mean = facing(sk, &forward_kinematics(sk, &p.mean_frame()), up);
     let f_truth = facing(sk, &forward_kinematics(sk, frame), up);
     let heading = match (f_mean, f_truth) {
@@ -43,12 +46,89 @@ pub fn true_placement(p: &Primitive, frame: &[f64]) -> Result<Placement> {
 
 /// The world pose of stored point `point` of `p` at `placement`.
 pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result<Pose> {
-    let mut f = vec![0.0; p.skeleton.num_channels()];
-    p.frame_from_latent(p.point(point), &mut f);
-    RootChannels::new(&p.skeleton, p.provenance.up)?.apply(placement, &mut f);
-    let mut pose = Pose::default();
-    forward_kinematics_into(&p.skeleton, &f, &mut pose);
-    Ok(pose)
+    let root = RootChannels::new(p.skeleton(), p.provenance().up)?;
+    let mut h = Hypothesis::new();
+    h.place_latent(p, &root, p.point(point), placement);
+    Ok(h.into_pose())
+}
+
+/// Best stored point of an exhaustive search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExhaustiveBest {
+    /// Primitive index.
+    pub primitive: usize,
+    /// Stored point index within it.
+    pub point: usize,
+    /// Its log-likelihood.
+    pub log_likelihood: f64,
+    /// Points scored in all.
+    pub scored: usize,
+}
+
+/// Scores every stored point of every primitive of `set` against
+/// `observation`: each point's decoded pose, placed by `placements[k]`
+/// (one per primitive), rendered and scored. Points spread over the rayon
+/// pool (feature `rayon`); ties go to the lowest (primitive, point), so the
+/// result does not depend on the thread count.
+pub fn exhaustive(
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    camera: &Camera,
+    observation: &FastObservation,
+    placements: &[Placement],
+) -> Result<ExhaustiveBest> {
+    if placements.len() != set.primitives.len() {
+        return Err(Error::invalid(format!(
+            "{} placements for {} primitives",
+            placements.len(),
+            set.primitives.len()
+        )));
+    }
+    let roots = set
+        .primitives
+        .iter()
+        .map(|p| RootChannels::new(p.skeleton(), p.provenance().up))
+        .collect::<Result<Vec<_>>>()?;
+    let jobs: Vec<(usize, usize)> = set
+        .primitives
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| (0..p.num_points()).map(move |i| (k, i)))
+        .collect();
+    let score_one = |h: &mut Hypothesis, &(k, i): &(usize, usize)| {
+        let p = &set.primitives[k];
+        h.place_latent(p, &roots[k], p.point(i), &placements[k]);
+        (k, i, h.score(observation, body, camera))
+    };
+    let better = |a: (usize, usize, f64), b: (usize, usize, f64)| {
+        if b.2 > a.2 || (b.2 == a.2 && (b.0, b.1) < (a.0, a.1)) {
+            b
+        } else {
+            a
+        }
+    };
+    let none = (usize::MAX, usize::MAX, f64::NEG_INFINITY);
+    #[cfg(feature = "rayon")]
+    let best = {
+        use rayon::prelude::*;
+        jobs.par_iter()
+            .map_init(Hypothesis::new, score_one)
+            .reduce(|| none, better)
+    };
+    #[cfg(not(feature = "rayon"))]
+    let best = {
+        let mut h = Hypothesis::new();
+        jobs.iter().map(|j| score_one(&mut h, j)).fold(none, better)
+    };
+    if best.0 == usize::MAX {
+        return Err(Error::invalid("no points to search"));
+    }
+    Ok(ExhaustiveBest {
+        primitive: best.0,
+        point: best.1,
+        log_likelihood: best.2,
+        scored: jobs.len(),
+    })
 }
 
 /// The oracle's answer on one frame.
@@ -96,11 +176,50 @@ pub fn oracle_frame(
     })
 }
 
+/// The oracle on one take.
+#[derive(Debug, Clone, Serialize)]
+pub struct OracleTest {
+    /// The take.
+    pub file: String,
+    /// Index of its activity's primitive.
+    pub primitive: usize,
+    /// Its activity.
+    pub activity: String,
+    /// Mean root-relative joint error of the oracle's poses.
+    pub joint_cm: f64,
+    /// The same after rigid alignment.
+    pub procrustes_cm: f64,
+    /// The oracle's relative progress along its trajectory, per frame.
+    pub progress: Vec<f64>,
+    /// Its best point per frame.
+    pub points: Vec<usize>,
+    /// Per-frame details (latent points for the sweep and the plot).
+    #[serde(skip)]
+    pub frames: Vec<OracleFrame>,
+}
+
+impl OracleTest {
+    /// Gathers the oracle's frames of one take.
+    pub fn new(file: &str, primitive: usize, activity: &str, frames: Vec<OracleFrame>) -> Self {
+        let n = frames.len().max(1) as f64;
+        OracleTest {
+            file: file.to_string(),
+            primitive,
+            activity: activity.to_string(),
+            joint_cm: frames.iter().map(|f| f.joint_error).sum::<f64>() / n,
+            procrustes_cm: frames.iter().map(|f| f.procrustes_error).sum::<f64>() / n,
+            progress: frames.iter().map(|f| f.progress).collect(),
+            points: frames.iter().map(|f| f.point).collect(),
+            frames,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::camera::Preset;
-    use crate::parametric::{Activity, take};
+    use crate::fixtures::parametric::{Activity, take};
     use crate::primitives::{LearnConfig, Take, learn_set};
     use crate::render::Renderer;
 
@@ -124,7 +243,7 @@ mod tests {
         let i = 40;
         let frame = bvh.motion.frame(i).to_vec();
         let pose = forward_kinematics(sk, &frame);
-        let subject = crate::scene::subject_of(sk, &body, &pose).unwrap();
+        let subject = crate::camera::subject_of(sk, &body, &pose).unwrap();
         let camera = Camera::preset(Preset::Front, &subject, 160, 120).unwrap();
         let mask = Renderer::new().render(&body, &pose, &camera).unwrap();
         let obs = FastObservation::new(&mask).unwrap();
@@ -134,7 +253,7 @@ mod tests {
 
         let placement = true_placement(p, &frame).unwrap();
         let mut mean = p.mean_frame();
-        RootChannels::new(sk, p.provenance.up)
+        RootChannels::new(sk, p.provenance().up)
             .unwrap()
             .apply(&placement, &mut mean);
         let mean_err =
@@ -145,7 +264,7 @@ mod tests {
             got.joint_error
         );
         assert!((0.0..=1.0).contains(&got.progress));
-        assert_eq!(got.latent.len(), p.dims);
+        assert_eq!(got.latent.len(), p.dims());
     }
 
     #[test]
@@ -158,7 +277,7 @@ mod tests {
         }];
         let set = learn_set(&takes, &LearnConfig::default()).unwrap();
         let p = &set.primitives[0];
-        let root = RootChannels::new(&p.skeleton, p.provenance.up).unwrap();
+        let root = RootChannels::new(p.skeleton(), p.provenance().up).unwrap();
         let frame = bvh.motion.frame(10).to_vec();
         let a = true_placement(p, &frame).unwrap();
         let mut turned = frame.clone();

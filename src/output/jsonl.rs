@@ -101,6 +101,20 @@ pub fn read_joints(path: &Path) -> Result<Vec<JointsRecord>> {
     Ok(out)
 }
 
+/// The activity of each line of a joints JSON-lines file (`truth.jsonl`) as
+/// an index into `names`; `None` where a line has none or one not in
+/// `names`.
+pub fn read_activities(path: &Path, names: &[String]) -> Result<Vec<Option<usize>>> {
+    Ok(read_joints(path)?
+        .iter()
+        .map(|r| {
+            r.activity
+                .as_ref()
+                .and_then(|a| names.iter().position(|n| n == a))
+        })
+        .collect())
+}
+
 /// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
 /// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`
@@ -135,10 +149,10 @@ pub struct TrackLine<'a> {
     /// Likelihood of the best particle; `None` with no person.
     pub likelihood: Option<f64>,
     /// The best pose's silhouette fit, whatever the image size
-    /// ([`crate::tracker::TrackFrame::fit`]); `None` with no person.
+    /// ([`crate::tracker::Estimate::fit`]); `None` with no person.
     pub fit: Option<f64>,
     /// The outlines' mean distance over the figure's height
-    /// ([`crate::tracker::TrackFrame::outline_distance`]); `None` with no
+    /// ([`crate::tracker::Estimate::outline_distance`]); `None` with no
     /// person.
     pub outline_distance: Option<f64>,
 }
@@ -255,10 +269,13 @@ pub fn track_frame_line(
         likelihood_probabilities: &a.likelihood_probabilities,
         progress: &a.progress,
         progress_activity: name(a.progress_activity),
-        joints: t.person.then_some((joint_names, t.joints.as_slice())),
-        likelihood: t.person.then_some(t.likelihood),
-        fit: t.person.then_some(t.fit),
-        outline_distance: t.person.then_some(t.outline_distance),
+        joints: t
+            .estimate
+            .as_ref()
+            .map(|e| (joint_names, e.joints.as_slice())),
+        likelihood: t.estimate.as_ref().map(|e| e.likelihood),
+        fit: t.estimate.as_ref().map(|e| e.fit),
+        outline_distance: t.estimate.as_ref().map(|e| e.outline_distance),
     })
 }
 

@@ -29,6 +29,8 @@
 
 pub mod placement;
 
+pub use placement::Hypothesis;
+
 use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::rhythm::{self, Rhythm};
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
@@ -38,7 +40,7 @@ use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
-use crate::likelihood::fast::{FastConfig, FastObservation, FastScorer};
+use crate::likelihood::fast::{FastConfig, FastObservation};
 use crate::particle::motion::Manifold;
 use crate::particle::{FilterBank, FilterConfig, Likelihood};
 use crate::primitives::{Primitive, PrimitiveSet};
@@ -49,7 +51,7 @@ use std::sync::Arc;
 
 impl Manifold for Primitive {
     fn dims(&self) -> usize {
-        self.dims
+        Primitive::dims(self)
     }
     fn num_points(&self) -> usize {
         Primitive::num_points(self)
@@ -71,7 +73,7 @@ impl Manifold for Primitive {
     }
 }
 
-/// Mean outline distance (pixels) that [`TrackFrame::fit`] forgives: a
+/// Mean outline distance (pixels) that [`Estimate::fit`] forgives: a
 /// silhouette drawn in pixels is off by about half a pixel however right
 /// the pose, which at 64 pixels tall would otherwise weigh as much as a
 /// poor fit at 240.
@@ -118,8 +120,15 @@ pub struct TrackFrame {
     pub frame: usize,
     /// Both recognition methods' output (indices into the primitives).
     pub activity: ActivityFrame,
-    /// Whether a person was seen; the fields below are meaningful only then.
-    pub person: bool,
+    /// The pose found; `None` on a frame with nobody in view.
+    pub estimate: Option<Estimate>,
+    /// Best log-likelihood per primitive (all minus infinity with nobody).
+    pub log_likelihoods: Vec<f64>,
+}
+
+/// The tracker's pose on a frame where it saw someone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
     /// Primitive whose filter holds the best particle.
     pub primitive: usize,
     /// Best particle's latent point.
@@ -134,18 +143,15 @@ pub struct TrackFrame {
     /// the chamfer cost over twice the silhouette's area (about the mean
     /// distance, in pixels, between the two outlines' pixels), less
     /// [`FIT_ALLOWANCE_PX`], divided by the silhouette's height in pixels.
-    /// 0 is a fit as good as pixels allow; NaN with no person.
+    /// 0 is a fit as good as pixels allow.
     pub fit: f64,
     /// The chamfer cost over twice the silhouette's area, over the
     /// silhouette's height in pixels: the mean distance between the two
     /// outlines as a share of the figure's height, with no allowance, so
-    /// that it compares across image sizes (where `likelihood` does not);
-    /// NaN with no person.
+    /// that it compares across image sizes (where `likelihood` does not).
     pub outline_distance: f64,
-    /// Best log-likelihood per primitive.
-    pub log_likelihoods: Vec<f64>,
     /// The placement used.
-    pub placement: Option<Placement>,
+    pub placement: Placement,
 }
 
 /// Scores particles of one primitive at a fixed placement.
@@ -157,31 +163,14 @@ struct ParticleScorer<'a> {
     body: &'a BodyModel,
     camera: &'a Camera,
     observation: &'a FastObservation,
-    work: &'a mut Work,
-}
-
-/// Per-filter scratch kept between frames.
-#[derive(Debug, Default, Clone)]
-struct Work {
-    scorer: FastScorer,
-    frame: Vec<f64>,
-    pose: Pose,
+    work: &'a mut Hypothesis,
 }
 
 impl Likelihood for ParticleScorer<'_> {
     fn log_likelihood(&mut self, z: &[f64]) -> f64 {
-        let w = &mut *self.work;
-        w.frame.resize(self.primitive.skeleton.num_channels(), 0.0);
-        self.primitive.frame_from_latent(z, &mut w.frame);
-        self.root.apply(&self.placement, &mut w.frame);
-        forward_kinematics_into(&self.primitive.skeleton, &w.frame, &mut w.pose);
-        match w
-            .scorer
-            .score(self.observation, self.body, &w.pose, self.camera)
-        {
-            Ok(s) => s.log_likelihood,
-            Err(_) => f64::NEG_INFINITY,
-        }
+        self.work
+            .place_latent(self.primitive, self.root, z, &self.placement);
+        self.work.score(self.observation, self.body, self.camera)
     }
 }
 
@@ -202,7 +191,8 @@ pub struct Tracker {
     /// The motion model's features of every frame's pose (`None`: nobody),
     /// for the offline pass.
     history: Vec<Option<Vec<f64>>>,
-    work: Vec<Work>,
+    /// Per-filter scratch kept between frames.
+    work: Vec<Hypothesis>,
     placement: Option<Placement>,
     /// The previous best pose, unplaced (root channels as decoded).
     previous: Option<Vec<f64>>,
@@ -229,9 +219,13 @@ impl Tracker {
             .skeleton()
             .ok_or_else(|| Error::invalid("the primitive set is empty"))?
             .clone();
-        let up = set.primitives[0].provenance.up;
+        let up = set.primitives[0].provenance().up;
         let root = RootChannels::new(&skeleton, up)?;
-        let names: Vec<String> = set.primitives.iter().map(|p| p.activity.clone()).collect();
+        let names: Vec<String> = set
+            .primitives
+            .iter()
+            .map(|p| p.activity().to_string())
+            .collect();
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
         let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
         let heading_offsets = heading_offsets(&refs);
@@ -246,7 +240,7 @@ impl Tracker {
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
             .with_motion_model(Arc::new(motion))?;
-        let work = vec![Work::default(); primitives.len()];
+        let work = vec![Hypothesis::new(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
         let rhythm = Rhythm::new(config.activity.motion.fps);
         Ok(Tracker {
@@ -363,16 +357,8 @@ impl Tracker {
             return Ok(TrackFrame {
                 frame: index,
                 activity,
-                person: false,
-                primitive: 0,
-                latent: Vec::new(),
-                channels: Vec::new(),
-                joints: Vec::new(),
-                likelihood: 0.0,
-                fit: f64::NAN,
-                outline_distance: f64::NAN,
+                estimate: None,
                 log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
-                placement: None,
             });
         };
         let obs = FastObservation::with_config(mask, &self.config.likelihood)?;
@@ -459,16 +445,17 @@ impl Tracker {
         Ok(TrackFrame {
             frame: index,
             activity,
-            person: true,
-            primitive: best_k,
-            latent,
-            channels,
-            joints: pose.positions,
-            likelihood: log_l.exp(),
-            fit,
-            outline_distance,
+            estimate: Some(Estimate {
+                primitive: best_k,
+                latent,
+                channels,
+                joints: pose.positions,
+                likelihood: log_l.exp(),
+                fit,
+                outline_distance,
+                placement,
+            }),
             log_likelihoods,
-            placement: Some(placement),
         })
     }
 
@@ -481,8 +468,7 @@ impl Tracker {
     fn positioner<'a>(
         &'a self,
         obs: &'a FastObservation,
-        work: &'a mut Work,
-        frame: &'a mut Vec<f64>,
+        work: &'a mut Hypothesis,
     ) -> Positioner<'a> {
         Positioner {
             skeleton: &self.skeleton,
@@ -490,9 +476,7 @@ impl Tracker {
             body: &self.body,
             camera: &self.camera,
             observation: obs,
-            scorer: &mut work.scorer,
-            frame,
-            pose: &mut work.pose,
+            hypothesis: work,
         }
     }
 
@@ -503,12 +487,9 @@ impl Tracker {
         start: Placement,
     ) -> (Placement, f64) {
         let mut work = std::mem::take(&mut self.work[0]);
-        let mut frame = Vec::new();
-        let r = self.positioner(obs, &mut work, &mut frame).search(
-            unplaced,
-            start,
-            &self.config.positioning,
-        );
+        let r = self
+            .positioner(obs, &mut work)
+            .search(unplaced, start, &self.config.positioning);
         self.work[0] = work;
         r
     }
@@ -579,10 +560,10 @@ impl Tracker {
 fn heading_offsets(primitives: &[&Primitive]) -> Vec<f64> {
     let h0 = primitives
         .first()
-        .map_or(0.0, |p| p.provenance.start_heading);
+        .map_or(0.0, |p| p.provenance().start_heading);
     primitives
         .iter()
-        .map(|p| h0 - p.provenance.start_heading)
+        .map(|p| h0 - p.provenance().start_heading)
         .collect()
 }
 
@@ -609,7 +590,7 @@ pub fn motion_model(
     let skeleton = set
         .skeleton()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
-    let root = RootChannels::new(skeleton, set.primitives[0].provenance.up)?;
+    let root = RootChannels::new(skeleton, set.primitives[0].provenance().up)?;
     let refs: Vec<&Primitive> = set.primitives.iter().collect();
     build_motion_model(&refs, &heading_offsets(&refs), skeleton, &root, config)
 }
@@ -638,8 +619,8 @@ pub fn preset_camera(
         .primitives
         .first()
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
-    let pose = crate::kinematics::forward_kinematics(&p.skeleton, &p.mean_frame());
-    let subject = crate::scene::subject_of(&p.skeleton, body, &pose)?;
+    let pose = crate::kinematics::forward_kinematics(p.skeleton(), &p.mean_frame());
+    let subject = crate::camera::subject_of(p.skeleton(), body, &pose)?;
     Camera::preset(preset, &subject, size.0, size.1)
 }
 

@@ -3,7 +3,7 @@
 //! tracked; checked against the rendering's ground truth.
 
 use super::*;
-use crate::parametric::{Activity, take};
+use crate::fixtures::parametric::{Activity, take};
 use crate::primitives::{LearnConfig, learn_set};
 use crate::synth::build_sequence;
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ const ACTS: [Activity; 3] = [
 ];
 
 fn primitives() -> PrimitiveSet {
-    let takes = crate::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
+    let takes = crate::fixtures::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
     learn_set(&takes, &LearnConfig::default()).unwrap()
 }
 
@@ -40,7 +40,7 @@ fn scenario(gap: bool) -> Scenario {
     let seq = build_sequence(&takes, 5, 1).unwrap();
     let body = BodyModel::new(&seq.skeleton);
     let p0 = crate::kinematics::forward_kinematics(&seq.skeleton, &seq.frames[0]);
-    let subject = crate::scene::subject_of(&seq.skeleton, &body, &p0).unwrap();
+    let subject = crate::camera::subject_of(&seq.skeleton, &body, &p0).unwrap();
     let camera = Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
     let mut renderer = Renderer::new();
     let mut masks = Vec::new();
@@ -87,11 +87,9 @@ fn joint_error(s: &Scenario, out: &[TrackFrame]) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for (o, t) in out.iter().zip(&s.truth) {
         let Some((_, truth)) = t else { continue };
-        if !o.person {
-            continue;
-        }
-        let (r0, r1) = (truth[0], o.joints[0]);
-        for (a, b) in truth.iter().zip(&o.joints) {
+        let Some(e) = &o.estimate else { continue };
+        let (r0, r1) = (truth[0], e.joints[0]);
+        for (a, b) in truth.iter().zip(&e.joints) {
             sum += ((*a - r0) - (*b - r1)).length();
             n += 1;
         }
@@ -179,7 +177,7 @@ fn survives_frames_with_nobody() {
     let s = scenario(true);
     let out = run(&s, config());
     for o in &out[130..140] {
-        assert!(!o.person);
+        assert!(o.estimate.is_none());
         assert_eq!(o.activity.activity, None);
     }
     // Frames 140.. are raise-arms (until 180): recognized again within a second.
@@ -205,7 +203,7 @@ fn learning_does_not_depend_on_the_thread_count() {
     let a = pool(1).install(primitives);
     let b = pool(3).install(primitives);
     for (p, q) in a.primitives.iter().zip(&b.primitives) {
-        assert_eq!(p.points, q.points);
-        assert_eq!(p.basis, q.basis);
+        assert_eq!(p.points(), q.points());
+        assert_eq!(p.basis(), q.basis());
     }
 }

@@ -3,13 +3,14 @@
 use crate::args::BenchArgs;
 use anyhow::Context;
 use primtrack::datasets::BANDAI_ACTIVITIES;
-use primtrack::imgproc::foreground::benchmark_fps;
+use primtrack::eval::oracle::exhaustive;
+use primtrack::fixtures::scene::Scene;
+use primtrack::fixtures::scene::track::{
+    Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, read_takes,
+};
+use primtrack::fixtures::synthetic::benchmark_fps;
 use primtrack::likelihood::fast::{FastObservation, FastScorer};
 use primtrack::primitives::{LearnConfig, learn_set};
-use primtrack::scene::Scene;
-use primtrack::scene::track::{
-    Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, exhaustive, read_takes,
-};
 use primtrack::tracker::{Tracker, TrackerConfig};
 use serde_json::json;
 use std::time::{Duration, Instant};
@@ -164,7 +165,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     let t_ex = Instant::now();
     let ex = exhaustive(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
     let exhaustive_s = t_ex.elapsed().as_secs_f64();
-    let ex_activity = ts.primitives.primitives[ex.primitive].activity.clone();
+    let ex_activity = ts.primitives.primitives[ex.primitive]
+        .activity()
+        .to_string();
     walls.push(("exhaustive", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
@@ -205,7 +208,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             ts.primitives
                 .primitives
                 .iter()
-                .map(|p| p.activity.as_str())
+                .map(|p| p.activity())
                 .collect::<Vec<_>>()
                 .join(", "),
             ts.held_out
