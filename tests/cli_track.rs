@@ -83,6 +83,7 @@ fn track_writes_frames_motion_and_plot() {
         "likelihood_probabilities",
         "fit",
         "outline_distance",
+        "rhythm",
         "activity_offline",
         "probabilities_offline",
         "unknown_offline",

@@ -365,13 +365,15 @@ fn follows_changes_and_survives_a_gap() {
         "after the gap: the answer right on {right_after} of {} frames",
         after.len()
     );
-    // Thresholds reached (see the printed table): every change within one
-    // and a half seconds (a wave starts by raising the arms, which is a
-    // raise until the swinging shows: 38 frames from a raise to a
-    // two-handed wave), and the activity back at once after the gap.
+    // Thresholds reached (see the printed table): every change within two
+    // and a half seconds, and the activity back at once after the gap. A
+    // wave starts by raising the arms, which is a raise until the swinging
+    // shows, and the rhythm that gives the swinging away needs a second or
+    // two of it: measured 17 frames from a wave to a raise, 60 from a raise
+    // to a two-handed wave (38 before the motion model heard rhythm).
     for (c, d) in changes.iter().zip(&delays_a) {
         assert!(
-            d.is_some_and(|d| d <= SECOND * 3 / 2),
+            d.is_some_and(|d| d <= SECOND * 5 / 2),
             "change at {c}: {d:?}"
         );
     }

@@ -150,6 +150,10 @@ pub struct Estimate {
     /// outlines as a share of the figure's height, with no allowance, so
     /// that it compares across image sizes (where `likelihood` does not).
     pub outline_distance: f64,
+    /// The silhouette's rhythm score ([`crate::activity::rhythm`]): near 1
+    /// when its motion over the last seconds repeats, near 0 when it does
+    /// not; `None` in the first second after the person appeared.
+    pub rhythm: Option<f64>,
     /// The placement used.
     pub placement: Placement,
 }
@@ -453,6 +457,7 @@ impl Tracker {
                 likelihood: log_l.exp(),
                 fit,
                 outline_distance,
+                rhythm: rhythm.is_finite().then_some(rhythm),
                 placement,
             }),
             log_likelihoods,
