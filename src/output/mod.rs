@@ -5,13 +5,16 @@
 //! joints in skeleton order, world coordinates in the BVH's units.
 //! `overlay` draws the tracker's estimate over the observed silhouette;
 //! `track_writer` writes a tracked sequence's folder, and `run_record` its
-//! `run.json`.
+//! `run.json`; `silhouette_folder` and `synth_folder` write what
+//! `primtrack silhouette` and `primtrack synth` make.
 
 #[cfg(feature = "plot")]
 pub mod activity_plot;
 pub mod jsonl;
 pub mod overlay;
 pub mod run_record;
+pub mod silhouette_folder;
+pub mod synth_folder;
 pub mod track_writer;
 
 pub use run_record::RunRecord;

@@ -8,7 +8,7 @@
 use crate::args::SilhouetteArgs;
 use anyhow::bail;
 use primtrack::extract::{Clip, SilhouetteSource};
-use primtrack::imgproc::morphology::draw_outline;
+use primtrack::output::silhouette_folder;
 
 pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
     let clip = match (&a.video, &a.frames) {
@@ -33,9 +33,6 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         );
     }
 
-    if a.overlay {
-        std::fs::create_dir_all(staging.path().join("overlays"))?;
-    }
     let bar = match src.len_hint() {
         Some(n) => indicatif::ProgressBar::new(n as u64),
         None => indicatif::ProgressBar::new_spinner(),
@@ -44,58 +41,28 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut shares = Vec::new();
-    let mut source_frames = Vec::new();
-    let mut black_frames = 0usize;
-    while let Some(i) = src.next_mask()? {
-        black_frames += usize::from(src.frame().data.iter().all(|&v| v == 0));
-        let k = shares.len();
-        shares.push(src.input_mask().count() as f64 / (w * h) as f64);
-        source_frames.push(i);
-        let name = format!("{k:06}.png");
-        src.mask().write_png(&staging.path().join(&name))?;
-        if a.overlay {
-            draw_outline(src.frame(), src.input_mask(), [255, 0, 0])?
-                .write_png(&staging.path().join("overlays").join(&name))?;
-        }
-        bar.inc(1);
-    }
+    let info = silhouette_folder::SummaryInfo {
+        input: &input,
+        threshold_auto: a.extract.threshold.is_none(),
+        background: match &a.extract.background {
+            Some(p) => p.display().to_string(),
+            None => format!("estimated ({})", a.extract.estimate),
+        },
+        step: a.extract.step,
+    };
+    let written =
+        silhouette_folder::write(staging.path(), &mut src, a.overlay, &info, || bar.inc(1));
     bar.finish_and_clear();
-    if shares.is_empty() {
-        bail!("{}: no frames in the selected range", input.display());
-    }
-    if all_black.is_none() && black_frames == shares.len() {
+    let written = written?;
+    let shares = &written.foreground_share;
+    if all_black.is_none() && written.black_frames == shares.len() {
         eprintln!(
             "warning: {}: every frame is black; the masks are empty",
             input.display()
         );
     }
     let (ow, oh) = src.size();
-    let fps = src.fps();
     let mean = shares.iter().sum::<f64>() / shares.len() as f64;
-    let summary = serde_json::json!({
-        "input": input.display().to_string(),
-        "frames": shares.len(),
-        "input_size": [w, h],
-        "size": [ow, oh],
-        "threshold": threshold,
-        "threshold_auto": a.extract.threshold.is_none(),
-        "background": match &a.extract.background {
-            Some(p) => p.display().to_string(),
-            None => format!("estimated ({})", a.extract.estimate),
-        },
-        // The clip's rate (null for images), and that of the masks written.
-        "fps": fps,
-        "step": a.extract.step,
-        "output_fps": fps.map(|f| f / a.extract.step as f64),
-        "foreground_share_mean": mean,
-        "source_frames": source_frames,
-        "foreground_share": shares,
-    });
-    primtrack::fsio::write_atomic(
-        &staging.path().join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
     let (min, max) = shares
         .iter()
         .fold((f64::MAX, f64::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));

@@ -6,9 +6,8 @@ use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::camera::Camera;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
-use primtrack::output::jsonl;
-use primtrack::{bvh, camera::subject_of, fsio::AtomicFile, synth};
-use std::io::Write as _;
+use primtrack::output::synth_folder;
+use primtrack::{bvh, camera::subject_of, synth};
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let mut inputs: Vec<&std::path::Path> = a.files.iter().map(|f| f.as_path()).collect();
@@ -56,17 +55,6 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         }
     };
     let out = primtrack::fsio::AtomicDir::create(&a.out, "synth", a.force)?;
-    let dir = out.path();
-    let sil_dir = dir.join("silhouettes");
-    std::fs::create_dir_all(&sil_dir).with_context(|| sil_dir.display().to_string())?;
-    let ov_dir = dir.join("overlays");
-    if a.overlay {
-        std::fs::create_dir_all(&ov_dir).with_context(|| ov_dir.display().to_string())?;
-    }
-    camera.write(&dir.join("camera.json"))?;
-    let truth_path = dir.join("truth.jsonl");
-    let mut truth = AtomicFile::create(&truth_path)?;
-    let names: Vec<String> = sk.joints.iter().map(|j| j.name.clone()).collect();
     let noise = if a.noise {
         synth::Noise::PerFrame {
             config: synth::NoiseConfig::default(),
@@ -75,21 +63,7 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     } else {
         synth::Noise::Off
     };
-    let mut renderer = synth::FrameRenderer::new(sk, &body, &camera, noise);
-    for (i, (frame, activity)) in seq.frames.iter().zip(&seq.activities).enumerate() {
-        renderer
-            .render(i, frame)
-            .with_context(|| format!("sequence frame {i} ({activity})"))?;
-        let (mask, pose) = (renderer.mask(), renderer.pose());
-        let name = format!("{i:06}.png");
-        mask.write_png(&sil_dir.join(&name))?;
-        if a.overlay {
-            synth::overlay(mask, sk, pose, &camera).write_png(&ov_dir.join(&name))?;
-        }
-        let line = jsonl::truth_line(i, activity, &names, &pose.positions);
-        writeln!(truth, "{line}").map_err(|e| primtrack::Error::io(&truth_path, e))?;
-    }
-    truth.commit()?;
+    synth_folder::write(out.path(), &seq, &body, &camera, noise, a.overlay)?;
     out.commit()?;
     eprintln!(
         "wrote {} frames of {}x{} silhouettes to {}",
