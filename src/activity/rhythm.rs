@@ -38,7 +38,7 @@ pub const PERIOD_SECONDS: (f64, f64) = (0.27, 1.33);
 const BAND_SECONDS: (f64, f64) = (1.0 / 6.0, 5.0 / 6.0);
 /// Seconds of motion before the score is given at all: less cannot tell a
 /// swing from a single movement.
-const MIN_SECONDS: f64 = 1.0;
+pub const MIN_SECONDS: f64 = 1.0;
 
 /// Writes the occupancy grid of `mask` into `out` (`GRID_ROWS * GRID_COLS`
 /// values, row-major from the lowest band up): the share of each cell that
