@@ -107,14 +107,7 @@ fn weizmann_waves_one_hand_against_two_as_the_readme_says() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    let activities = [
-        "wave-left-hand",
-        "wave-right-hand",
-        "wave-both-hands",
-        "raise-up-left-hand",
-        "raise-up-right-hand",
-        "raise-up-both-hands",
-    ];
+    let activities = primtrack::fixtures::scene::track::TRACK_ACTIVITIES;
     let mut takes = Vec::new();
     for a in activities {
         for path in common::files_with_ext(&dir.join("bandai/bvh"), "bvh") {

@@ -22,14 +22,8 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-const ACTIVITIES: [&str; 6] = [
-    "wave-left-hand",
-    "wave-right-hand",
-    "wave-both-hands",
-    "raise-up-left-hand",
-    "raise-up-right-hand",
-    "raise-up-both-hands",
-];
+/// The six arm activities, as the tracking benchmark learns them.
+const ACTIVITIES: [&str; 6] = primtrack::fixtures::scene::track::TRACK_ACTIVITIES;
 const HELD_OUT: [usize; 3] = [8, 9, 10];
 /// One second at the takes' 30 fps.
 const SECOND: usize = 30;
