@@ -96,6 +96,8 @@ pub mod imgproc;
 pub mod kinematics;
 pub mod likelihood;
 pub mod math;
+#[cfg(feature = "options")]
+pub mod options;
 pub mod output;
 pub mod parallel;
 pub mod particle;

@@ -158,6 +158,34 @@ pub fn check_replaceable(target: &Path, replace: bool) -> Result<()> {
     Ok(())
 }
 
+/// The command that wrote output folder `dir`, with every file it lists
+/// still there; `None` for anything else (absent, not primtrack's, or
+/// missing a file it lists).
+pub fn complete_output(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join(MARKER)).ok()?;
+    let marker: Marker = serde_json::from_str(&text).ok()?;
+    let all = marker
+        .files
+        .iter()
+        .all(|f| std::fs::symlink_metadata(dir.join(f)).is_ok());
+    all.then_some(marker.command)
+}
+
+/// Records, in folder `dir` that primtrack fills over time (a batch's
+/// output), that `command` wrote what it now holds; written atomically.
+pub fn mark_output(dir: &Path, command: &str) -> Result<()> {
+    let marker = Marker {
+        command: command.to_string(),
+        files: listing(dir)?
+            .into_iter()
+            .filter(|f| f != MARKER && !f.starts_with('.'))
+            .collect(),
+    };
+    let text = serde_json::to_string_pretty(&marker)
+        .map_err(|e| Error::invalid(format!("{}: {e}", dir.display())))?;
+    super::write_atomic(&dir.join(MARKER), text.as_bytes())
+}
+
 /// Every file and folder under `dir`, relative, sorted; links are listed,
 /// not followed.
 fn listing(dir: &Path) -> Result<Vec<String>> {

@@ -6,7 +6,9 @@
 mod dir;
 mod pending;
 
-pub use dir::{AtomicDir, MARKER, check_not_input, check_replaceable};
+pub use dir::{
+    AtomicDir, MARKER, check_not_input, check_replaceable, complete_output, mark_output,
+};
 pub use pending::{interrupted, remove_pending, user_message};
 
 use crate::error::{Error, Result};

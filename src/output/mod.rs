@@ -10,11 +10,13 @@
 
 #[cfg(feature = "plot")]
 pub mod activity_plot;
+pub mod batch;
 pub mod jsonl;
 pub mod overlay;
 pub mod run_record;
 pub mod silhouette_folder;
 pub mod synth_folder;
+pub mod track_folder;
 pub mod track_writer;
 
 pub use run_record::RunRecord;

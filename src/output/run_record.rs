@@ -35,6 +35,9 @@ pub struct RunRecord<'a> {
     pub step: usize,
     /// Each tracked frame's index in the source.
     pub source_frames: &'a [usize],
+    /// Seconds the tracking took, reading included (not known to a
+    /// record made before the run).
+    pub tracking_s: Option<f64>,
 }
 
 impl RunRecord<'_> {
@@ -75,6 +78,7 @@ impl RunRecord<'_> {
                 "motion.bvh": "BVH: positions in skeleton units, rotations in degrees",
                 "time": "seconds",
             },
+            "tracking_s": self.tracking_s,
             "frames_schema_version": jsonl::FRAMES_SCHEMA_VERSION,
             "frames": frames,
         });

@@ -23,6 +23,7 @@ mod learn;
 #[cfg(feature = "plot")]
 mod plot;
 mod project;
+mod takes;
 mod trajectory;
 
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
@@ -34,6 +35,7 @@ pub use learn::{
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
+pub use takes::{activity_and_file, describe, read_takes};
 pub use trajectory::{
     AUTO_MIN_CORRELATION, AUTO_MIN_PERIOD_S, AngleExtractor, Segmentation, cut, period, resample,
 };

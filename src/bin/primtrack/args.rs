@@ -1,6 +1,7 @@
 //! Command-line arguments (clap structs only).
 
 use clap::{Args, Parser, Subcommand};
+use primtrack::options::{ExtractArgs, LearnSettings, TrackerArgs};
 use std::path::PathBuf;
 
 /// Track a person's 3-D pose from one camera and recognize their activity.
@@ -29,6 +30,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Track pose and activity in silhouettes or video with a primitive set.
     Track(Box<TrackArgs>),
+    /// Track many videos into one folder; a rerun finishes only what is not done.
+    Batch(Box<BatchArgs>),
     /// Extract silhouettes (white person on black PNGs) from a video or image sequence.
     Silhouette(Box<SilhouetteArgs>),
     /// Run the whole job on built-in generated motion: learn, render, track, report.
@@ -75,26 +78,9 @@ pub struct LearnArgs {
     /// `NAME=FILE.bvh`.
     #[arg(required = true)]
     pub files: Vec<String>,
-    /// How takes are cut into trajectories: `whole`, `auto` (cycles of
-    /// periodic takes) or `window:N` (about N frames each).
-    #[arg(long, default_value = "auto")]
-    pub segment: String,
-    /// Share of variance the latent dimension must keep, in (0, 1].
-    #[arg(long, value_parser = crate::values::share, default_value_t = 0.9)]
-    pub variance: f64,
-    /// Fixed latent dimension (overrides --variance).
-    #[arg(long, value_parser = crate::values::dims)]
-    pub dims: Option<usize>,
-    /// Fewest dimensions --variance may choose (room for the motion model's
-    /// noise across trajectories).
-    #[arg(long, value_parser = crate::values::dims, default_value_t = primtrack::primitives::DEFAULT_MIN_DIMS)]
-    pub min_dims: usize,
-    /// Points each trajectory is resampled to.
-    #[arg(long, value_parser = crate::values::points, default_value_t = 100)]
-    pub points: usize,
-    /// Vertical world axis of the takes: x, y or z.
-    #[arg(long, default_value = "y")]
-    pub up: String,
+    /// How the primitives are learned.
+    #[command(flatten)]
+    pub learn: LearnSettings,
 }
 
 /// `primtrack primitives`.
@@ -133,7 +119,7 @@ pub struct SynthArgs {
     #[arg(long)]
     pub force: bool,
     /// Keep every Nth frame.
-    #[arg(long, value_parser = crate::values::frames, default_value_t = 1)]
+    #[arg(long, value_parser = primtrack::options::values::frames, default_value_t = 1)]
     pub every: usize,
     /// Corrupt the silhouettes: salt-and-pepper, random blobs, erosion/dilation.
     #[arg(long)]
@@ -148,7 +134,7 @@ pub struct SynthArgs {
     #[arg(long)]
     pub overlay: bool,
     /// Frames of cross-fade between consecutive files.
-    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 10)]
+    #[arg(long, value_parser = primtrack::options::values::frames_or_none, default_value_t = 10)]
     pub blend: usize,
 }
 
@@ -190,72 +176,6 @@ pub struct SilhouetteArgs {
     pub force: bool,
 }
 
-/// How silhouettes are extracted from frames, shared by `primtrack
-/// silhouette` and `primtrack track --video`.
-#[derive(Debug, Args, serde::Serialize)]
-pub struct ExtractArgs {
-    /// Background: an image, a background-only video, or a folder/glob of images.
-    /// Without it the background is estimated from the clip itself (see --estimate).
-    #[arg(long)]
-    pub background: Option<PathBuf>,
-    /// How background frames are combined: mean (as in the original) or median.
-    /// Default: mean for --background, median when estimating from the clip.
-    #[arg(long, value_parser = ["mean", "median"])]
-    pub background_stat: Option<String>,
-    /// Without --background: estimate from the clip's frames ("clip", per-pixel
-    /// median) or from each row's left and right border columns ("border").
-    #[arg(long, default_value = "clip", value_parser = ["clip", "border"])]
-    pub estimate: String,
-    /// Border width in pixels for --estimate border.
-    #[arg(long, value_parser = crate::values::pixels, default_value_t = 4)]
-    pub border_cols: usize,
-    /// Let the background adapt to lighting change at this rate per frame (0..1).
-    #[arg(long, value_parser = crate::values::rate)]
-    pub adapt: Option<f32>,
-    /// Output size WxH (masks resized for the tracker); default the input size.
-    #[arg(long)]
-    pub size: Option<String>,
-    /// First frame (0-based).
-    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 0)]
-    pub start: usize,
-    /// One past the last frame.
-    #[arg(long, value_parser = crate::values::frames_or_none)]
-    pub end: Option<usize>,
-    /// Keep every Nth frame.
-    #[arg(long, value_parser = crate::values::frames, default_value_t = 1)]
-    pub step: usize,
-    /// Colour-distance threshold (RGB units, 0..441); default chosen per clip (Otsu).
-    #[arg(long, value_parser = crate::values::colour_distance)]
-    pub threshold: Option<f32>,
-    /// Lower bound of the automatic threshold (RGB units).
-    #[arg(long, value_parser = crate::values::colour_distance, default_value_t = 25.0)]
-    pub min_threshold: f32,
-    /// The automatic threshold is at least this many times the median colour distance.
-    #[arg(long, value_parser = crate::values::factor, default_value_t = 4.0)]
-    pub noise_factor: f32,
-    /// Frames sampled evenly from the clip to choose the automatic threshold.
-    #[arg(long, value_parser = crate::values::frames, default_value_t = 30)]
-    pub calibration_frames: usize,
-    /// Tolerate shadows and lighting change (compare colour and brightness separately).
-    #[arg(long)]
-    pub shadows: bool,
-    /// Median filter size (odd; 1 = off).
-    #[arg(long, value_parser = crate::values::pixels, default_value_t = 5)]
-    pub median: usize,
-    /// Morphological opening size (odd; 0 = off).
-    #[arg(long, value_parser = crate::values::pixels, default_value_t = 0)]
-    pub open: usize,
-    /// Morphological closing size (odd; 0 = off).
-    #[arg(long, value_parser = crate::values::pixels, default_value_t = 0)]
-    pub close: usize,
-    /// Do not fill holes in the silhouette.
-    #[arg(long)]
-    pub no_fill_holes: bool,
-    /// Keep every connected component, not only the largest.
-    #[arg(long)]
-    pub all_components: bool,
-}
-
 /// `primtrack track`.
 #[derive(Debug, Args, serde::Serialize)]
 pub struct TrackArgs {
@@ -281,7 +201,7 @@ pub struct TrackArgs {
     #[arg(long)]
     pub force: bool,
     /// Worker threads (default: all cores). The output does not depend on it.
-    #[arg(long, value_parser = crate::values::threads)]
+    #[arg(long, value_parser = primtrack::options::values::threads)]
     pub threads: Option<usize>,
     /// The tracker's settings.
     #[command(flatten)]
@@ -303,7 +223,46 @@ pub struct TrackArgs {
     /// and the motion model). Default: the video's own rate (divided by
     /// --step), else the rate `silhouette` recorded in the folder's
     /// summary.json, else 30.
-    #[arg(long, value_parser = crate::values::fps)]
+    #[arg(long, value_parser = primtrack::options::values::fps)]
+    pub fps: Option<f64>,
+}
+
+/// `primtrack batch`.
+#[derive(Debug, Args, serde::Serialize)]
+pub struct BatchArgs {
+    /// Primitive set written by `primtrack learn`.
+    #[arg(long)]
+    pub primitives: PathBuf,
+    /// Batch folder: OUT/<video stem>/ per video (what `track` writes) and
+    /// OUT/summary.json. An earlier batch's folder is resumed.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Camera for every video the manifest gives none: a preset (front,
+    /// side, top, diag) or a camera JSON file.
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// A CSV file with columns `video` and optional `background` and
+    /// `camera` (relative paths from the manifest's folder).
+    #[arg(long, conflicts_with = "videos")]
+    pub manifest: Option<PathBuf>,
+    /// The videos (anything ffmpeg decodes).
+    #[arg(required_unless_present = "manifest")]
+    pub videos: Vec<PathBuf>,
+    /// Worker threads (default: all cores). The output does not depend on it.
+    #[arg(long, value_parser = primtrack::options::values::threads)]
+    pub threads: Option<usize>,
+    /// The tracker's settings.
+    #[command(flatten)]
+    pub tracker: TrackerArgs,
+    /// How the videos are turned into silhouettes (--background is the
+    /// background of every video the manifest gives none).
+    #[command(flatten)]
+    pub extract: ExtractArgs,
+    /// Body radii file (JSON, as for `synth --body`).
+    #[arg(long)]
+    pub body: Option<PathBuf>,
+    /// Frames per second of every video; default each video's own rate.
+    #[arg(long, value_parser = primtrack::options::values::fps)]
     pub fps: Option<f64>,
 }
 
@@ -324,7 +283,7 @@ pub struct DemoArgs {
     #[arg(long)]
     pub quick: bool,
     /// Particles per primitive (default 100).
-    #[arg(long, value_parser = crate::values::particles)]
+    #[arg(long, value_parser = primtrack::options::values::particles)]
     pub particles: Option<usize>,
 }
 
@@ -370,7 +329,7 @@ pub struct EvalArgs {
     #[arg(long, default_value = "320x240")]
     pub size: String,
     /// Most frames used of each take.
-    #[arg(long, value_parser = crate::values::frames)]
+    #[arg(long, value_parser = primtrack::options::values::frames)]
     pub max_frames: Option<usize>,
     /// The tracker's settings.
     #[command(flatten)]
@@ -379,13 +338,13 @@ pub struct EvalArgs {
     #[arg(long, default_value = "4,10,32,128,1000")]
     pub sweep: String,
     /// Most frames per take in that table.
-    #[arg(long, value_parser = crate::values::frames, default_value_t = 120)]
+    #[arg(long, value_parser = primtrack::options::values::frames, default_value_t = 120)]
     pub sweep_frames: usize,
     /// Skip the oracle (and the particle table, measured against it).
     #[arg(long)]
     pub no_oracle: bool,
     /// Frames timed for the exhaustive search over all primitives.
-    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 12)]
+    #[arg(long, value_parser = primtrack::options::values::frames_or_none, default_value_t = 12)]
     pub timing_frames: usize,
     /// The Weizmann folder (index.json, masks/) to track its real silhouettes.
     #[arg(long)]
@@ -397,84 +356,9 @@ pub struct EvalArgs {
     #[arg(long, requires = "silhouettes")]
     pub truth: Option<PathBuf>,
     /// Frames per second of the given silhouettes.
-    #[arg(long, value_parser = crate::values::fps, default_value_t = 30.0)]
+    #[arg(long, value_parser = primtrack::options::values::fps, default_value_t = 30.0)]
     pub fps: f64,
     /// Worker threads (default: all cores). The figures do not depend on it.
-    #[arg(long, value_parser = crate::values::threads)]
+    #[arg(long, value_parser = primtrack::options::values::threads)]
     pub threads: Option<usize>,
-}
-
-/// The tracker's settings, shared by `primtrack track` and `primtrack eval`.
-#[derive(Debug, Args, serde::Serialize)]
-pub struct TrackerArgs {
-    /// Particles per primitive.
-    #[arg(long, value_parser = crate::values::particles, default_value_t = 100)]
-    pub particles: usize,
-    /// Seed of every random draw.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Resampling: multinomial (the original's) or systematic.
-    #[arg(long, default_value = "multinomial", value_parser = ["multinomial", "systematic"])]
-    pub resampling: String,
-    /// Variance of the bending cone's step along the trajectory (points^2).
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 20.0)]
-    pub step_variance: f64,
-    /// Mean forward step of the bending cone (points per frame).
-    #[arg(long, value_parser = crate::values::finite, default_value_t = 3.0)]
-    pub step_offset: f64,
-    /// Spread across the trajectory, in mean segment lengths per point of step.
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.5)]
-    pub cross_scale: f64,
-    /// Time constant of the low-pass filter of method (a), in frames (0: none).
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 5.0)]
-    pub time_constant: f64,
-    /// Do not search the placement again after each frame's pose estimate.
-    #[arg(long)]
-    pub no_alternate: bool,
-    /// Frames with fewer foreground pixels count as empty.
-    #[arg(long, value_parser = crate::values::frames_or_none, default_value_t = 20)]
-    pub min_pixels: usize,
-    /// First step of the per-frame heading refinement (degrees; 0: keep the
-    /// heading found when the person appears).
-    #[arg(long, value_parser = crate::values::degrees, default_value_t = 8.0)]
-    pub refine_heading: f64,
-    /// Motion model: spread of the pose observation, as a share of the
-    /// figure's height.
-    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.05)]
-    pub pose_sd: f64,
-    /// Motion model: RMS joint distance (share of the figure's height) at
-    /// which "unknown" explains a pose as well as a primitive does; 0 turns
-    /// "unknown" off.
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.12)]
-    pub unknown_distance: f64,
-    /// Motion model: slowest and fastest speed along a trajectory, relative
-    /// to the learned one.
-    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.5)]
-    pub speed_min: f64,
-    /// See --speed-min.
-    #[arg(long, value_parser = crate::values::positive, default_value_t = 2.0)]
-    pub speed_max: f64,
-    /// Motion model: silhouette fit (mean outline distance over the
-    /// silhouette's height) above which "unknown" gains on the primitives;
-    /// 0 leaves the fit out.
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.005)]
-    pub unknown_fit: f64,
-    /// Motion model: spread of the fit in that comparison.
-    #[arg(long, value_parser = crate::values::positive, default_value_t = 0.002)]
-    pub fit_sd: f64,
-    /// Motion model: probability per frame of switching activity.
-    #[arg(long, value_parser = crate::values::probability, default_value_t = 0.001)]
-    pub switch_prob: f64,
-    /// Motion model: log-likelihood a frame of rhythmic silhouette motion
-    /// gives the primitives whose takes repeat (waves); 0 with
-    /// --rhythm-penalty 0 leaves rhythm out.
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 2.0)]
-    pub rhythm_gain: f64,
-    /// Motion model: log-likelihood those primitives lose per frame without
-    /// rhythm.
-    #[arg(long, value_parser = crate::values::non_negative, default_value_t = 0.6)]
-    pub rhythm_penalty: f64,
-    /// Motion model: rhythm score (0 to 1) above which a frame is rhythmic.
-    #[arg(long, value_parser = crate::values::share, default_value_t = 0.5)]
-    pub rhythm_threshold: f64,
 }

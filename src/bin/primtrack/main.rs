@@ -3,7 +3,6 @@
 
 mod args;
 mod cmd;
-mod values;
 
 use clap::Parser;
 use std::process::ExitCode;

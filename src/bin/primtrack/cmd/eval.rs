@@ -1,12 +1,13 @@
 //! `primtrack eval --primitives DIR --test FILE.bvh... --out OUT`.
 
-use super::parse_size;
 use crate::args::EvalArgs;
 use anyhow::{Context, bail};
 use primtrack::body::BodyModel;
 use primtrack::camera::{Camera, Preset};
 use primtrack::eval::condition::Condition;
 use primtrack::eval::{EvalConfig, Given};
+use primtrack::options::parse_size;
+use primtrack::output::track_folder::CameraChoice;
 use primtrack::primitives::PrimitiveSet;
 use std::path::Path;
 use std::time::Instant;
@@ -67,15 +68,15 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
         oracle: !a.no_oracle,
         timing_frames: a.timing_frames,
         weizmann: a.weizmann.clone(),
-        tracker: super::tracker_config(&a.tracker)?,
+        tracker: a.tracker.config()?,
         ..EvalConfig::default()
     };
     if a.max_frames == Some(0) {
         bail!("--max-frames must be at least 1");
     }
-    let preset = match super::camera_arg(&a.camera)? {
-        super::CameraArg::Preset(p) => Some(p),
-        super::CameraArg::File(_) => None,
+    let preset = match CameraChoice::parse(&a.camera).map_err(|e| anyhow::anyhow!("--{e}"))? {
+        CameraChoice::Preset(p) => Some(p),
+        CameraChoice::File(_) | CameraChoice::Camera(_) => None,
     };
     if a.silhouettes.is_none() && preset.is_none() {
         bail!(

@@ -14,22 +14,7 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
         plot(&set, out)?;
     }
     let mut report = serde_json::Map::new();
-    let rows: Vec<_> = set
-        .primitives
-        .iter()
-        .map(|p| {
-            json!({
-                "activity": p.activity(),
-                "dims": p.dims(),
-                "variance_kept": p.variance_kept(),
-                "trajectories": p.num_trajectories(),
-                "points": p.num_points(),
-                "reconstruction_rms_deg": primitives::own_reconstruction(p),
-                "segmentation": p.provenance().segmentation.to_string(),
-                "files": p.provenance().files.len(),
-            })
-        })
-        .collect();
+    let rows = primitives::describe(&set);
     report.insert("primitives".into(), json!(rows));
     if let Some(file) = &a.project {
         let take = bvh::read(file)?;

@@ -17,7 +17,7 @@ pub fn run(a: SilhouetteArgs) -> anyhow::Result<()> {
         (None, None) => bail!("give --video or --frames"),
     };
     let input = clip.path().to_path_buf();
-    let opts = super::extract_options(&a.extract)?;
+    let opts = a.extract.options()?;
     let mut inputs = vec![input.as_path()];
     inputs.extend(a.extract.background.as_deref());
     primtrack::fsio::check_not_input(&a.out, &inputs)?;

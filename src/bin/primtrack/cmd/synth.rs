@@ -1,12 +1,13 @@
 //! `primtrack synth FILE.bvh... --camera PRESET|camera.json --size WxH --out DIR`.
 
-use super::parse_size;
 use crate::args::SynthArgs;
 use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
 use primtrack::camera::Camera;
 use primtrack::kinematics::{Pose, forward_kinematics_into};
+use primtrack::options::parse_size;
 use primtrack::output::synth_folder;
+use primtrack::output::track_folder::CameraChoice;
 use primtrack::{bvh, camera::subject_of, synth};
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
@@ -30,15 +31,16 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             .map_or("the default body".to_string(), |p| p.display().to_string())
     })?;
     let mut pose = Pose::default();
-    let camera = match super::camera_arg(&a.camera)? {
-        super::CameraArg::Preset(preset) => {
+    let camera = match CameraChoice::parse(&a.camera).map_err(|e| anyhow::anyhow!("--{e}"))? {
+        CameraChoice::Preset(preset) => {
             let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
             forward_kinematics_into(sk, &seq.frames[0], &mut pose);
             let subject = subject_of(sk, &body, &pose)
                 .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
             Camera::preset(preset, &subject, w, h)?
         }
-        super::CameraArg::File(path) => {
+        CameraChoice::Camera(c) => c,
+        CameraChoice::File(path) => {
             let c = Camera::read(&path)?;
             if let Some(s) = &a.size {
                 let (w, h) = parse_size(s)?;

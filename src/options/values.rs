@@ -88,17 +88,17 @@ fn count(s: &str, lo: usize, hi: usize) -> Result<usize, String> {
 
 /// Particles per primitive.
 pub fn particles(s: &str) -> Result<usize, String> {
-    count(s, 1, primtrack::particle::MAX_PARTICLES)
+    count(s, 1, crate::particle::MAX_PARTICLES)
 }
 
 /// Points per trajectory.
 pub fn points(s: &str) -> Result<usize, String> {
-    count(s, 2, primtrack::primitives::MAX_POINTS_PER_TRAJECTORY)
+    count(s, 2, crate::primitives::MAX_POINTS_PER_TRAJECTORY)
 }
 
 /// Latent dimensions.
 pub fn dims(s: &str) -> Result<usize, String> {
-    count(s, 1, primtrack::primitives::MAX_DIMS)
+    count(s, 1, crate::primitives::MAX_DIMS)
 }
 
 /// Worker threads.

@@ -1,0 +1,75 @@
+use super::*;
+
+fn pairs(items: &[(&str, OptionValue)]) -> Vec<(String, OptionValue)> {
+    items
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+}
+
+fn text(s: &str) -> OptionValue {
+    OptionValue::Text(s.to_string())
+}
+
+#[test]
+fn no_pairs_give_the_library_defaults() {
+    let t: TrackerArgs = parse(&[]).unwrap();
+    let c = t.config().unwrap();
+    let d = TrackerConfig::default();
+    assert_eq!(c.filter.particles, d.filter.particles);
+    assert_eq!(c.seed, d.seed);
+    assert_eq!(c.activity.motion.rhythm_gain, d.activity.motion.rhythm_gain);
+    assert_eq!(c.activity.motion.unknown_fit, d.activity.motion.unknown_fit);
+    assert_eq!(c.alternate, d.alternate);
+    let e: ExtractArgs = parse(&[]).unwrap();
+    assert_eq!(e.options().unwrap(), ExtractOptions::default());
+    let l: LearnSettings = parse(&[]).unwrap();
+    let (lc, ld) = (l.config().unwrap(), LearnConfig::default());
+    assert_eq!(lc.points_per_trajectory, ld.points_per_trajectory);
+    assert_eq!(lc.min_dims, ld.min_dims);
+    assert_eq!(lc.variance, ld.variance);
+}
+
+#[test]
+fn names_take_underscores_or_dashes_and_switches_take_booleans() {
+    let t: TrackerArgs = parse(&pairs(&[
+        ("rhythm_gain", text("3.5")),
+        ("step-offset", text("2")),
+        ("no_alternate", OptionValue::Flag(true)),
+        ("particles", text("7")),
+    ]))
+    .unwrap();
+    assert_eq!(t.rhythm_gain, 3.5);
+    assert_eq!(t.step_offset, 2.0);
+    assert!(t.no_alternate);
+    assert_eq!(t.particles, 7);
+    let off: TrackerArgs = parse(&pairs(&[("no_alternate", OptionValue::Flag(false))])).unwrap();
+    assert!(!off.no_alternate);
+}
+
+#[test]
+fn bad_names_and_values_are_errors_that_name_the_option() {
+    let unknown = parse::<TrackerArgs>(&pairs(&[("particels", text("7"))])).unwrap_err();
+    assert!(unknown.to_string().contains("particels"), "{unknown}");
+    assert!(unknown.to_string().contains("particles"), "{unknown}");
+    let range = parse::<TrackerArgs>(&pairs(&[("switch_prob", text("2"))])).unwrap_err();
+    assert!(range.to_string().contains("switch-prob"), "{range}");
+    let not_number = parse::<TrackerArgs>(&pairs(&[("seed", text("x"))])).unwrap_err();
+    assert!(not_number.to_string().contains("seed"), "{not_number}");
+    let flag_value =
+        parse::<TrackerArgs>(&pairs(&[("seed", OptionValue::Flag(true))])).unwrap_err();
+    assert!(flag_value.to_string().contains("seed"), "{flag_value}");
+    let switch_text = parse::<ExtractArgs>(&pairs(&[("shadows", text("1"))])).unwrap_err();
+    assert!(switch_text.to_string().contains("shadows"), "{switch_text}");
+    let choice = parse::<TrackerArgs>(&pairs(&[("resampling", text("stratified"))])).unwrap_err();
+    assert!(choice.to_string().contains("stratified"), "{choice}");
+}
+
+#[test]
+fn sizes_parse_and_bad_ones_are_refused() {
+    assert_eq!(parse_size("320x240").unwrap(), (320, 240));
+    assert_eq!(parse_size(" 16 X 8").unwrap(), (16, 8));
+    for bad in ["320", "ax240", "320xb", "0x10"] {
+        assert!(parse_size(bad).is_err(), "{bad}");
+    }
+}
