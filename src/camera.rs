@@ -208,7 +208,20 @@ impl Camera {
         width: usize,
         height: usize,
     ) -> Result<Camera> {
+        Camera::preset_view(preset, View::default(), subject, width, height)
+    }
+
+    /// [`Camera::preset`] raised to `view`'s elevation and tilted to its
+    /// pitch: a camera on a tripod above the person, say.
+    pub fn preset_view(
+        preset: Preset,
+        view: View,
+        subject: &Subject,
+        width: usize,
+        height: usize,
+    ) -> Result<Camera> {
         check_size(width, height)?;
+        view.validate()?;
         let up = subject.up.normalize_or_zero();
         let fwd = (subject.forward - up * subject.forward.dot(up)).normalize_or_zero();
         if up == DVec3::ZERO || fwd == DVec3::ZERO || !subject.centre.is_finite() {
@@ -226,16 +239,27 @@ impl Camera {
         // Distance at which the figure spans PRESET_FILL of the image height.
         let dist = subject.height * f / (PRESET_FILL * height as f64);
         let left = up.cross(fwd);
-        let dir = match preset {
-            Preset::Front => fwd,
+        let level = match preset {
+            Preset::Front | Preset::Top => fwd,
             Preset::Side => left,
             Preset::Diag => (fwd + left).normalize(),
-            Preset::Top => {
-                let e = TOP_ELEVATION_DEG.to_radians();
-                fwd * e.cos() + up * e.sin()
+        };
+        let default_elevation = match preset {
+            Preset::Top => TOP_ELEVATION_DEG,
+            _ => 0.0,
+        };
+        let e = view.elevation_deg.unwrap_or(default_elevation).to_radians();
+        let dir = level * e.cos() + up * e.sin();
+        let position = subject.centre + dir * dist;
+        // Looking at the centre unless a pitch is given: then the optical
+        // axis points that far below the horizontal, towards the person.
+        let look_at = match view.pitch_deg {
+            None => subject.centre,
+            Some(p) => {
+                let p = p.to_radians();
+                position + (-level * p.cos() - up * p.sin()) * dist
             }
         };
-        let position = subject.centre + dir * dist;
         Camera::new(CameraSpec {
             width,
             height,
@@ -244,9 +268,46 @@ impl Camera {
             cx: width as f64 / 2.0,
             cy: height as f64 / 2.0,
             position: position.to_array(),
-            look_at: subject.centre.to_array(),
+            look_at: look_at.to_array(),
             up: up.to_array(),
         })
+    }
+
+    /// How far the optical axis points below the horizontal plane of world
+    /// direction `up` (degrees; negative above).
+    pub fn pitch_deg(&self, up: DVec3) -> f64 {
+        (-self.forward.dot(up.normalize_or_zero()))
+            .clamp(-1.0, 1.0)
+            .asin()
+            .to_degrees()
+    }
+}
+
+/// How a preset camera is raised and tilted.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct View {
+    /// The camera's angle above the person's centre, seen from the centre
+    /// (degrees, under 90 either way); default the preset's own (0, and
+    /// [`TOP_ELEVATION_DEG`] for `top`). The distance stays the preset's.
+    pub elevation_deg: Option<f64>,
+    /// The optical axis' angle below the horizontal (degrees, under 90
+    /// either way); default looking at the person's centre.
+    pub pitch_deg: Option<f64>,
+}
+
+impl View {
+    /// Refuses angles that are not finite or reach 90 degrees.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("elevation", self.elevation_deg), ("pitch", self.pitch_deg)] {
+            if let Some(v) = v
+                && !(v.is_finite() && v.abs() < 90.0)
+            {
+                return Err(Error::invalid(format!(
+                    "camera {name} must be under 90 degrees either way, got {v}"
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -395,6 +456,65 @@ mod tests {
         assert!(side.position().x > 500.0);
         assert!(Preset::from_name("back").is_err());
         assert!(Camera::preset(Preset::Front, &s, 0, 240).is_err());
+    }
+
+    #[test]
+    fn a_raised_preset_looks_down_at_its_elevation_or_its_pitch() {
+        let s = Subject {
+            centre: DVec3::new(10.0, 90.0, -5.0),
+            height: 170.0,
+            forward: DVec3::Z,
+            up: DVec3::Y,
+        };
+        let level = Camera::preset(Preset::Front, &s, 320, 240).unwrap();
+        assert_eq!(
+            Camera::preset_view(Preset::Front, View::default(), &s, 320, 240).unwrap(),
+            level
+        );
+        assert!(level.pitch_deg(DVec3::Y).abs() < 1e-9);
+        let top = Camera::preset(Preset::Top, &s, 320, 240).unwrap();
+        assert!((top.pitch_deg(DVec3::Y) - TOP_ELEVATION_DEG).abs() < 1e-9);
+        let dist = (level.position() - s.centre).length();
+        for (preset, e) in [
+            (Preset::Front, 25.0),
+            (Preset::Side, -10.0),
+            (Preset::Top, 5.0),
+        ] {
+            let view = View {
+                elevation_deg: Some(e),
+                pitch_deg: None,
+            };
+            let c = Camera::preset_view(preset, view, &s, 320, 240).unwrap();
+            let rel = c.position() - s.centre;
+            // Same distance, raised by the elevation, centre still in the middle.
+            assert!((rel.length() - dist).abs() < 1e-6);
+            assert!((rel.y - dist * e.to_radians().sin()).abs() < 1e-6);
+            assert!((c.pitch_deg(DVec3::Y) - e).abs() < 1e-9);
+            let centre = c.project(s.centre).unwrap();
+            assert!((centre - DVec2::new(160.0, 120.0)).length() < 1e-6);
+        }
+        let tilted = View {
+            elevation_deg: Some(25.0),
+            pitch_deg: Some(15.0),
+        };
+        let c = Camera::preset_view(Preset::Front, tilted, &s, 320, 240).unwrap();
+        assert!((c.pitch_deg(DVec3::Y) - 15.0).abs() < 1e-9);
+        // Looking less steeply than at the centre: the centre is below the middle.
+        assert!(c.project(s.centre).unwrap().y > 120.0);
+        for bad in [90.0, -90.0, f64::NAN, 120.0] {
+            for view in [
+                View {
+                    elevation_deg: Some(bad),
+                    pitch_deg: None,
+                },
+                View {
+                    elevation_deg: None,
+                    pitch_deg: Some(bad),
+                },
+            ] {
+                assert!(Camera::preset_view(Preset::Front, view, &s, 320, 240).is_err());
+            }
+        }
     }
 
     proptest! {

@@ -22,6 +22,7 @@
 //!     &set,
 //!     &body,
 //!     primtrack::camera::Preset::Front,
+//!     primtrack::camera::View::default(),
 //!     (160, 120),
 //! )?;
 //! let mut config = TrackerConfig::default();
@@ -105,6 +106,7 @@ pub mod particle;
 pub mod plot;
 pub mod primitives;
 pub mod render;
+pub mod retarget;
 pub mod rng;
 pub mod synth;
 pub mod tracker;

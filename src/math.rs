@@ -197,6 +197,34 @@ pub fn log_sum_exp(xs: &[f64]) -> f64 {
     m + xs.iter().map(|&x| (x - m).exp()).sum::<f64>().ln()
 }
 
+/// The rotation `r` minimising the sum of `|r from[i] - to[i]|^2` (Kabsch);
+/// the identity when the vectors do not determine one.
+pub fn best_rotation(from: &[DVec3], to: &[DVec3]) -> DMat3 {
+    let mut h = [[0.0f64; 3]; 3];
+    for (f, t) in from.iter().zip(to) {
+        let (a, b) = (f.to_array(), t.to_array());
+        for (r, row) in h.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += a[r] * b[c];
+            }
+        }
+    }
+    let Ok(svd) = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c]).svd() else {
+        return DMat3::IDENTITY;
+    };
+    let m = |a: faer::MatRef<'_, f64>| {
+        DMat3::from_cols_array_2d(&[
+            [a[(0, 0)], a[(1, 0)], a[(2, 0)]],
+            [a[(0, 1)], a[(1, 1)], a[(2, 1)]],
+            [a[(0, 2)], a[(1, 2)], a[(2, 2)]],
+        ])
+    };
+    let (u, v) = (m(svd.U()), m(svd.V()));
+    // A reflection is not a rotation: flip the weakest axis instead.
+    let d = (v * u.transpose()).determinant().signum();
+    v * DMat3::from_diagonal(DVec3::new(1.0, 1.0, d)) * u.transpose()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -235,3 +235,83 @@ fn bad_input_is_reported_and_leaves_no_output() {
     );
     assert!(!out.status.success());
 }
+
+#[test]
+fn track_writes_the_camera_it_used_and_presets_take_elevation_and_pitch() {
+    use primtrack::camera::Camera;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    setup(d);
+    let track = |camera: &[&str], silhouettes: &str, out: &str| {
+        let mut args = vec![
+            "track",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            silhouettes,
+            "--particles",
+            "5",
+            "--out",
+            out,
+            "--camera",
+        ];
+        args.extend(camera);
+        primtrack(&args, d)
+    };
+    ok(&track(&["seq/camera.json"], "seq/silhouettes", "given"));
+    assert_eq!(
+        Camera::read(&d.join("given/camera.json")).unwrap(),
+        Camera::read(&d.join("seq/camera.json")).unwrap()
+    );
+    // A camera 25 degrees above the figure, rendered and then tracked.
+    ok(&primtrack(
+        &[
+            "synth",
+            "raise-arms_test.bvh",
+            "--camera",
+            "front",
+            "--elevation",
+            "25",
+            "--size",
+            "160x120",
+            "--out",
+            "raised",
+        ],
+        d,
+    ));
+    let up = glam::DVec3::Y;
+    let rendered = Camera::read(&d.join("raised/camera.json")).unwrap();
+    assert!((rendered.pitch_deg(up) - 25.0).abs() < 1e-9);
+    ok(&track(
+        &["front", "--elevation", "25", "--pitch", "20"],
+        "raised/silhouettes",
+        "raised-out",
+    ));
+    let used = Camera::read(&d.join("raised-out/camera.json")).unwrap();
+    let own_up = glam::DVec3::from_array(used.spec().up);
+    assert!(
+        (used.pitch_deg(own_up) - 20.0).abs() < 1e-9,
+        "{}",
+        used.pitch_deg(own_up)
+    );
+    assert!(used.position().y > rendered.position().y - 100.0);
+    let refused = track(
+        &["seq/camera.json", "--elevation", "10"],
+        "seq/silhouettes",
+        "no1",
+    );
+    assert!(!refused.status.success());
+    assert!(
+        common::stderr(&refused).contains("go with a camera preset"),
+        "{}",
+        common::stderr(&refused)
+    );
+    let refused = track(&["front", "--pitch", "95"], "seq/silhouettes", "no2");
+    assert!(!refused.status.success());
+    assert!(
+        common::stderr(&refused).contains("--pitch"),
+        "{}",
+        common::stderr(&refused)
+    );
+    assert!(!d.join("no1").exists() && !d.join("no2").exists());
+}

@@ -158,7 +158,9 @@ def learn(
 
     A take is ``FILE.bvh`` (activity: the file name up to the first ``_``) or
     ``"NAME=FILE.bvh"``. With ``out`` the set is also written there.
-    Options: ``segment``, ``variance``, ``dims``, ``min_dims``, ``points``, ``up``.
+    Options: ``segment``, ``variance``, ``dims``, ``min_dims``, ``points``, ``up``,
+    ``skeleton`` (the set's skeleton, from a BVH file) and ``joint_map`` (a
+    JSON map for takes on another rig, which are retargeted onto it).
     """
     return _native.learn([os.fspath(f) for f in files], out, force, **options)
 

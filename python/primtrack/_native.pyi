@@ -30,8 +30,11 @@ class Camera:
     """A pinhole camera: a preset placed for the figure, or a camera file."""
 
     @staticmethod
-    def preset(name: str, width: int, height: int) -> Camera:
-        """A preset (front, side, top, diag) with an image of width x height."""
+    def preset(
+        name: str, width: int, height: int, elevation: float | None = None, pitch: float | None = None
+    ) -> Camera:
+        """A preset (front, side, top, diag) with an image of width x height, raised to
+        ``elevation`` and tilted to ``pitch`` (degrees) if given."""
     @staticmethod
     def from_json(path: _Path) -> Camera:
         """A camera JSON file, as ``primtrack synth`` writes it."""

@@ -188,7 +188,7 @@ fn learn(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPrimitiveSet> {
     let settings: LearnSettings = options::parse(&option_pairs(options)?).map_err(py_err)?;
-    let config = settings.config().map_err(py_err)?;
+    settings.config().map_err(py_err)?;
     let args: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     let set = py
         .detach(|| -> primtrack::Result<PrimitiveSet> {
@@ -197,13 +197,13 @@ fn learn(
                 .map(|a| primitives::activity_and_file(a))
                 .collect::<primtrack::Result<Vec<_>>>()?;
             if let Some(out) = &out {
-                let paths: Vec<&std::path::Path> =
+                let mut paths: Vec<&std::path::Path> =
                     inputs.iter().map(|(_, f)| f.as_path()).collect();
+                paths.extend(settings.files());
                 primtrack::fsio::check_not_input(out, &paths)?;
                 primtrack::fsio::check_replaceable(out, force)?;
             }
-            let takes = primitives::read_takes(&inputs, || {})?;
-            let set = primitives::learn_set(&takes, &config)?;
+            let set = settings.learn(&inputs, || {})?;
             if let Some(out) = &out {
                 if force {
                     set.save_replacing(out)?;
@@ -234,12 +234,26 @@ impl PyCamera {
     /// A preset (`front`, `side`, `top`, `diag`) with an image of
     /// `width` x `height`, placed for the primitives' figure standing at
     /// the origin.
+    /// `elevation` raises the camera that far above the person's centre
+    /// and `pitch` tilts its axis that far below the horizontal (degrees).
     #[staticmethod]
-    fn preset(name: &str, width: usize, height: usize) -> PyResult<Self> {
+    #[pyo3(signature = (name, width, height, elevation = None, pitch = None))]
+    fn preset(
+        name: &str,
+        width: usize,
+        height: usize,
+        elevation: Option<f64>,
+        pitch: Option<f64>,
+    ) -> PyResult<Self> {
         let preset = Preset::from_name(name).map_err(py_err)?;
         primtrack::imgproc::check_size(width, height).map_err(py_err)?;
+        let view = primtrack::camera::View {
+            elevation_deg: elevation,
+            pitch_deg: pitch,
+        };
+        view.validate().map_err(py_err)?;
         Ok(PyCamera {
-            choice: CameraChoice::Preset(preset),
+            choice: CameraChoice::Preset(preset, view),
             size: (width, height),
         })
     }
@@ -268,7 +282,7 @@ impl PyCamera {
 
     fn __repr__(&self) -> String {
         match &self.choice {
-            CameraChoice::Preset(p) => {
+            CameraChoice::Preset(p, _) => {
                 format!(
                     "Camera.preset({:?}, {}, {})",
                     format!("{p:?}").to_lowercase(),
@@ -507,7 +521,7 @@ fn track(
         input,
         camera: match camera {
             Some(c) => camera_arg(c)?,
-            None => CameraChoice::Preset(Preset::Front),
+            None => CameraChoice::Preset(Preset::Front, Default::default()),
         },
         config: settings.tracker.config().map_err(py_err)?,
         body,
@@ -658,6 +672,7 @@ fn batch_track_one(
     let settings = BatchSettings {
         primitives,
         camera,
+        view: Default::default(),
         config: s.tracker.config().map_err(py_err)?,
         extract: s.extract.options().map_err(py_err)?,
         body,

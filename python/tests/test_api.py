@@ -116,6 +116,19 @@ def test_bad_input_raises_a_python_exception_that_names_it(demo):
     # A preset is placed for the primitives' figure, at its size.
     placed = primtrack.Tracker(prims, primtrack.Camera.preset("front", 80, 60), particles=5)
     assert json.loads(placed.camera_json())["width"] == 80
+    with pytest.raises(ValueError, match="pitch"):
+        primtrack.Camera.preset("front", 80, 60, pitch=90)
+
+
+def test_a_raised_preset_looks_down_at_its_pitch(demo):
+    prims = primtrack.PrimitiveSet.load(demo / "primitives")
+    for kwargs, want in (({"elevation": 25.0}, 25.0), ({"elevation": 25.0, "pitch": 10.0}, 10.0)):
+        cam = json.loads(primtrack.Tracker(
+            prims, primtrack.Camera.preset("front", 80, 60, **kwargs), particles=5).camera_json())
+        axis = np.subtract(cam["look_at"], cam["position"])
+        up = np.asarray(cam["up"]) / np.linalg.norm(cam["up"])
+        pitch = np.degrees(np.arcsin(-axis @ up / np.linalg.norm(axis)))
+        assert abs(pitch - want) < 1e-9, (kwargs, pitch)
 
 
 def test_silhouettes_equal_the_command(videos, tmp_path):

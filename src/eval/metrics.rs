@@ -69,29 +69,9 @@ fn kabsch(joints: &[usize], truth: &[DVec3], got: &[DVec3]) -> (DMat3, DVec3, DV
     let n = joints.len() as f64;
     let ct = joints.iter().map(|&j| truth[j]).sum::<DVec3>() / n;
     let cg = joints.iter().map(|&j| got[j]).sum::<DVec3>() / n;
-    let mut h = [[0.0f64; 3]; 3];
-    for &j in joints {
-        let (a, b) = ((got[j] - cg).to_array(), (truth[j] - ct).to_array());
-        for (r, row) in h.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v += a[r] * b[c];
-            }
-        }
-    }
-    let Ok(svd) = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c]).svd() else {
-        return (DMat3::IDENTITY, cg, ct);
-    };
-    let m = |a: faer::MatRef<'_, f64>| {
-        DMat3::from_cols_array_2d(&[
-            [a[(0, 0)], a[(1, 0)], a[(2, 0)]],
-            [a[(0, 1)], a[(1, 1)], a[(2, 1)]],
-            [a[(0, 2)], a[(1, 2)], a[(2, 2)]],
-        ])
-    };
-    let (u, v) = (m(svd.U()), m(svd.V()));
-    // A reflection is not a rigid motion: flip the weakest axis instead.
-    let d = (v * u.transpose()).determinant().signum();
-    let rot = v * DMat3::from_diagonal(DVec3::new(1.0, 1.0, d)) * u.transpose();
+    let from: Vec<DVec3> = joints.iter().map(|&j| got[j] - cg).collect();
+    let to: Vec<DVec3> = joints.iter().map(|&j| truth[j] - ct).collect();
+    let rot = crate::math::best_rotation(&from, &to);
     (rot, cg, ct)
 }
 

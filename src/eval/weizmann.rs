@@ -121,7 +121,7 @@ pub fn evaluate(
                 ),
             ));
         }
-        let camera = preset_camera(set, body, Preset::Front, (w, h))?;
+        let camera = preset_camera(set, body, Preset::Front, Default::default(), (w, h))?;
         let mut cfg = cfg.clone();
         cfg.activity.motion.fps = FPS;
         let mut t = Tracker::new(set.clone(), body.clone(), camera, cfg)?;

@@ -180,6 +180,13 @@ pub struct LearnSettings {
     /// Vertical world axis of the takes: x, y or z.
     #[arg(long, default_value = "y")]
     pub up: String,
+    /// The set's skeleton, from this BVH file; default the first take's.
+    #[arg(long)]
+    pub skeleton: Option<PathBuf>,
+    /// A joint map (JSON: set joint -> take joint) for takes on another
+    /// rig; default the built-in map of the rig (CMU iClone onto Bandai).
+    #[arg(long)]
+    pub joint_map: Option<PathBuf>,
 }
 
 /// The tracker's and the extraction's settings together, as `track` and
@@ -192,6 +199,29 @@ pub struct TrackSettings {
     /// How a video is turned into silhouettes.
     #[command(flatten)]
     pub extract: ExtractArgs,
+}
+
+/// How a preset camera is raised and tilted (`--elevation`, `--pitch`).
+#[derive(Debug, Clone, Copy, Default, Args, serde::Serialize)]
+pub struct ViewArgs {
+    /// Raise a preset camera this far above the person's centre, seen from
+    /// the centre (degrees; default the preset's own: 0, `top` 60).
+    #[arg(long, value_parser = values::tilt, allow_negative_numbers = true)]
+    pub elevation: Option<f64>,
+    /// Tilt a preset camera's optical axis this far below the horizontal
+    /// (degrees; default: looking at the person's centre).
+    #[arg(long, value_parser = values::tilt, allow_negative_numbers = true)]
+    pub pitch: Option<f64>,
+}
+
+impl ViewArgs {
+    /// The view.
+    pub fn view(&self) -> crate::camera::View {
+        crate::camera::View {
+            elevation_deg: self.elevation,
+            pitch_deg: self.pitch,
+        }
+    }
 }
 
 impl TrackerArgs {
@@ -282,6 +312,48 @@ impl ExtractArgs {
 }
 
 impl LearnSettings {
+    /// Learns the set from `takes` (activity, file) as `learn` does: read,
+    /// put on the set's skeleton (`--skeleton`, else the first take's),
+    /// retargeted where a take's rig differs, then learned; `seen` is told
+    /// after each take is read.
+    pub fn learn(
+        &self,
+        takes: &[(String, PathBuf)],
+        seen: impl FnMut(),
+    ) -> Result<crate::primitives::PrimitiveSet> {
+        use crate::primitives;
+        let config = self.config()?;
+        let map = self
+            .joint_map
+            .as_deref()
+            .map(crate::retarget::JointMap::read)
+            .transpose()?;
+        let read = primitives::read_takes(takes, seen)?;
+        let reference = match &self.skeleton {
+            Some(p) => crate::bvh::read(p)?,
+            None => read
+                .first()
+                .ok_or_else(|| Error::invalid("no takes to learn from"))?
+                .bvh
+                .clone(),
+        };
+        let name = self.skeleton.as_ref().map_or_else(
+            || read.first().map_or(String::new(), |t| t.source.clone()),
+            |p| p.display().to_string(),
+        );
+        let on_rig = primitives::onto_rig(&reference, read, map.as_ref())?;
+        primitives::learn_set_on(&reference, &name, &on_rig, &config)
+    }
+
+    /// The files the settings read, besides the takes.
+    pub fn files(&self) -> Vec<&std::path::Path> {
+        self.skeleton
+            .iter()
+            .chain(&self.joint_map)
+            .map(PathBuf::as_path)
+            .collect()
+    }
+
     /// The learning configuration.
     pub fn config(&self) -> Result<LearnConfig> {
         Ok(LearnConfig {

@@ -120,3 +120,8 @@ pub fn frames_or_none(s: &str) -> Result<usize, String> {
 pub fn pixels(s: &str) -> Result<usize, String> {
     count(s, 0, 999)
 }
+
+/// An angle from the horizontal: finite degrees, under 90 either way.
+pub fn tilt(s: &str) -> Result<f64, String> {
+    within(s, |v| v.abs() < 90.0, "under 90 degrees either way")
+}

@@ -237,6 +237,9 @@ pub struct BatchSettings {
     pub primitives: PathBuf,
     /// The camera when a video gives none: a preset name or a camera file.
     pub camera: String,
+    /// How every preset camera is raised and tilted (camera files are
+    /// already placed).
+    pub view: crate::camera::View,
     /// The tracker's settings.
     pub config: TrackerConfig,
     /// How silhouettes are extracted (its background is the default one).
@@ -268,7 +271,10 @@ pub fn track_one(
             path: entry.item.video.clone(),
             extract,
         },
-        camera: CameraChoice::parse(camera)?,
+        camera: match CameraChoice::parse(camera)? {
+            CameraChoice::Preset(p, _) => CameraChoice::Preset(p, settings.view),
+            other => other,
+        },
         config: settings.config.clone(),
         body: settings.body.clone(),
         fps: settings.fps,

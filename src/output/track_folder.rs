@@ -9,7 +9,7 @@
 use super::{RunRecord, TrackWriter, jsonl};
 use crate::activity::phase::Posterior;
 use crate::body::{BodyConfig, BodyModel};
-use crate::camera::{Camera, Preset};
+use crate::camera::{Camera, Preset, View};
 use crate::error::{Error, Result};
 use crate::extract::{ExtractOptions, MaskSource};
 use crate::imgproc::Mask;
@@ -17,6 +17,9 @@ use crate::primitives::PrimitiveSet;
 use crate::tracker::{TrackFrame, Tracker, TrackerConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// The camera a run used, in the schema `synth` writes, in its folder.
+pub const CAMERA_FILE: &str = "camera.json";
 
 /// Where a sequence's silhouettes come from.
 #[derive(Debug, Clone)]
@@ -70,8 +73,9 @@ impl TrackInput {
 #[derive(Debug, Clone)]
 pub enum CameraChoice {
     /// A preset, placed for the primitives' mean pose standing at the
-    /// origin, at the size of the first silhouette.
-    Preset(Preset),
+    /// origin, raised and tilted by the view, at the size of the first
+    /// silhouette.
+    Preset(Preset, View),
     /// A camera JSON file (as `synth` writes it).
     File(PathBuf),
     /// A camera already made.
@@ -82,7 +86,7 @@ impl CameraChoice {
     /// A preset name, or the path of an existing camera file.
     pub fn parse(s: &str) -> Result<CameraChoice> {
         if let Ok(p) = Preset::from_name(s) {
-            return Ok(CameraChoice::Preset(p));
+            return Ok(CameraChoice::Preset(p, View::default()));
         }
         let path = Path::new(s);
         if path.is_file() {
@@ -94,6 +98,19 @@ impl CameraChoice {
         )))
     }
 
+    /// The same choice with a preset raised and tilted to `view`; a view
+    /// for a camera file is refused (that camera is already placed).
+    pub fn with_view(self, view: View) -> Result<CameraChoice> {
+        view.validate()?;
+        match self {
+            CameraChoice::Preset(p, _) => Ok(CameraChoice::Preset(p, view)),
+            other if view == View::default() => Ok(other),
+            _ => Err(Error::invalid(
+                "elevation and pitch go with a camera preset, not a camera file",
+            )),
+        }
+    }
+
     /// The camera for a tracker of `set` and `body` over images of `size`;
     /// a camera whose image is another size is refused.
     pub fn resolve(
@@ -103,8 +120,8 @@ impl CameraChoice {
         size: (usize, usize),
     ) -> Result<Camera> {
         let (camera, name) = match self {
-            CameraChoice::Preset(p) => {
-                return crate::tracker::preset_camera(set, body, *p, size);
+            CameraChoice::Preset(p, view) => {
+                return crate::tracker::preset_camera(set, body, *p, *view, size);
             }
             CameraChoice::File(path) => (Camera::read(path)?, path.display().to_string()),
             CameraChoice::Camera(c) => (*c, "the camera".to_string()),
@@ -361,6 +378,7 @@ impl TrackJob {
                 tracking_s: Some(summary.seconds),
             }
             .write(staged.path())?;
+            tracker.camera().write(&staged.path().join(CAMERA_FILE))?;
             staged.commit()?;
         }
         summary.truth = truth;

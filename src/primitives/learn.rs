@@ -114,9 +114,23 @@ pub fn learn_set(takes: &[Take], config: &LearnConfig) -> Result<PrimitiveSet> {
     let first = takes
         .first()
         .ok_or_else(|| Error::invalid("no takes to learn from"))?;
-    let skeleton = set_skeleton(&first.bvh, config.up);
+    learn_set_on(&first.bvh, &first.source, takes, config)
+}
+
+/// [`learn_set`] on the skeleton of `reference` (named `name` in errors):
+/// every take must have its joints, parents and channel layout.
+pub fn learn_set_on(
+    reference: &Bvh,
+    name: &str,
+    takes: &[Take],
+    config: &LearnConfig,
+) -> Result<PrimitiveSet> {
+    if takes.is_empty() {
+        return Err(Error::invalid("no takes to learn from"));
+    }
+    let skeleton = set_skeleton(reference, config.up);
     for t in takes {
-        check_same_skeleton(&skeleton, &first.source, &t.bvh.skeleton, &t.source)?;
+        check_same_skeleton(&skeleton, name, &t.bvh.skeleton, &t.source)?;
     }
     let mut activities: Vec<&str> = Vec::new();
     for t in takes {

@@ -30,12 +30,12 @@ pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
 pub use learn::{
     DEFAULT_MIN_DIMS, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY, Take, learn_primitive,
-    learn_set, set_skeleton,
+    learn_set, learn_set_on, set_skeleton,
 };
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
 pub use project::{FrameProjection, Projection, ProjectionSummary, own_reconstruction, project};
-pub use takes::{activity_and_file, describe, read_takes};
+pub use takes::{activity_and_file, describe, onto_rig, read_takes};
 pub use trajectory::{
     AUTO_MIN_CORRELATION, AUTO_MIN_PERIOD_S, AngleExtractor, Segmentation, cut, period, resample,
 };

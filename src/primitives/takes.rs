@@ -36,6 +36,46 @@ pub fn read_takes(inputs: &[(String, PathBuf)], mut seen: impl FnMut()) -> Resul
         .collect()
 }
 
+/// Puts every take on the rig of `reference` (the set's skeleton): a take
+/// with its joints, parents and channel layout stays as it is (its angles
+/// carry over whatever its OFFSETs); a take on another rig is retargeted
+/// through `map`, or else the built-in map of its rig, and an error names
+/// the take when neither covers it.
+pub fn onto_rig(
+    reference: &crate::bvh::Bvh,
+    takes: Vec<Take>,
+    map: Option<&crate::retarget::JointMap>,
+) -> Result<Vec<Take>> {
+    use crate::retarget::{JointMap, retarget};
+    takes
+        .into_iter()
+        .map(|mut t| {
+            if t.bvh.skeleton.same_topology(&reference.skeleton) {
+                return Ok(t);
+            }
+            let builtin;
+            let map = match map {
+                Some(m) => m,
+                None => {
+                    builtin = JointMap::builtin(&t.bvh.skeleton, &reference.skeleton).ok_or_else(
+                        || {
+                            Error::invalid(format!(
+                                "{}: its rig differs from the set's skeleton and no built-in \
+                                 joint map covers it (give --joint-map FILE.json)",
+                                t.source
+                            ))
+                        },
+                    )?;
+                    &builtin
+                }
+            };
+            t.bvh = retarget(&t.bvh, &reference.skeleton, map)
+                .map_err(|e| Error::invalid(format!("{}: {e}", t.source)))?;
+            Ok(t)
+        })
+        .collect()
+}
+
 /// One row per primitive: its activity, latent dimensions, variance kept,
 /// trajectories, points, reconstruction RMS (degrees), segmentation and
 /// number of files.

@@ -613,11 +613,13 @@ fn decode_turned(p: &Primitive, root: &RootChannels, turn: f64, z: &[f64], frame
 
 /// A preset camera for a tracker of `set` when nothing tells where the
 /// person stands: placed for the first primitive's mean pose standing at
-/// its skeleton's origin, with an image of `size`.
+/// its skeleton's origin, raised and tilted by `view`, with an image of
+/// `size`.
 pub fn preset_camera(
     set: &PrimitiveSet,
     body: &BodyModel,
     preset: Preset,
+    view: crate::camera::View,
     size: (usize, usize),
 ) -> Result<Camera> {
     let p = set
@@ -626,7 +628,7 @@ pub fn preset_camera(
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
     let pose = crate::kinematics::forward_kinematics(p.skeleton(), &p.mean_frame());
     let subject = crate::camera::subject_of(p.skeleton(), body, &pose)?;
-    Camera::preset(preset, &subject, size.0, size.1)
+    Camera::preset_view(preset, view, &subject, size.0, size.1)
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Command-line arguments (clap structs only).
 
 use clap::{Args, Parser, Subcommand};
-use primtrack::options::{ExtractArgs, LearnSettings, TrackerArgs};
+use primtrack::options::{ExtractArgs, LearnSettings, TrackerArgs, ViewArgs};
 use std::path::PathBuf;
 
 /// Track a person's 3-D pose from one camera and recognize their activity.
@@ -108,6 +108,9 @@ pub struct SynthArgs {
     /// Camera: a preset (front, side, top, diag) or a camera JSON file.
     #[arg(long, default_value = "front")]
     pub camera: String,
+    /// How a preset camera is raised and tilted.
+    #[command(flatten)]
+    pub view: ViewArgs,
     /// Image size WxH for a preset (default 320x240); a camera file has its own.
     #[arg(long)]
     pub size: Option<String>,
@@ -192,6 +195,9 @@ pub struct TrackArgs {
     /// figure standing at the origin) or a camera JSON file (as `synth` writes).
     #[arg(long, default_value = "front")]
     pub camera: String,
+    /// How a preset camera is raised and tilted.
+    #[command(flatten)]
+    pub view: ViewArgs,
     /// Output folder: frames.jsonl, motion.bvh, activity.png, run.json (and
     /// overlays/); must not exist or be empty (see --force).
     #[arg(long)]
@@ -241,6 +247,9 @@ pub struct BatchArgs {
     /// side, top, diag) or a camera JSON file.
     #[arg(long, default_value = "front")]
     pub camera: String,
+    /// How a preset camera is raised and tilted.
+    #[command(flatten)]
+    pub view: ViewArgs,
     /// A CSV file with columns `video` and optional `background` and
     /// `camera` (relative paths from the manifest's folder).
     #[arg(long, conflicts_with = "videos")]

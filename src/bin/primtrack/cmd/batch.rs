@@ -32,12 +32,14 @@ fn run_batch(a: &BatchArgs) -> anyhow::Result<()> {
     let settings = BatchSettings {
         primitives: a.primitives.clone(),
         camera: a.camera.clone(),
+        view: a.view.view(),
         config: a.tracker.config()?,
         extract: a.extract.options()?,
         body: a.body.clone(),
         fps: a.fps,
     };
     // A bad default camera fails every video: said once, before any work.
+    a.view.view().validate()?;
     primtrack::output::track_folder::CameraChoice::parse(&a.camera)
         .map_err(|e| anyhow::anyhow!("--{e}"))?;
     primtrack::PrimitiveSet::load(&a.primitives)?;

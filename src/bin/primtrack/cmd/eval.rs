@@ -75,7 +75,7 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
         bail!("--max-frames must be at least 1");
     }
     let preset = match CameraChoice::parse(&a.camera).map_err(|e| anyhow::anyhow!("--{e}"))? {
-        CameraChoice::Preset(p) => Some(p),
+        CameraChoice::Preset(p, _) => Some(p),
         CameraChoice::File(_) | CameraChoice::Camera(_) => None,
     };
     if a.silhouettes.is_none() && preset.is_none() {
@@ -124,7 +124,13 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
         let camera = match preset {
             Some(p) => {
                 let body = BodyModel::new(set.skeleton().context("the primitive set is empty")?);
-                primtrack::tracker::preset_camera(set, &body, p, (first.width, first.height))?
+                primtrack::tracker::preset_camera(
+                    set,
+                    &body,
+                    p,
+                    Default::default(),
+                    (first.width, first.height),
+                )?
             }
             None => Camera::read(Path::new(&a.camera))?,
         };

@@ -12,18 +12,23 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         .iter()
         .map(|f| primitives::activity_and_file(f))
         .collect::<primtrack::Result<_>>()?;
-    let files: Vec<&std::path::Path> = inputs.iter().map(|(_, f)| f.as_path()).collect();
+    let mut files: Vec<&std::path::Path> = inputs.iter().map(|(_, f)| f.as_path()).collect();
+    files.extend(a.learn.files());
     primtrack::fsio::check_not_input(&a.out, &files)?;
     // Refused before the work, not after it.
     primtrack::fsio::check_replaceable(&a.out, a.force)?;
+    let spinner = ProgressBar::new_spinner().with_message("learning primitives");
     let bar = ProgressBar::new(inputs.len() as u64).with_style(ProgressStyle::with_template(
         "reading {pos}/{len} takes {wide_bar} {elapsed}",
     )?);
-    let takes = primitives::read_takes(&inputs, || bar.inc(1))?;
+    let set = a.learn.learn(&inputs, || {
+        bar.inc(1);
+        if bar.position() == bar.length().unwrap_or(0) {
+            bar.finish_and_clear();
+            spinner.enable_steady_tick(std::time::Duration::from_millis(100));
+        }
+    });
     bar.finish_and_clear();
-    let spinner = ProgressBar::new_spinner().with_message("learning primitives");
-    spinner.enable_steady_tick(std::time::Duration::from_millis(100));
-    let set = primitives::learn_set(&takes, &config);
     spinner.finish_and_clear();
     let set = set?;
     if a.force {

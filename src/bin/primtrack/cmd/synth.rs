@@ -31,13 +31,16 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             .map_or("the default body".to_string(), |p| p.display().to_string())
     })?;
     let mut pose = Pose::default();
-    let camera = match CameraChoice::parse(&a.camera).map_err(|e| anyhow::anyhow!("--{e}"))? {
-        CameraChoice::Preset(preset) => {
+    let choice = CameraChoice::parse(&a.camera)
+        .and_then(|c| c.with_view(a.view.view()))
+        .map_err(|e| anyhow::anyhow!("--{e}"))?;
+    let camera = match choice {
+        CameraChoice::Preset(preset, view) => {
             let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
             forward_kinematics_into(sk, &seq.frames[0], &mut pose);
             let subject = subject_of(sk, &body, &pose)
                 .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
-            Camera::preset(preset, &subject, w, h)?
+            Camera::preset_view(preset, view, &subject, w, h)?
         }
         CameraChoice::Camera(c) => c,
         CameraChoice::File(path) => {

@@ -32,7 +32,9 @@ pub(crate) fn job(a: &TrackArgs) -> anyhow::Result<TrackJob> {
         primitives: a.primitives.clone(),
         set: None,
         input,
-        camera: CameraChoice::parse(&a.camera).map_err(|e| anyhow::anyhow!("--{e}"))?,
+        camera: CameraChoice::parse(&a.camera)
+            .and_then(|c| c.with_view(a.view.view()))
+            .map_err(|e| anyhow::anyhow!("--{e}"))?,
         config: a.tracker.config()?,
         body: a.body.clone(),
         fps: a.fps,
