@@ -27,12 +27,24 @@ pub struct Condition {
     pub noise: bool,
     /// Factor on every radius of the renderer's body (the tracker keeps 1).
     pub body_scale: f64,
+    /// Degrees the rendering camera is raised above the preset (looking at
+    /// the figure); the tracker is given the level preset, not told.
+    pub raised_deg: f64,
 }
 
 impl Condition {
     /// Every condition name [`Condition::parse`] knows, in report order.
-    pub const NAMES: [&'static str; 9] = [
-        "baseline", "every-3", "every-10", "top", "side", "diag", "noise", "body+20", "body-20",
+    pub const NAMES: [&'static str; 10] = [
+        "baseline",
+        "every-3",
+        "every-10",
+        "top",
+        "side",
+        "diag",
+        "noise",
+        "body+20",
+        "body-20",
+        "raised-25",
     ];
 
     /// The condition of a name, with `camera` as the baseline's preset.
@@ -43,6 +55,7 @@ impl Condition {
             camera: preset_name(camera),
             noise: false,
             body_scale: 1.0,
+            raised_deg: 0.0,
         };
         Ok(match name {
             "baseline" => base,
@@ -64,6 +77,10 @@ impl Condition {
                 body_scale: 0.8,
                 ..base
             },
+            "raised-25" => Condition {
+                raised_deg: 25.0,
+                ..base
+            },
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown condition {name:?} (expected one of {})",
@@ -80,6 +97,12 @@ impl Condition {
             parts.push(format!("1 frame in {}", self.every));
         }
         parts.push(format!("camera {}", self.camera));
+        if self.raised_deg != 0.0 {
+            parts.push(format!(
+                "raised {:.0} degrees, the tracker not told",
+                self.raised_deg
+            ));
+        }
         if self.noise {
             parts.push("noisy silhouettes".to_string());
         }
@@ -113,8 +136,11 @@ pub struct Rendered {
     pub joints: Vec<Vec<DVec3>>,
     /// Their activity (from the file name).
     pub activities: Vec<String>,
-    /// The camera (also given to the tracker).
+    /// The camera rendered with (and the oracle's).
     pub camera: Camera,
+    /// The camera given to the tracker: the same, unless the condition
+    /// hides it.
+    pub tracker_camera: Camera,
     /// Kept frames per second of the take.
     pub fps: f64,
 }
@@ -141,12 +167,17 @@ pub fn render(
     forward_kinematics_into(sk, &seq.frames[0], &mut pose);
     let subject = crate::camera::subject_of(sk, &body, &pose)
         .map_err(|e| Error::format(path, e.to_string()))?;
-    let camera = Camera::preset(
-        Preset::from_name(condition.camera)?,
-        &subject,
-        size.0,
-        size.1,
-    )?;
+    let preset = Preset::from_name(condition.camera)?;
+    let tracker_camera = Camera::preset(preset, &subject, size.0, size.1)?;
+    let camera = if condition.raised_deg != 0.0 {
+        let view = crate::camera::View {
+            elevation_deg: Some(condition.raised_deg),
+            pitch_deg: None,
+        };
+        Camera::preset_view(preset, view, &subject, size.0, size.1)?
+    } else {
+        tracker_camera
+    };
     let n = seq.frames.len().min(max_frames);
     let noise = if condition.noise {
         Noise::Shared {
@@ -162,6 +193,7 @@ pub fn render(
         joints: Vec::with_capacity(n),
         activities: seq.activities[..n].to_vec(),
         camera,
+        tracker_camera,
         fps: 1.0 / (bvh.motion.frame_time * condition.every as f64),
     };
     let mut frames = FrameRenderer::new(sk, &body, &out.camera, noise);
@@ -221,5 +253,13 @@ mod tests {
         assert_eq!(noisy.joints, base.joints);
         let top = r("top");
         assert_ne!(top.camera, base.camera);
+        assert_eq!(base.tracker_camera, base.camera);
+        // Rendered from 25 degrees above; the tracker keeps the level camera.
+        let raised = r("raised-25");
+        let up = DVec3::from_array(raised.camera.spec().up);
+        assert!((raised.camera.pitch_deg(up) - 25.0).abs() < 1e-9);
+        assert_eq!(raised.tracker_camera, base.camera);
+        assert_ne!(raised.masks, base.masks);
+        assert_eq!(raised.joints, base.joints);
     }
 }

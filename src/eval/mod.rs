@@ -376,6 +376,7 @@ pub fn evaluate(
             camera: "file",
             noise: false,
             body_scale: 1.0,
+            raised_deg: 0.0,
         };
         results.push(TestResult::score(&c, &seq, &out.frames, &names, &joints));
     }

@@ -135,6 +135,7 @@ impl Sequence {
                 joints,
                 activities,
                 camera: g.camera,
+                tracker_camera: g.camera,
                 fps: g.fps,
             },
             also: false,
@@ -162,6 +163,7 @@ impl Sequence {
                 joints: r.joints[..n].to_vec(),
                 activities: r.activities[..n].to_vec(),
                 camera: r.camera,
+                tracker_camera: r.tracker_camera,
                 fps: r.fps,
             },
             ..self.clone()
@@ -213,7 +215,7 @@ pub fn track(
 ) -> Result<TrackOutput> {
     let mut cfg = cfg.clone();
     cfg.activity.motion.fps = seq.rendered.fps;
-    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.camera, cfg)?;
+    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.tracker_camera, cfg)?;
     let mut frames = Vec::with_capacity(seq.len());
     for (i, m) in seq.rendered.masks.iter().enumerate() {
         let f = t
