@@ -42,41 +42,76 @@ pub const MIN_SECONDS: f64 = 1.0;
 
 /// Writes the occupancy grid of `mask` into `out` (`GRID_ROWS * GRID_COLS`
 /// values, row-major from the lowest band up): the share of each cell that
-/// is foreground, for a figure `height` pixels tall. An empty mask gives
-/// zeros.
+/// is foreground, for a figure `height` pixels tall, centred on the
+/// silhouette's centre of mass. An empty mask gives zeros.
 pub fn grid(mask: &Mask, height: f64, out: &mut Vec<f64>) {
-    out.clear();
-    out.resize(GRID_ROWS * GRID_COLS, 0.0);
-    let (mut n, mut sx, mut bottom) = (0usize, 0.0, 0usize);
-    for y in 0..mask.height {
-        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
-        for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
-            n += 1;
-            sx += x as f64;
-            bottom = y;
-        }
+    let (mut n, mut sx) = (0usize, 0.0);
+    for (i, _) in mask.data.iter().enumerate().filter(|(_, v)| **v != 0) {
+        n += 1;
+        sx += (i % mask.width) as f64;
     }
-    if n == 0 || !(height.is_finite() && height > 0.0) {
+    let cx = if n > 0 { sx / n as f64 } else { 0.0 };
+    let shape = GridShape {
+        rows: GRID_ROWS,
+        cols: GRID_COLS,
+        span: GRID_SPAN,
+    };
+    occupancy(mask, cx, height, shape, out);
+}
+
+/// A grid over the figure: `rows` x `cols` cells spanning `span` figure
+/// heights up from the lowest foreground row and across, centred on a
+/// column.
+#[derive(Debug, Clone, Copy)]
+pub struct GridShape {
+    /// Cells up.
+    pub rows: usize,
+    /// Cells across.
+    pub cols: usize,
+    /// Figure heights the grid spans, up and across.
+    pub span: f64,
+}
+
+/// Writes into `out` (`shape.rows * shape.cols` values, row-major from the
+/// lowest band up) the share of each cell of `shape` that is foreground,
+/// for a figure `height` pixels tall whose grid is centred on column `cx`.
+/// Pixels beyond the grid's sides count in its outer columns. An empty mask
+/// or a height that is not positive gives zeros.
+pub fn occupancy(mask: &Mask, cx: f64, height: f64, shape: GridShape, out: &mut Vec<f64>) {
+    out.clear();
+    out.resize(shape.rows * shape.cols, 0.0);
+    let Some(bottom) = lowest_row(mask) else {
+        return;
+    };
+    if !(height.is_finite() && height > 0.0) {
         return;
     }
-    let cx = sx / n as f64;
-    let cell = GRID_SPAN * height;
-    let rows = GRID_ROWS as f64;
-    let cols = GRID_COLS as f64;
+    let cell = shape.span * height;
+    let rows = shape.rows as f64;
+    let cols = shape.cols as f64;
     for y in 0..=bottom {
         let u = (bottom - y) as f64 / cell;
-        let gy = ((u * rows) as usize).min(GRID_ROWS - 1);
+        let gy = ((u * rows) as usize).min(shape.rows - 1);
         let row = &mask.data[y * mask.width..(y + 1) * mask.width];
         for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
             let v = (x as f64 - cx) / cell + 0.5;
-            let gx = ((v * cols).max(0.0) as usize).min(GRID_COLS - 1);
-            out[gy * GRID_COLS + gx] += 1.0;
+            let gx = ((v * cols).max(0.0) as usize).min(shape.cols - 1);
+            out[gy * shape.cols + gx] += 1.0;
         }
     }
     let per_cell = cell * cell / (rows * cols);
     for v in out.iter_mut() {
         *v /= per_cell;
     }
+}
+
+/// The lowest row with foreground, `None` for an empty mask.
+pub fn lowest_row(mask: &Mask) -> Option<usize> {
+    (0..mask.height).rev().find(|&y| {
+        mask.data[y * mask.width..(y + 1) * mask.width]
+            .iter()
+            .any(|&v| v != 0)
+    })
 }
 
 /// Frames in `seconds` at `fps`, at least 1.
