@@ -34,6 +34,7 @@
 //! Ties go to the lowest primitive index in both methods, so decisions are
 //! deterministic.
 
+pub mod laterality;
 pub mod phase;
 pub mod rhythm;
 

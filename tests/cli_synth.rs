@@ -178,6 +178,8 @@ fn bench_prints_its_keys_as_json() {
         "silhouette_fps_320x240",
         "learn_s",
         "threads",
+        "rhythm_cpu_ms_per_frame",
+        "laterality_cpu_ms_per_frame",
     ] {
         let x = v[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {v}"));
         assert!(x.is_finite() && x > 0.0, "{k} = {x}");

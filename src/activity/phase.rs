@@ -33,6 +33,21 @@
 //! tells a wave from a raise when the swing is too small for the pose to
 //! show, as an older performer's is.
 //!
+//! A third observation, off by default, is the silhouette's
+//! **laterality** ([`super::laterality`]): on which of the person's sides it changed since
+//! they appeared, as a balance from -1 (all on one side) to 1 (all on the
+//! other). Each take a primitive was learned from has a balance of its
+//! own: by default that of its joints' motion (how far each side's joints
+//! move over its states), and in a tracker the balance its poses'
+//! silhouettes show through the tracker's camera
+//! ([`PhaseModel::set_balances`]), measured the same way as the frames'.
+//! Performers differ (one moves the whole body as they raise an arm,
+//! another only the arm), so a frame's balance `b` costs primitive `k`
+//! [`PhaseConfig::laterality_weight`] `* (b - b_t)^2` for `b_t` the nearest
+//! of its takes'. This is what tells a
+//! raise of both hands from one of a single hand when the hands stay in
+//! front of the chest, where the silhouette hides them.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
@@ -94,6 +109,17 @@ pub struct PhaseConfig {
     /// rhythm (once a second of motion has been seen). Default 0.6: a wave's
     /// lead-in, before the swinging starts, costs less than its swings gain.
     pub rhythm_penalty: f64,
+    /// Log-likelihood lost per frame per unit of squared difference between
+    /// the laterality balance seen and a primitive's. 0 leaves laterality
+    /// out. Default 0: the change is measured against the first silhouette,
+    /// which must show the person at rest, and a sequence that starts
+    /// mid-motion (the demo's) then loses more than the styles gain; 3 is
+    /// what the measurements use.
+    pub laterality_weight: f64,
+    /// Change of the silhouette, as a share of its area, below which its
+    /// laterality is not used (too little moved to tell a side). Default
+    /// 0.05.
+    pub laterality_min_change: f64,
 }
 
 impl Default for PhaseConfig {
@@ -111,6 +137,8 @@ impl Default for PhaseConfig {
             rhythm_threshold: 0.5,
             rhythm_gain: 2.0,
             rhythm_penalty: 0.6,
+            laterality_weight: 0.0,
+            laterality_min_change: 0.05,
         }
     }
 }
@@ -158,6 +186,14 @@ impl PhaseConfig {
             (
                 self.rhythm_penalty.is_finite() && self.rhythm_penalty >= 0.0,
                 "rhythm_penalty must be finite and >= 0",
+            ),
+            (
+                self.laterality_weight.is_finite() && self.laterality_weight >= 0.0,
+                "laterality_weight must be finite and >= 0",
+            ),
+            (
+                (0.0..=1.0).contains(&self.laterality_min_change),
+                "laterality_min_change must be in [0, 1]",
             ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
@@ -209,6 +245,113 @@ struct Chains {
     entries: [Vec<usize>; 4],
     /// Whether a take was cut into cycles: the motion repeats.
     cyclic: bool,
+    /// The states of each take it was learned from.
+    takes: Vec<std::ops::Range<usize>>,
+    /// Balance of each take's motion between the two sides, as
+    /// [`super::laterality::balance`] of [`Sides`].
+    balances: Vec<f64>,
+}
+
+/// The skeleton's joints on either side of the body: those at least
+/// 4% of the figure's height off its centre along the
+/// horizontal axis of the joints' widest spread in the mean pose (across
+/// the shoulders and hips). Which side is `a` has no meaning of its own;
+/// the tracker finds where each side is in the image.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Sides {
+    /// Joint indices on one side.
+    pub a: Vec<usize>,
+    /// On the other.
+    pub b: Vec<usize>,
+}
+
+/// Share of the figure's height off the centre a joint must be to count on
+/// a side.
+const SIDE_MARGIN: f64 = 0.04;
+
+/// The sides of the joints whose heading-relative positions are `states`
+/// (`dim` values each, `3 x joints`), with `up` the up axis.
+fn sides_of(states: &[f64], dim: usize, up: usize, height: f64) -> Sides {
+    let joints = dim / 3;
+    let n = (states.len() / dim.max(1)).max(1) as f64;
+    let mut mean = vec![0.0; dim];
+    for s in states.chunks_exact(dim) {
+        for (m, v) in mean.iter_mut().zip(s) {
+            *m += v / n;
+        }
+    }
+    let (h0, h1) = match up {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
+    // The principal axis of the joints' horizontal spread.
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    let c0 = (0..joints).map(|j| mean[3 * j + h0]).sum::<f64>() / joints.max(1) as f64;
+    let c1 = (0..joints).map(|j| mean[3 * j + h1]).sum::<f64>() / joints.max(1) as f64;
+    for j in 0..joints {
+        let (x, y) = (mean[3 * j + h0] - c0, mean[3 * j + h1] - c1);
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (ax, ay) = (angle.cos(), angle.sin());
+    let mut sides = Sides::default();
+    for j in 0..joints {
+        let lateral = (mean[3 * j + h0] - c0) * ax + (mean[3 * j + h1] - c1) * ay;
+        if lateral > SIDE_MARGIN * height {
+            sides.a.push(j);
+        } else if lateral < -SIDE_MARGIN * height {
+            sides.b.push(j);
+        }
+    }
+    sides
+}
+
+/// How far each side's joints move over `states`: the balance of the sums
+/// of their positions' spreads (RMS distance from their mean).
+fn motion_balance(states: &[f64], dim: usize, sides: &Sides) -> f64 {
+    let n = (states.len() / dim.max(1)).max(1) as f64;
+    let spread = |j: usize| {
+        let mean: Vec<f64> = (0..3)
+            .map(|c| states.chunks_exact(dim).map(|s| s[3 * j + c]).sum::<f64>() / n)
+            .collect();
+        let ss: f64 = states
+            .chunks_exact(dim)
+            .map(|s| {
+                (0..3)
+                    .map(|c| (s[3 * j + c] - mean[c]).powi(2))
+                    .sum::<f64>()
+            })
+            .sum();
+        (ss / n).sqrt()
+    };
+    let a: f64 = sides.a.iter().map(|&j| spread(j)).sum();
+    let b: f64 = sides.b.iter().map(|&j| spread(j)).sum();
+    super::laterality::balance(a, b, 0.0)
+}
+
+/// What a frame shows besides the pose, each NaN when not measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cues {
+    /// How well the pose fits the silhouette
+    /// ([`crate::tracker::Estimate::fit`]).
+    pub fit: f64,
+    /// The silhouette's rhythm score ([`super::rhythm::Rhythm::push`]).
+    pub rhythm: f64,
+    /// The balance of the silhouette's change between the person's sides,
+    /// side `a` of [`PhaseModel::sides`] positive.
+    pub laterality: f64,
+}
+
+impl Cues {
+    /// Nothing measured but the pose.
+    pub const NONE: Cues = Cues {
+        fit: f64::NAN,
+        rhythm: f64::NAN,
+        laterality: f64::NAN,
+    };
 }
 
 /// The states and transitions built from a primitive set.
@@ -225,6 +368,7 @@ pub struct PhaseModel {
     /// Figure height the distances are measured against (file units).
     height: f64,
     heading_joint: usize,
+    sides: Sides,
 }
 
 /// Joint positions relative to the heading joint, `3 x joints` values.
@@ -327,11 +471,18 @@ impl PhaseModel {
                     .map(|(t, _)| bounds[t])
                     .collect::<Vec<usize>>()
             });
+            let takes = p
+                .takes()
+                .into_iter()
+                .map(|r| bounds[r.start]..bounds[r.end])
+                .collect();
             chains.push(Chains {
                 bounds,
                 roles,
                 entries,
                 cyclic: has_middle,
+                takes,
+                balances: Vec::new(),
             });
         }
         let dim = 3 * skeleton.joints.len();
@@ -339,6 +490,14 @@ impl PhaseModel {
             return Err(Error::invalid(
                 "motion model: the first primitive's pose has no height",
             ));
+        }
+        let sides = sides_of(&features, dim, up, height);
+        for c in &mut chains {
+            c.balances = c
+                .takes
+                .iter()
+                .map(|r| motion_balance(&features[r.start * dim..r.end * dim], dim, &sides))
+                .collect();
         }
         let lo = ((config.speed_min * spf).floor() as usize).max(1);
         let hi = ((config.speed_max * spf).ceil() as usize).max(lo);
@@ -351,6 +510,7 @@ impl PhaseModel {
             steps: (lo, hi),
             height,
             heading_joint,
+            sides,
         })
     }
 
@@ -369,9 +529,58 @@ impl PhaseModel {
         self.states
     }
 
-    /// Values in a frame's features: the pose's, the fit, the rhythm.
+    /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 2
+        self.dim + 3
+    }
+
+    /// The joints on either side of the body.
+    pub fn sides(&self) -> &Sides {
+        &self.sides
+    }
+
+    /// Replaces the primitives' laterality balances (per primitive, one
+    /// per take it was learned from, each in [-1, 1] or NaN for none), as a
+    /// camera shows them rather than as the joints move.
+    pub fn set_balances(&mut self, balances: Vec<Vec<f64>>) -> Result<()> {
+        let fits = balances.len() == self.chains.len()
+            && balances.iter().zip(&self.chains).all(|(b, c)| {
+                b.len() == c.takes.len() && b.iter().all(|x| x.is_nan() || (-1.0..=1.0).contains(x))
+            });
+        if !fits {
+            return Err(Error::invalid(format!(
+                "motion model: laterality balances must be one per take of each of the {} primitives, each in [-1, 1] or NaN",
+                self.chains.len()
+            )));
+        }
+        for (c, b) in self.chains.iter_mut().zip(balances) {
+            c.balances = b;
+        }
+        Ok(())
+    }
+
+    /// The primitives' laterality balances, one per take of each.
+    pub fn all_balances(&self) -> Vec<Vec<f64>> {
+        self.chains.iter().map(|c| c.balances.clone()).collect()
+    }
+
+    /// The laterality balance of each take primitive `k` was learned from
+    /// (side `a` positive; NaN when neither side moves).
+    pub fn balances(&self, k: usize) -> &[f64] {
+        self.chains.get(k).map_or(&[], |c| &c.balances)
+    }
+
+    /// The laterality cost of balance `b` to primitive `k`, before the
+    /// weight: the squared difference to the nearest of its takes'; 0 when
+    /// none has one.
+    fn laterality_cost(&self, k: usize, b: f64) -> f64 {
+        self.chains[k]
+            .balances
+            .iter()
+            .filter(|x| x.is_finite())
+            .map(|x| (b - x).powi(2))
+            .reduce(f64::min)
+            .unwrap_or(0.0)
     }
 
     /// Whether primitive `k` is cyclic (its takes were cut into cycles).
@@ -380,14 +589,22 @@ impl PhaseModel {
     }
 
     /// The features of a frame: `pose` (a pose of the primitives' skeleton,
-    /// unplaced), `fit`, how well it fits the silhouette
-    /// ([`crate::tracker::Estimate::fit`]), and `rhythm`, the silhouette's
-    /// rhythm score ([`super::rhythm::Rhythm::push`]). NaN leaves either
-    /// of the last two out.
-    pub fn features(&self, pose: &Pose, fit: f64, rhythm: f64, out: &mut Vec<f64>) {
+    /// unplaced) and what else was measured.
+    pub fn features(&self, pose: &Pose, cues: Cues, out: &mut Vec<f64>) {
         features_into(pose, self.heading_joint, out);
-        out.push(fit);
-        out.push(rhythm);
+        out.push(cues.fit);
+        out.push(cues.rhythm);
+        out.push(cues.laterality);
+    }
+
+    /// Log-likelihood terms of a laterality balance, per primitive, into
+    /// `out`; empty when there is none or it is left out.
+    fn laterality_terms(&self, balance: Option<f64>, out: &mut Vec<f64>) {
+        out.clear();
+        let w = self.config.laterality_weight;
+        if let Some(b) = balance.filter(|b| b.is_finite() && w > 0.0) {
+            out.extend((0..self.chains.len()).map(|k| -w * self.laterality_cost(k, b)));
+        }
     }
 
     /// Log-likelihood terms of a rhythm score: (cyclic primitives,
@@ -433,7 +650,9 @@ impl PhaseModel {
         out.clear();
         let (pose, rest) = x.split_at(self.dim.min(x.len()));
         let fit = &rest[..rest.len().min(1)];
-        let (cyclic, unknown) = self.rhythm_terms(rest.get(1).copied());
+        let (cyclic, mut unknown) = self.rhythm_terms(rest.get(1).copied());
+        let mut sides = Vec::new();
+        self.laterality_terms(rest.get(2).copied(), &mut sides);
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
@@ -448,6 +667,17 @@ impl PhaseModel {
                     *v += cyclic;
                 }
             }
+        }
+        for (c, t) in self.chains.iter().zip(&sides) {
+            let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
+            for v in &mut out[b..e] {
+                *v += t;
+            }
+        }
+        // Unknown explains any side as well as the primitive that explains
+        // it best: laterality alone never leaves the vocabulary.
+        if let Some(best) = sides.iter().copied().reduce(f64::max) {
+            unknown += best;
         }
         if let Some(u) = self.config.unknown_distance {
             let mut o = unknown - (u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd);

@@ -221,6 +221,7 @@ pub fn evaluate(
             features: out.frames.iter().map(|f| f.features.clone()).collect(),
             warmup: seq.warmup,
             fps: seq.rendered.fps,
+            balances: out.balances.clone(),
         });
         let keep = c == 0 && t < tests.len();
         Ok((keep.then_some(seq), result, recorded))

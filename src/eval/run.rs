@@ -202,6 +202,9 @@ pub struct Tracked {
 pub struct TrackOutput {
     /// One per frame.
     pub frames: Vec<Tracked>,
+    /// The motion model's laterality balance of each primitive, as the
+    /// tracker's camera shows them ([`Tracker::balances`]).
+    pub balances: Vec<Vec<f64>>,
 }
 
 /// Tracks `seq` with a tracker over `set`; with `watch`, records the best
@@ -253,7 +256,10 @@ pub fn track(
             o.offline_probabilities.push(p.unknown);
         }
     }
-    Ok(TrackOutput { frames })
+    Ok(TrackOutput {
+        frames,
+        balances: t.balances(),
+    })
 }
 
 /// The figures of one tracked sequence, over its frames after the first

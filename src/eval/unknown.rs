@@ -28,6 +28,9 @@ pub struct Recorded {
     pub warmup: usize,
     /// Frames per second.
     pub fps: f64,
+    /// The primitives' laterality balances the tracker's motion model had
+    /// ([`crate::tracker::Tracker::balances`]); empty: the model's own.
+    pub balances: Vec<Vec<f64>>,
 }
 
 /// One setting of the thresholds.
@@ -111,27 +114,38 @@ pub fn sweep(
     values.push((None, None));
     let mut rows = Vec::with_capacity(values.len());
     for (distance, fit) in values {
-        let mut fps: Vec<f64> = runs.iter().map(|r| r.fps).collect();
-        fps.sort_by(f64::total_cmp);
-        fps.dedup();
-        let models: Vec<(f64, PhaseModel)> = fps
+        // One model per frame rate and set of balances the runs had.
+        let mut keys: Vec<(f64, &[Vec<f64>])> = Vec::new();
+        for r in runs {
+            if !keys
+                .iter()
+                .any(|(f, b)| *f == r.fps && *b == r.balances.as_slice())
+            {
+                keys.push((r.fps, &r.balances));
+            }
+        }
+        let models: Vec<(f64, &[Vec<f64>], PhaseModel)> = keys
             .iter()
-            .map(|&f| {
+            .map(|&(f, b)| {
                 let c = PhaseConfig {
                     fps: f,
                     unknown_distance: distance,
                     unknown_fit: fit,
                     ..*config
                 };
-                crate::tracker::motion_model(set, &c).map(|m| (f, m))
+                let mut m = crate::tracker::motion_model(set, &c)?;
+                if !b.is_empty() {
+                    m.set_balances(b.to_vec())?;
+                }
+                Ok((f, b, m))
             })
             .collect::<Result<_>>()?;
         let tallies = crate::parallel::par_map(runs, |r| {
             let m = models
                 .iter()
-                .find(|(f, _)| *f == r.fps)
-                .map(|(_, m)| m)
-                .ok_or_else(|| crate::error::Error::invalid("no model for this frame rate"))?;
+                .find(|(f, b, _)| *f == r.fps && *b == r.balances.as_slice())
+                .map(|(_, _, m)| m)
+                .ok_or_else(|| crate::error::Error::invalid("no model for this run"))?;
             Ok(tally(m, &names, r))
         })?;
         let mut t = [0usize; 6];
@@ -177,7 +191,11 @@ mod tests {
                 .frames()
                 .map(|f| {
                     let mut x = Vec::new();
-                    model.features(&forward_kinematics(sk, f), f64::NAN, f64::NAN, &mut x);
+                    model.features(
+                        &forward_kinematics(sk, f),
+                        crate::activity::phase::Cues::NONE,
+                        &mut x,
+                    );
                     Some(x)
                 })
                 .collect();
@@ -186,6 +204,7 @@ mod tests {
                 features,
                 warmup: 10,
                 fps: 30.0,
+                balances: Vec::new(),
             }
         };
         let runs = [

@@ -88,6 +88,17 @@ pub struct TrackerArgs {
     /// Motion model: rhythm score (0 to 1) above which a frame is rhythmic.
     #[arg(long, value_parser = values::share, default_value_t = 0.5)]
     pub rhythm_threshold: f64,
+    /// Motion model: log-likelihood a primitive loses per frame per unit of
+    /// squared difference between the side of the body the silhouette
+    /// changed on and the side its motion is on (balances from -1 to 1);
+    /// 0 leaves laterality out. The change is measured against the first
+    /// silhouette after the person appears, which must show them at rest.
+    #[arg(long, value_parser = values::non_negative, default_value_t = 0.0)]
+    pub laterality_weight: f64,
+    /// Motion model: change of the silhouette since the person appeared, as
+    /// a share of its area, below which its side is not used.
+    #[arg(long, value_parser = values::share, default_value_t = 0.05)]
+    pub laterality_min_change: f64,
 }
 
 /// How silhouettes are extracted from frames, shared by `primtrack
@@ -261,6 +272,8 @@ impl TrackerArgs {
         m.rhythm_gain = self.rhythm_gain;
         m.rhythm_penalty = self.rhythm_penalty;
         m.rhythm_threshold = self.rhythm_threshold;
+        m.laterality_weight = self.laterality_weight;
+        m.laterality_min_change = self.laterality_min_change;
         c.activity.validate()?;
         Ok(c)
     }

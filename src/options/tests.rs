@@ -20,6 +20,7 @@ fn no_pairs_give_the_library_defaults() {
     assert_eq!(c.seed, d.seed);
     assert_eq!(c.activity.motion.rhythm_gain, d.activity.motion.rhythm_gain);
     assert_eq!(c.activity.motion.unknown_fit, d.activity.motion.unknown_fit);
+    assert_eq!(c.activity.motion, d.activity.motion);
     assert_eq!(c.alternate, d.alternate);
     let e: ExtractArgs = parse(&[]).unwrap();
     assert_eq!(e.options().unwrap(), ExtractOptions::default());
@@ -34,12 +35,16 @@ fn no_pairs_give_the_library_defaults() {
 fn names_take_underscores_or_dashes_and_switches_take_booleans() {
     let t: TrackerArgs = parse(&pairs(&[
         ("rhythm_gain", text("3.5")),
+        ("laterality-weight", text("2.5")),
+        ("laterality_min_change", text("0.1")),
         ("step-offset", text("2")),
         ("no_alternate", OptionValue::Flag(true)),
         ("particles", text("7")),
     ]))
     .unwrap();
     assert_eq!(t.rhythm_gain, 3.5);
+    let m = t.config().unwrap().activity.motion;
+    assert_eq!((m.laterality_weight, m.laterality_min_change), (2.5, 0.1));
     assert_eq!(t.step_offset, 2.0);
     assert!(t.no_alternate);
     assert_eq!(t.particles, 7);

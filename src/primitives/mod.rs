@@ -316,6 +316,25 @@ impl Primitive {
         self.traj_len[t] as usize
     }
 
+    /// The trajectories of each take the primitive was learned from, in
+    /// order (from [`Provenance::trajectory_takes`]; all trajectories as
+    /// one take for sets without that record).
+    pub fn takes(&self) -> Vec<std::ops::Range<usize>> {
+        let takes = &self.parts.provenance.trajectory_takes;
+        let n = self.num_trajectories();
+        if takes.len() != n {
+            return std::iter::once(0..n).collect();
+        }
+        let mut out: Vec<std::ops::Range<usize>> = Vec::new();
+        for t in 0..n {
+            match out.last_mut() {
+                Some(r) if takes[r.start] == takes[t] => r.end = t + 1,
+                _ => out.push(t..t + 1),
+            }
+        }
+        out
+    }
+
     /// Latent coordinates of point `i` (`k` values).
     pub fn point(&self, i: usize) -> &[f64] {
         &self.parts.points[i * self.parts.dims..(i + 1) * self.parts.dims]

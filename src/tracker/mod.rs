@@ -28,9 +28,12 @@
 //! right-hand raise seen from behind looks like a left-hand raise).
 
 pub mod placement;
+mod sides;
 
 pub use placement::Hypothesis;
 
+use crate::activity::laterality::Laterality;
+use crate::activity::phase::Cues;
 use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::rhythm::{self, Rhythm};
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
@@ -208,6 +211,8 @@ pub struct Tracker {
     rhythm: Rhythm,
     rhythm_height: f64,
     grid: Vec<f64>,
+    /// The silhouette's change since the person appeared.
+    laterality: Laterality,
 }
 
 impl Tracker {
@@ -233,13 +238,22 @@ impl Tracker {
         let primitives: Vec<Arc<Primitive>> = set.primitives.into_iter().map(Arc::new).collect();
         let refs: Vec<&Primitive> = primitives.iter().map(|p| p.as_ref()).collect();
         let heading_offsets = heading_offsets(&refs);
-        let motion = build_motion_model(
+        let mut motion = build_motion_model(
             &refs,
             &heading_offsets,
             &skeleton,
             &root,
             &config.activity.motion,
         )?;
+        if config.activity.motion.laterality_weight > 0.0 {
+            let seen = sides::SeenBy {
+                skeleton: &skeleton,
+                root: &root,
+                body: &body,
+                camera: &camera,
+            };
+            motion.set_balances(seen.balances(&refs, &heading_offsets, motion.sides())?)?;
+        }
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
@@ -268,6 +282,7 @@ impl Tracker {
             rhythm,
             rhythm_height: 0.0,
             grid: Vec::new(),
+            laterality: Laterality::new(),
         })
     }
 
@@ -308,6 +323,14 @@ impl Tracker {
             z,
             frame,
         );
+    }
+
+    /// The motion model's laterality balances, per primitive one per take
+    /// it was learned from (empty without a motion model).
+    pub fn balances(&self) -> Vec<Vec<f64>> {
+        self.recognizer
+            .motion_model()
+            .map_or_else(Vec::new, |m| m.all_balances())
     }
 
     /// The motion model's features of the last frame's pose (`None` when
@@ -356,6 +379,7 @@ impl Tracker {
             // when they return.
             self.placement = None;
             self.rhythm.reset();
+            self.laterality.reset();
             self.history.push(None);
             let activity = self.recognizer.update(None)?.clone();
             return Ok(TrackFrame {
@@ -375,10 +399,16 @@ impl Tracker {
         };
         if reacquire {
             self.rhythm.reset();
+            self.laterality.reset();
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
         }
         rhythm::grid(mask, self.rhythm_height, &mut self.grid);
         let rhythm = self.rhythm.push(&self.grid);
+        let change = if self.config.activity.motion.laterality_weight > 0.0 {
+            self.laterality.push(mask, self.rhythm_height)
+        } else {
+            None
+        };
         let placement = if reacquire {
             self.bank.init_uniform();
             self.acquire(&obs, &moments, &reference)?
@@ -426,14 +456,30 @@ impl Tracker {
 
         // 4. Activity, with the motion model seeing the unplaced pose.
         let mut pose = Pose::default();
-        let mut features = Vec::new();
-        if let Some(m) = self.recognizer.motion_model() {
-            forward_kinematics_into(&self.skeleton, &unplaced, &mut pose);
-            m.features(&pose, fit, rhythm, &mut features);
-        }
-        let mut channels = unplaced;
+        let mut channels = unplaced.clone();
         self.root.apply(&placement, &mut channels);
         forward_kinematics_into(&self.skeleton, &channels, &mut pose);
+        let mut features = Vec::new();
+        if let Some(m) = self.recognizer.motion_model() {
+            let laterality = match change {
+                Some(c) => sides::person_balance(
+                    &self.camera,
+                    &pose,
+                    m.sides(),
+                    c,
+                    m.config().laterality_min_change,
+                ),
+                None => f64::NAN,
+            };
+            let mut unplaced_pose = Pose::default();
+            forward_kinematics_into(&self.skeleton, &unplaced, &mut unplaced_pose);
+            let cues = Cues {
+                fit,
+                rhythm,
+                laterality,
+            };
+            m.features(&unplaced_pose, cues, &mut features);
+        }
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
         let progress: Vec<f64> = self.bank.best_progress().collect();
         let activity = self

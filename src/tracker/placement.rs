@@ -42,6 +42,11 @@ pub struct RootChannels {
 }
 
 impl RootChannels {
+    /// The vertical axis the root turns about.
+    pub fn up(&self) -> Axis {
+        self.up
+    }
+
     /// The root joint of `skeleton` must have three position and three
     /// rotation channels.
     pub fn new(skeleton: &Skeleton, up: Axis) -> Result<Self> {

@@ -207,3 +207,32 @@ fn learning_does_not_depend_on_the_thread_count() {
         assert_eq!(p.basis(), q.basis());
     }
 }
+
+#[test]
+fn each_primitive_shows_its_side_through_the_camera() {
+    // Rendered through a front camera, the two one-hand waves change the
+    // silhouette on opposite sides of the person, the raise of both arms on
+    // both.
+    let s = scenario(false);
+    let mut cfg = TrackerConfig::default();
+    cfg.activity.motion.laterality_weight = 3.0;
+    let t = Tracker::new(primitives(), s.body.clone(), s.camera, cfg).unwrap();
+    let b = t.balances();
+    let takes: Vec<usize> = t.primitives().iter().map(|p| p.takes().len()).collect();
+    assert_eq!(b.iter().map(Vec::len).collect::<Vec<_>>(), takes);
+    let (left, raise, right) = (&b[0], &b[1], &b[2]);
+    for (l, r) in left.iter().zip(right) {
+        assert!(l.abs() > 0.3 && r.abs() > 0.3, "{b:?}");
+        assert!(l * r < 0.0 && l * left[0] > 0.0, "{b:?}");
+    }
+    assert!(raise.iter().all(|x| x.abs() < 0.15), "{b:?}");
+    // Without laterality (the default) the model keeps its joints' own
+    // balances, of the same signs.
+    let own = Tracker::new(primitives(), s.body, s.camera, TrackerConfig::default())
+        .unwrap()
+        .balances();
+    assert_ne!(own, b);
+    for (x, y) in own.iter().flatten().zip(b.iter().flatten()) {
+        assert!(x * y >= 0.0 || x.abs() < 0.15, "{own:?} against {b:?}");
+    }
+}

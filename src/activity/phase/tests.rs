@@ -146,7 +146,7 @@ fn features_of(
             }
             let pose = forward_kinematics(sk, &frame);
             let mut x = Vec::new();
-            model.features(&pose, f64::NAN, f64::NAN, &mut x);
+            model.features(&pose, Cues::NONE, &mut x);
             x
         })
         .collect()
@@ -247,7 +247,7 @@ fn rhythm_moves_the_cyclic_primitives_and_unknown_by_its_gain() {
     let x = features_of(&model, &set, &bvh, 1)[20].clone();
     let with = |r: f64| {
         let mut y = x.clone();
-        *y.last_mut().unwrap() = r;
+        y[model.dim + 1] = r;
         let mut obs = Vec::new();
         model.observe(&y, &mut obs);
         obs
@@ -272,5 +272,95 @@ fn rhythm_moves_the_cyclic_primitives_and_unknown_by_its_gain() {
     assert!((log_ratio(&still, u) - log_ratio(&none, u)).abs() < 1e-9);
     for s in raise {
         assert!((log_ratio(&rhythmic, s) - log_ratio(&none, s)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn each_primitive_expects_the_side_its_joints_move_on() {
+    let set = set_of(&[
+        Activity::WaveLeftHand,
+        Activity::WaveRightHand,
+        Activity::WaveBothHands,
+    ]);
+    let model = model_of(&set, PhaseConfig::default());
+    let sides = model.sides();
+    let name = |j: usize| set.skeleton().unwrap().joints[j].name.to_lowercase();
+    // The sides split the arms and legs by their names' side (`_L`, `_R`),
+    // whichever side is called a.
+    let (left_a, right_a) = (
+        sides.a.iter().filter(|&&j| name(j).ends_with("_l")).count(),
+        sides.a.iter().filter(|&&j| name(j).ends_with("_r")).count(),
+    );
+    assert!(left_a == 0 || right_a == 0, "{sides:?}");
+    assert!(left_a + right_a >= 4, "{sides:?}");
+    assert_eq!(sides.a.len(), sides.b.len(), "{sides:?}");
+    let left = if left_a > 0 { 1.0 } else { -1.0 };
+    // One balance per take, every take of a primitive on its side.
+    let set_takes = |k: usize| set.primitives[k].takes().len();
+    for k in 0..3 {
+        assert_eq!(model.balances(k).len(), set_takes(k));
+        assert!(model.balances(k).len() >= 2);
+    }
+    for &b in model.balances(0) {
+        assert!(left * b > 0.5, "{b}");
+    }
+    for &b in model.balances(1) {
+        assert!(left * b < -0.5, "{b}");
+    }
+    for &b in model.balances(2) {
+        assert!(b.abs() < 0.1, "{b}");
+    }
+}
+
+#[test]
+fn laterality_costs_each_primitive_its_squared_difference() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::WaveBothHands]);
+    let model = model_of(
+        &set,
+        PhaseConfig {
+            laterality_weight: 3.0,
+            ..Default::default()
+        },
+    );
+    let bvh = take(Activity::WaveBothHands, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    let with = |b: f64| {
+        let mut y = x.clone();
+        y[model.dim + 2] = b;
+        let mut obs = Vec::new();
+        model.observe(&y, &mut obs);
+        obs
+    };
+    let w = model.config.laterality_weight;
+    let first = |k: usize| model.chains[k].bounds[0];
+    let last = |k: usize| *model.chains[k].bounds.last().unwrap() - 1;
+    let u = model.states;
+    let none = with(f64::NAN);
+    for b in [-1.0, -0.3, 0.0, 0.4, 1.0] {
+        let seen = with(b);
+        let cost = |k: usize| {
+            let nearest = model
+                .balances(k)
+                .iter()
+                .map(|x| (b - x).powi(2))
+                .reduce(f64::min);
+            w * nearest.unwrap()
+        };
+        // Ratios against the same state without laterality: every state of
+        // primitive k moves by -cost(k), the squared distance to the nearest
+        // of its takes' balances (up to the shared scale), unknown by the
+        // smaller of the two costs.
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        let scale = moved(first(0)) + cost(0);
+        for k in 0..2 {
+            for s in [first(k), last(k)] {
+                assert!(
+                    (moved(s) - scale + cost(k)).abs() < 1e-9,
+                    "b {b}, state {s}"
+                );
+            }
+        }
+        let best = cost(0).min(cost(1));
+        assert!((moved(u) - scale + best).abs() < 1e-9, "b {b}");
     }
 }

@@ -248,6 +248,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "motion_model_cpu_ms_per_frame": motion.online.map(|c| c * 1e3),
             "motion_model_offline_cpu_ms_per_frame": motion.offline.map(|c| c * 1e3),
             "rhythm_cpu_ms_per_frame": motion.rhythm.map(|c| c * 1e3),
+            "laterality_cpu_ms_per_frame": motion.laterality.map(|c| c * 1e3),
         });
         for (k, r) in &by_size {
             v[k] = json!(r.round());
@@ -303,6 +304,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             ("motion model CPU ms per frame, online", motion.online),
             ("motion model CPU ms per frame, offline", motion.offline),
             ("rhythm CPU ms per frame", motion.rhythm),
+            ("laterality CPU ms per frame", motion.laterality),
         ] {
             if let Some(c) = v {
                 row(k, format!("{:.3}", c * 1e3));
@@ -334,10 +336,14 @@ struct MotionCost {
     offline: Option<f64>,
     /// The silhouette's rhythm (grid and score), which the tracker adds.
     rhythm: Option<f64>,
+    /// The silhouette's change per side since the first frame, which the
+    /// tracker adds.
+    laterality: Option<f64>,
 }
 
 /// The motion model's states, and its CPU seconds per frame online (the
-/// forward step), offline (forward-backward) and for the rhythm score.
+/// forward step), offline (forward-backward), for the rhythm score and for
+/// the laterality.
 fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
     use primtrack::activity::phase::{PhaseConfig, PhaseFilter, smooth};
     let model = primtrack::tracker::motion_model(&ts.primitives, &PhaseConfig::default())?;
@@ -352,8 +358,12 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
             let mut x = Vec::new();
             model.features(
                 &primtrack::kinematics::forward_kinematics(sk, f),
-                f64::NAN,
-                f64::NAN,
+                // Every cue present, so that every term is paid for.
+                primtrack::activity::phase::Cues {
+                    fit: 0.002,
+                    rhythm: 0.6,
+                    laterality: 0.3,
+                },
                 &mut x,
             );
             x
@@ -385,7 +395,12 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
         std::hint::black_box(rhythm.push(&grid));
     }
     let c4 = thread_cpu_ns();
-    let rhythm = match c3.zip(c4) {
+    let mut laterality = primtrack::activity::laterality::Laterality::new();
+    for m in &ts.masks {
+        std::hint::black_box(laterality.push(m, height));
+    }
+    let c5 = thread_cpu_ns();
+    let per_mask = |ns: Option<(u64, u64)>| match ns {
         Some((a, b)) if b > a => Some((b - a) as f64 * 1e-9 / ts.masks.len().max(1) as f64),
         _ => None,
     };
@@ -393,7 +408,8 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
         states: model.states(),
         online: per(c0.zip(c1)),
         offline: per(c1.zip(c2)),
-        rhythm,
+        rhythm: per_mask(c3.zip(c4)),
+        laterality: per_mask(c4.zip(c5)),
     })
 }
 

@@ -1,0 +1,97 @@
+use super::*;
+
+/// A figure 100 pixels tall standing at column `x0`: a 16-pixel trunk and
+/// legs, and an arm on each side whose hand is at (dx, dy) pixels from its
+/// shoulder (`left` on the image's left, its dx pointing outwards).
+fn figure(x0: usize, left: (f64, f64), right: (f64, f64)) -> Mask {
+    let (w, h) = (240, 140);
+    let mut m = Mask::new(w, h);
+    let mut set = |x: isize, y: isize| {
+        if (0..w as isize).contains(&x) && (0..h as isize).contains(&y) {
+            m.data[y as usize * w + x as usize] = 1;
+        }
+    };
+    for y in 30..130 {
+        for x in x0..x0 + 16 {
+            set(x as isize, y);
+        }
+    }
+    let x0 = x0 as f64;
+    for (sx, (dx, dy)) in [(x0 - 1.0, (-left.0, left.1)), (x0 + 16.0, right)] {
+        for s in 0..=40 {
+            let u = s as f64 / 40.0;
+            let (cx, cy) = (sx + u * dx, 45.0 + u * dy);
+            for oy in -2..=2 {
+                for ox in -2..=2 {
+                    set(cx as isize + ox, cy as isize + oy);
+                }
+            }
+        }
+    }
+    m
+}
+
+const DOWN: (f64, f64) = (4.0, 40.0);
+const UP: (f64, f64) = (8.0, -38.0);
+
+fn change_of(masks: &[Mask]) -> SideChange {
+    let mut l = Laterality::new();
+    let mut last = None;
+    for m in masks {
+        last = l.push(m, 100.0);
+    }
+    last.unwrap()
+}
+
+#[test]
+fn one_raised_arm_changes_its_side_only() {
+    let c = change_of(&[figure(100, DOWN, DOWN), figure(100, DOWN, UP)]);
+    assert!(c.right > 0.1, "{c:?}");
+    assert!(c.left < 0.1 * c.right, "{c:?}");
+    assert!(balance(c.right, c.left, 0.05) > 0.8);
+    let c = change_of(&[figure(100, DOWN, DOWN), figure(100, UP, DOWN)]);
+    assert!(balance(c.right, c.left, 0.05) < -0.8, "{c:?}");
+}
+
+#[test]
+fn both_raised_arms_balance() {
+    let c = change_of(&[figure(100, DOWN, DOWN), figure(100, UP, UP)]);
+    assert!(c.left > 0.1 && c.right > 0.1, "{c:?}");
+    assert!(balance(c.right, c.left, 0.05).abs() < 0.1, "{c:?}");
+}
+
+#[test]
+fn the_grid_follows_the_legs() {
+    // Walking across the image with the arms still changes nothing, and an
+    // arm raised after the walk still shows on its side alone, although it
+    // moves the centre of mass.
+    let c = change_of(&[figure(40, DOWN, DOWN), figure(150, DOWN, DOWN)]);
+    assert!(c.left + c.right < 1e-9, "{c:?}");
+    let c = change_of(&[figure(40, DOWN, DOWN), figure(150, DOWN, (30.0, -20.0))]);
+    assert!(balance(c.right, c.left, 0.05) > 0.8, "{c:?}");
+}
+
+#[test]
+fn the_change_is_measured_against_the_first_frame_since_a_reset() {
+    let mut l = Laterality::new();
+    let still = SideChange {
+        left: 0.0,
+        right: 0.0,
+    };
+    assert_eq!(l.push(&figure(100, DOWN, DOWN), 100.0), Some(still));
+    assert!(l.push(&figure(100, DOWN, UP), 100.0).unwrap().right > 0.1);
+    l.reset();
+    assert_eq!(l.push(&figure(100, DOWN, UP), 100.0), Some(still));
+    assert_eq!(l.push(&figure(100, DOWN, UP), 100.0), Some(still));
+    assert_eq!(l.push(&Mask::new(240, 140), 100.0), None);
+    assert_eq!(l.push(&figure(100, DOWN, UP), f64::NAN), None);
+}
+
+#[test]
+fn balance_needs_enough_change() {
+    assert!((balance(0.3, 0.1, 0.05) - 0.5).abs() < 1e-12);
+    assert!((balance(0.1, 0.3, 0.05) + 0.5).abs() < 1e-12);
+    assert!(balance(0.02, 0.02, 0.05).is_nan());
+    assert!(balance(0.0, 0.0, 0.0).is_nan());
+    assert!(balance(f64::NAN, 0.2, 0.05).is_nan());
+}

@@ -1,0 +1,176 @@
+//! Laterality in the tracker: the image's halves mapped onto the person's
+//! sides through the tracked placement, and the balance each take of each
+//! primitive shows through the tracker's camera.
+
+use super::decode_turned;
+use super::placement::{self, Placement, RootChannels};
+use crate::activity::laterality::{self, Laterality};
+use crate::activity::phase::Sides;
+use crate::body::BodyModel;
+use crate::bvh::Skeleton;
+use crate::camera::Camera;
+use crate::error::Result;
+use crate::imgproc::Mask;
+use crate::kinematics::{Pose, forward_kinematics_into};
+use crate::primitives::Primitive;
+use crate::render::Renderer;
+use glam::DVec3;
+
+/// Cosine between the person's side-to-side axis and the image's rows
+/// below which the image's halves do not tell the person's sides (seen from
+/// more than 60 degrees off the front or back).
+const MIN_SIDE_COSINE: f64 = 0.5;
+
+/// The silhouette's change `change` on the person's sides (side `a` of
+/// `sides` first), with `pose` the placed pose seen through `camera`;
+/// `None` when the camera sees the person too nearly from the side.
+fn person_sides(
+    camera: &Camera,
+    pose: &Pose,
+    sides: &Sides,
+    change: laterality::SideChange,
+) -> Option<(f64, f64)> {
+    let centre = |joints: &[usize]| {
+        let n = joints.len().max(1) as f64;
+        joints
+            .iter()
+            .filter_map(|&j| pose.positions.get(j))
+            .fold(DVec3::ZERO, |s, p| s + *p)
+            / n
+    };
+    if sides.a.is_empty() || sides.b.is_empty() {
+        return None;
+    }
+    let across = camera.to_camera(centre(&sides.a)) - camera.to_camera(centre(&sides.b));
+    let length = across.length();
+    if length.is_nan() || length <= 0.0 {
+        return None;
+    }
+    let cosine = across.x / length;
+    if cosine >= MIN_SIDE_COSINE {
+        Some((change.right, change.left))
+    } else if cosine <= -MIN_SIDE_COSINE {
+        Some((change.left, change.right))
+    } else {
+        None
+    }
+}
+
+/// The balance of the silhouette's change `change` between the person's
+/// sides (side `a` of `sides` positive), with `pose` the placed pose seen
+/// through `camera`; NaN when the camera sees the person too nearly from
+/// the side, or too little changed.
+pub(super) fn person_balance(
+    camera: &Camera,
+    pose: &Pose,
+    sides: &Sides,
+    change: laterality::SideChange,
+    min_change: f64,
+) -> f64 {
+    match person_sides(camera, pose, sides, change) {
+        Some((a, b)) => laterality::balance(a, b, min_change),
+        None => f64::NAN,
+    }
+}
+
+/// Points of each take a primitive was learned from rendered to find the
+/// laterality it shows.
+const BALANCE_SAMPLES: usize = 16;
+
+/// What a tracker sees its primitives through.
+pub(super) struct SeenBy<'a> {
+    pub(super) skeleton: &'a Skeleton,
+    pub(super) root: &'a RootChannels,
+    pub(super) body: &'a BodyModel,
+    pub(super) camera: &'a Camera,
+}
+
+impl SeenBy<'_> {
+    /// The laterality each take of each primitive shows through this
+    /// camera: the take's points decoded, facing the camera at the point it
+    /// looks at, rendered, and their silhouettes' change from its first
+    /// point's measured as a tracked sequence's is
+    /// ([`laterality::Laterality`]), summed per side over
+    /// [`BALANCE_SAMPLES`] points spread over the take's trajectories. The
+    /// same measure on both sides of the comparison: how much of a raised
+    /// arm the silhouette shows, and how much the rest of the body changes
+    /// with it, depend on the camera and the body, not only on the joints.
+    pub(super) fn balances(
+        &self,
+        primitives: &[&Primitive],
+        offsets: &[f64],
+        sides: &Sides,
+    ) -> Result<Vec<Vec<f64>>> {
+        let mut renderer = Renderer::new();
+        let mut mask = Mask::new(self.camera.width(), self.camera.height());
+        let mut out = Vec::with_capacity(primitives.len());
+        for (p, &turn) in primitives.iter().zip(offsets) {
+            let mut starts = Vec::with_capacity(p.num_trajectories() + 1);
+            starts.push(0);
+            for t in 0..p.num_trajectories() {
+                starts.push(starts[t] + p.trajectory_len(t));
+            }
+            let mut per_take = Vec::new();
+            for take in p.takes() {
+                let points = starts[take.start]..starts[take.end];
+                per_take.push(self.take_balance(
+                    p,
+                    turn,
+                    points,
+                    sides,
+                    &mut renderer,
+                    &mut mask,
+                )?);
+            }
+            out.push(per_take);
+        }
+        Ok(out)
+    }
+
+    fn take_balance(
+        &self,
+        p: &Primitive,
+        turn: f64,
+        points: std::ops::Range<usize>,
+        sides: &Sides,
+        renderer: &mut Renderer,
+        mask: &mut Mask,
+    ) -> Result<f64> {
+        let up = self.root.up().unit();
+        let look = DVec3::from(self.camera.spec().look_at);
+        let mut frame = vec![0.0; self.skeleton.num_channels()];
+        let mut pose = Pose::default();
+        let step = points.len().div_ceil(BALANCE_SAMPLES).max(1);
+        let mut lat = Laterality::new();
+        let mut placement: Option<Placement> = None;
+        let mut height = f64::NAN;
+        let (mut a, mut b) = (0.0, 0.0);
+        for i in points.step_by(step) {
+            decode_turned(p, self.root, turn, p.point(i), &mut frame);
+            let place = *placement.get_or_insert_with(|| {
+                forward_kinematics_into(self.skeleton, &frame, &mut pose);
+                let facing = crate::body::facing(self.skeleton, &pose, up).unwrap_or(DVec3::Z);
+                let at = self.root.position(&frame);
+                Placement {
+                    position: look - up * look.dot(up) + up * at.dot(up),
+                    heading: placement::signed_angle(facing, self.camera.position() - look, up),
+                }
+            });
+            self.root.apply(&place, &mut frame);
+            forward_kinematics_into(self.skeleton, &frame, &mut pose);
+            renderer.render_into(self.body, &pose, self.camera, mask)?;
+            if height.is_nan() {
+                height =
+                    placement::moments(mask).map_or(f64::NAN, |m| (m.rows.1 - m.rows.0) as f64);
+            }
+            if let Some((x, y)) = lat
+                .push(mask, height)
+                .and_then(|c| person_sides(self.camera, &pose, sides, c))
+            {
+                a += x;
+                b += y;
+            }
+        }
+        Ok(laterality::balance(a, b, 0.0))
+    }
+}
