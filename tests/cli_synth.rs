@@ -174,6 +174,10 @@ fn bench_prints_its_keys_as_json() {
         "track_fps_6x30_320x240",
         "track_fps_6x100_320x240",
         "track_fps_6x300_320x240",
+        "track_fps_default_6_320x240",
+        "track_fps_default_20_320x240",
+        "track_cpu_ms_per_frame_default_6",
+        "track_cpu_ms_per_frame_default_20",
         "exhaustive_s_per_frame",
         "silhouette_fps_320x240",
         "learn_s",
@@ -196,6 +200,7 @@ fn bench_prints_its_keys_as_json() {
         .map(|p| p.as_u64().unwrap())
         .sum();
     assert_eq!(v["track_primitives"], 6, "{v}");
+    assert_eq!(v["track_primitives_20"], 20, "{v}");
     assert_eq!(v["exhaustive_points"].as_u64(), Some(points), "{v}");
     let src = v["data_source"].as_str().unwrap();
     assert!(src == "bandai" || src == "parametric", "{src}");

@@ -140,3 +140,41 @@ fn real_set_saves_and_loads() {
         assert_eq!(b.nearest(z).1, 0.0);
     }
 }
+
+#[test]
+fn the_twenty_activity_vocabulary_reads_both_datasets() {
+    use primtrack::fixtures::scene::track::{Source, VOCABULARY_ACTIVITIES, read_takes};
+    use primtrack::primitives::{LearnConfig, learn_set};
+    if common::data_dir().is_none() {
+        return;
+    }
+    let takes = read_takes(Source::Bandai, &VOCABULARY_ACTIVITIES, 7).unwrap();
+    let set = learn_set(&takes, &LearnConfig::default()).unwrap();
+    let names: Vec<&str> = set.primitives.iter().map(|p| p.activity()).collect();
+    assert_eq!(names, VOCABULARY_ACTIVITIES);
+    for a in VOCABULARY_ACTIVITIES {
+        let of: Vec<&str> = takes
+            .iter()
+            .filter(|t| t.activity == a)
+            .map(|t| t.source.as_str())
+            .collect();
+        if ACTIVITIES.contains(&a) {
+            assert_eq!(of.len(), 7, "{a}");
+            assert!(
+                of.iter()
+                    .all(|s| s.contains("bandai/bvh/") && s.contains("_normal_"))
+            );
+        } else {
+            // Dataset 1: as many takes as it has, up to seven; those in
+            // eight styles give seven styles.
+            let two = ["punch", "slash"].contains(&a);
+            assert_eq!(of.len(), if two { 2 } else { 7 }, "{a}: {of:?}");
+            assert!(of.iter().all(|s| s.contains("bandai/dataset-1/")), "{a}");
+            let styles: std::collections::BTreeSet<String> = of
+                .iter()
+                .map(|s| primtrack::datasets::style_of(std::path::Path::new(s)))
+                .collect();
+            assert_eq!(styles.len(), if two { 1 } else { 7 }, "{a}: {of:?}");
+        }
+    }
+}

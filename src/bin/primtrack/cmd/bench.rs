@@ -6,7 +6,7 @@ use primtrack::datasets::BANDAI_ACTIVITIES;
 use primtrack::eval::oracle::exhaustive;
 use primtrack::fixtures::scene::Scene;
 use primtrack::fixtures::scene::track::{
-    Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, read_takes,
+    Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, VOCABULARY_ACTIVITIES, read_takes,
 };
 use primtrack::fixtures::synthetic::benchmark_fps;
 use primtrack::likelihood::fast::{FastObservation, FastScorer};
@@ -144,10 +144,32 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         } else {
             TRACK_MEASURE
         };
-        let (fps, frames, cpu) = track_fps(&ts, n, window)?;
+        let mut cfg = TrackerConfig::default();
+        cfg.filter.particles = n;
+        let (fps, frames, cpu) = track_fps(&ts, cfg, window)?;
         track.push((n, fps, frames, cpu));
         walls.push((track_key(n), t.elapsed().as_secs_f64()));
     }
+
+    // The default tracker, with the six primitives and with 20.
+    let window = if a.quick {
+        QUICK_MEASURE
+    } else {
+        TRACK_MEASURE
+    };
+    let t = Instant::now();
+    let default_6 = track_fps(&ts, TrackerConfig::default(), window)?;
+    walls.push(("track_fps_default_6_320x240", t.elapsed().as_secs_f64()));
+    let t = Instant::now();
+    let ts20 = TrackScene::build_with(source, &VOCABULARY_ACTIVITIES, 320, 240, TRACK_MAX_FRAMES)?;
+    walls.push(("track_setup_20", t.elapsed().as_secs_f64()));
+    let t = Instant::now();
+    let default_20 = track_fps(&ts20, TrackerConfig::default(), window)?;
+    walls.push(("track_fps_default_20_320x240", t.elapsed().as_secs_f64()));
+    let defaults = [
+        (6, default_6),
+        (ts20.primitives.primitives.len(), default_20),
+    ];
 
     // The motion model alone, per frame, on the held-out take's true poses
     // (its cost does not depend on the poses): one thread's CPU time.
@@ -199,18 +221,24 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
 
     let data_source = match source {
         Source::Bandai => format!(
-            "bandai: primitives from normal_001..007 of {}; held-out take {}",
+            "bandai: primitives from normal_001..007 of {}; the 20-primitive set adds \
+             dataset 2's {} (normal_001..007) and dataset 1's {} (their first 7 takes, \
+             one per style where there are 8); held-out take {}",
             TRACK_ACTIVITIES.join(", "),
+            VOCABULARY_ACTIVITIES[..10]
+                .iter()
+                .filter(|a| !TRACK_ACTIVITIES.contains(a))
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", "),
+            VOCABULARY_ACTIVITIES[10..].join(", "),
             ts.held_out
         ),
         Source::Parametric => format!(
-            "parametric (no data folder): built-in activities {}; held-out take {}",
-            ts.primitives
-                .primitives
-                .iter()
-                .map(|p| p.activity())
-                .collect::<Vec<_>>()
-                .join(", "),
+            "parametric (no data folder): built-in activities {}; the 20-primitive set {}; \
+             held-out take {}",
+            names(&ts),
+            names(&ts20),
             ts.held_out
         ),
     };
@@ -253,6 +281,13 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         for (k, r) in &by_size {
             v[k] = json!(r.round());
         }
+        v["track_particles_default"] = json!(TrackerConfig::default().filter.particles);
+        v["track_primitives_20"] = json!(ts20.primitives.primitives.len());
+        for (n, (fps, frames, cpu)) in &defaults {
+            v[format!("track_fps_default_{n}_320x240")] = json!(fps);
+            v[format!("track_frames_default_{n}")] = json!(frames);
+            v[format!("track_cpu_ms_per_frame_default_{n}")] = json!(cpu.map(|c| c * 1e3));
+        }
         for (n, fps, frames, cpu) in &track {
             v[track_key(*n)] = json!(fps);
             v[format!("track_frames_6x{n}")] = json!(frames);
@@ -272,8 +307,8 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         );
         println!("data: {data_source}");
         println!();
-        println!("{:<44} {:>14}", "figure", "value");
-        let row = |k: &str, v: String| println!("{k:<44} {v:>14}");
+        println!("{:<52} {:>14}", "figure", "value");
+        let row = |k: &str, v: String| println!("{k:<52} {v:>14}");
         row(
             &format!("likelihood evaluations/s, {threads} threads"),
             format!("{all:.0}"),
@@ -288,14 +323,20 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         for (k, r) in &by_size {
             row(k, format!("{r:.0}"));
         }
-        for (n, fps, frames, cpu) in &track {
+        let timed = track
+            .iter()
+            .map(|(n, fps, frames, cpu)| (format!("6x{n} particles"), *fps, *frames, *cpu))
+            .chain(defaults.iter().map(|(n, (fps, frames, cpu))| {
+                (format!("default, {n} primitives"), *fps, *frames, *cpu)
+            }));
+        for (what, fps, frames, cpu) in timed {
             row(
-                &format!("tracker frames/s, 6x{n} particles ({frames} fr)"),
+                &format!("tracker frames/s, {what} ({frames} fr)"),
                 format!("{fps:.1}"),
             );
             if let Some(c) = cpu {
                 row(
-                    &format!("  CPU ms per frame (all threads), 6x{n}"),
+                    &format!("  CPU ms per frame (all threads), {what}"),
                     format!("{:.1}", c * 1e3),
                 );
             }
@@ -327,6 +368,16 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         println!("wall s: {} (total {total_s:.1})", w.join(", "));
     }
     Ok(())
+}
+
+/// The activities of a workload's primitives, comma-separated.
+fn names(ts: &TrackScene) -> String {
+    ts.primitives
+        .primitives
+        .iter()
+        .map(|p| p.activity())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// What the motion model costs, in CPU seconds per frame on one thread.
@@ -423,18 +474,16 @@ fn track_key(n: usize) -> &'static str {
     }
 }
 
-/// Tracker frames/s with `particles` per primitive over the scene's frames:
+/// Tracker frames/s with `cfg` over the scene's frames:
 /// the first frame (acquisition: placement from scratch with a heading
 /// search) is run untimed, then frames are timed until `window` has passed
 /// or the take ends. Returns (frames/s, frames timed, CPU seconds per frame
 /// over all threads where Linux tells them).
 fn track_fps(
     ts: &TrackScene,
-    particles: usize,
+    cfg: TrackerConfig,
     window: Duration,
 ) -> anyhow::Result<(f64, usize, Option<f64>)> {
-    let mut cfg = TrackerConfig::default();
-    cfg.filter.particles = particles;
     let mut tracker = Tracker::new(ts.primitives.clone(), ts.body.clone(), ts.camera, cfg)?;
     tracker.process(Some(&ts.masks[0]))?;
     let cpu0 = process_cpu_ns();
