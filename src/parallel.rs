@@ -21,6 +21,15 @@ pub fn par_map<T: Sync, R: Send>(
     all.into_iter().collect()
 }
 
+/// The threads work may spread over: the current rayon pool's (feature
+/// `rayon`), else one.
+pub fn threads() -> usize {
+    #[cfg(feature = "rayon")]
+    return rayon::current_num_threads();
+    #[cfg(not(feature = "rayon"))]
+    1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

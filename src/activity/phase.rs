@@ -656,10 +656,16 @@ impl PhaseModel {
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
-        out.extend(self.features.chunks_exact(self.dim).map(|g| {
-            let d2: f64 = g.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum();
-            -d2 * scale
-        }));
+        let dim = self.dim;
+        let states = self.features.len() / dim.max(1);
+        out.resize(states, 0.0);
+        let distances = |(o, f): (&mut [f64], &[f64])| {
+            for (v, g) in o.iter_mut().zip(f.chunks_exact(dim)) {
+                let d2: f64 = g.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum();
+                *v = -d2 * scale;
+            }
+        };
+        par_chunks(out, &self.features, dim, distances);
         if cyclic != 0.0 {
             for c in self.chains.iter().filter(|c| c.cyclic) {
                 let (b, e) = (c.bounds[0], c.bounds[c.bounds.len() - 1]);
@@ -693,9 +699,11 @@ impl PhaseModel {
             out.push(o);
         }
         let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        for v in out.iter_mut() {
-            *v = (*v - m).exp();
-        }
+        par_chunks(out, &[], 0, |(o, _)| {
+            for v in o {
+                *v = (*v - m).exp();
+            }
+        });
     }
 
     /// One step of the chain, forward: `out = T^T a`.
@@ -894,6 +902,35 @@ impl Default for PhaseFilter {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// States per piece of [`par_chunks`]'s work: enough that a piece costs
+/// far more than handing it to another thread.
+const STATES_PER_TASK: usize = 4096;
+
+/// Runs `f` over `out` in pieces of [`STATES_PER_TASK`] values, each with
+/// the `per_state` values of `data` per value of its piece (`per_state` 0:
+/// none), in parallel where the rayon pool has several threads. Each
+/// value depends on its own state alone, so the result is the same
+/// however the pieces are run.
+fn par_chunks<F>(out: &mut [f64], data: &[f64], per_state: usize, f: F)
+where
+    F: Fn((&mut [f64], &[f64])) + Sync + Send,
+{
+    #[cfg(feature = "rayon")]
+    let parallel = out.len() > STATES_PER_TASK && crate::parallel::threads() > 1;
+    let pieces = out.chunks_mut(STATES_PER_TASK).enumerate().map(|(i, o)| {
+        let start = (i * STATES_PER_TASK * per_state).min(data.len());
+        let end = (start + o.len() * per_state).min(data.len());
+        (o, &data[start..end])
+    });
+    #[cfg(feature = "rayon")]
+    if parallel {
+        use rayon::prelude::*;
+        pieces.collect::<Vec<_>>().into_par_iter().for_each(f);
+        return;
+    }
+    pieces.for_each(f);
 }
 
 /// One step of the forward recursion: `out` = the message after frame

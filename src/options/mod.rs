@@ -21,6 +21,14 @@ pub struct TrackerArgs {
     /// Particles per primitive.
     #[arg(long, value_parser = values::particles, default_value_t = 100)]
     pub particles: usize,
+    /// One particle budget for all primitives together, shared out each
+    /// frame by the recognizer's posterior (0: every primitive gets
+    /// --particles).
+    #[arg(long, value_parser = values::particles_or_none, default_value_t = 0)]
+    pub bank_particles: usize,
+    /// With --bank-particles: the fewest particles a primitive gets.
+    #[arg(long, value_parser = values::particles, default_value_t = 20)]
+    pub particle_floor: usize,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -244,6 +252,10 @@ impl TrackerArgs {
             return Err(Error::invalid("--particles must be at least 1"));
         }
         c.filter.particles = self.particles;
+        c.budget = (self.bank_particles > 0).then_some(crate::tracker::ParticleBudget {
+            total: self.bank_particles,
+            floor: self.particle_floor,
+        });
         c.filter.resampling = match self.resampling.as_str() {
             "systematic" => Resampling::Systematic,
             _ => Resampling::Multinomial,

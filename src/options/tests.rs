@@ -17,6 +17,7 @@ fn no_pairs_give_the_library_defaults() {
     let c = t.config().unwrap();
     let d = TrackerConfig::default();
     assert_eq!(c.filter.particles, d.filter.particles);
+    assert_eq!(c.budget, d.budget);
     assert_eq!(c.seed, d.seed);
     assert_eq!(c.activity.motion.rhythm_gain, d.activity.motion.rhythm_gain);
     assert_eq!(c.activity.motion.unknown_fit, d.activity.motion.unknown_fit);
@@ -40,6 +41,8 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
         ("step-offset", text("2")),
         ("no_alternate", OptionValue::Flag(true)),
         ("particles", text("7")),
+        ("bank_particles", text("300")),
+        ("particle-floor", text("15")),
     ]))
     .unwrap();
     assert_eq!(t.rhythm_gain, 3.5);
@@ -48,6 +51,13 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
     assert_eq!(t.step_offset, 2.0);
     assert!(t.no_alternate);
     assert_eq!(t.particles, 7);
+    assert_eq!(
+        t.config().unwrap().budget,
+        Some(crate::tracker::ParticleBudget {
+            total: 300,
+            floor: 15
+        })
+    );
     let off: TrackerArgs = parse(&pairs(&[("no_alternate", OptionValue::Flag(false))])).unwrap();
     assert!(!off.no_alternate);
 }

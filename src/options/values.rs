@@ -91,6 +91,11 @@ pub fn particles(s: &str) -> Result<usize, String> {
     count(s, 1, crate::particle::MAX_PARTICLES)
 }
 
+/// Particles of a whole bank, or 0 for none.
+pub fn particles_or_none(s: &str) -> Result<usize, String> {
+    count(s, 0, crate::particle::MAX_PARTICLES)
+}
+
 /// Points per trajectory.
 pub fn points(s: &str) -> Result<usize, String> {
     count(s, 2, crate::primitives::MAX_POINTS_PER_TRAJECTORY)

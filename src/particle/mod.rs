@@ -348,7 +348,7 @@ where
     /// the default 1.0); returns whether it did. Afterwards weights are equal.
     pub fn resample(&mut self, frame: u64) -> bool {
         resample::normalize_into(&self.log_weights, &mut self.weights);
-        let n = self.config.particles as f64;
+        let n = self.len() as f64;
         let ess = resample::effective_sample_size(&self.weights);
         if self.config.resample_below < 1.0 && ess >= self.config.resample_below * n {
             return false;
@@ -425,9 +425,46 @@ where
         &self.log_likelihoods
     }
 
-    /// Number of particles.
+    /// Number of particles: `config().particles` unless
+    /// [`set_len`](Self::set_len) changed it.
     pub fn len(&self) -> usize {
-        self.config.particles
+        self.log_weights.len()
+    }
+
+    /// Changes the number of particles to `n` (clamped to
+    /// `1..=`[`MAX_PARTICLES`]) without a random draw: particle `j` of the
+    /// new set is particle `floor(j * len / n)` of the old one, with its
+    /// weight and likelihood, so fewer particles are an even thinning of
+    /// the set and more repeat each particle, which the next prediction
+    /// spreads. Right after a resampling (equal weights) the new set
+    /// represents the same distribution. The best particle of the last
+    /// weighing ([`best`](Self::best), [`best_point`](Self::best_point)) is
+    /// kept.
+    pub fn set_len(&mut self, n: usize) {
+        let n = n.clamp(1, MAX_PARTICLES);
+        let old = self.len();
+        if n == old {
+            return;
+        }
+        let d = self.dims;
+        let pick = |j: usize| j * old / n;
+        self.spare.resize(n * d, 0.0);
+        for (j, dst) in self.spare.chunks_exact_mut(d).enumerate() {
+            let i = pick(j);
+            dst.copy_from_slice(&self.particles[i * d..(i + 1) * d]);
+        }
+        std::mem::swap(&mut self.particles, &mut self.spare);
+        self.spare.resize(n * d, 0.0);
+        let remap = |v: &mut Vec<f64>, scratch: &mut Vec<f64>| {
+            scratch.clear();
+            scratch.extend((0..n).map(|j| v[pick(j)]));
+            std::mem::swap(v, scratch);
+        };
+        let mut scratch = std::mem::take(&mut self.weights);
+        remap(&mut self.log_weights, &mut scratch);
+        remap(&mut self.log_likelihoods, &mut scratch);
+        self.weights = scratch;
+        self.indices.resize(n, 0);
     }
 
     /// Always false: a filter has at least one particle.
@@ -464,7 +501,7 @@ fn clean(l: f64) -> f64 {
 /// Whether to take the parallel path: only in a pool of several threads.
 #[cfg(feature = "rayon")]
 fn parallel() -> bool {
-    rayon::current_num_threads() > 1
+    crate::parallel::threads() > 1
 }
 
 #[cfg(test)]

@@ -301,3 +301,33 @@ fn bank_reports_per_filter_best_and_overall_best() {
     bank.init_uniform();
     assert!(bank.best().is_none());
 }
+
+#[test]
+fn set_len_thins_and_repeats_without_a_draw() {
+    let m = Curves::helices(3, 2, 50, 0.3);
+    let mut f = ParticleFilter::new(&m, FilterConfig::default(), 4, 1).unwrap();
+    let mut lik = gaussian(m.point(30).to_vec(), 0.5);
+    f.step(1, &mut lik);
+    let before: Vec<Vec<f64>> = (0..f.len()).map(|i| f.particle(i).to_vec()).collect();
+    let best = f.best_point().unwrap().to_vec();
+    f.set_len(30);
+    assert_eq!(f.len(), 30);
+    assert_eq!(f.log_weights().len(), 30);
+    assert_eq!(f.particles().len(), 30 * f.dims());
+    for j in 0..30 {
+        assert_eq!(f.particle(j), before[j * 100 / 30].as_slice(), "{j}");
+    }
+    assert_eq!(f.best_point().unwrap(), best.as_slice());
+    f.set_len(90);
+    assert_eq!(f.len(), 90);
+    // Each of the 30 repeated three times, in order.
+    for j in 0..90 {
+        assert_eq!(f.particle(j), before[(j / 3) * 100 / 30].as_slice(), "{j}");
+    }
+    // A step at the new size weighs and resamples all of them.
+    f.step(2, &mut lik);
+    assert_eq!(f.len(), 90);
+    assert!(f.log_likelihoods().iter().all(|l| l.is_finite()));
+    f.set_len(0);
+    assert_eq!(f.len(), 1);
+}

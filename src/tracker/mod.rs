@@ -87,6 +87,10 @@ pub const FIT_ALLOWANCE_PX: f64 = 0.5;
 pub struct TrackerConfig {
     /// Particle filters (particles per primitive, resampling, motion model).
     pub filter: FilterConfig,
+    /// One particle budget for the whole bank, shared out by the
+    /// recognizer's posterior each frame; `None` gives every primitive
+    /// `filter.particles`. Default `None`.
+    pub budget: Option<ParticleBudget>,
     /// Activity recognition (both methods).
     pub activity: ActivityConfig,
     /// Translation / scale / heading search.
@@ -102,10 +106,21 @@ pub struct TrackerConfig {
     pub seed: u64,
 }
 
+/// A particle budget for the whole bank ([`crate::particle::bank::shares`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ParticleBudget {
+    /// Particles of all primitives together.
+    pub total: usize,
+    /// The fewest a primitive gets, so that a change of activity is still
+    /// followed.
+    pub floor: usize,
+}
+
 impl Default for TrackerConfig {
     fn default() -> Self {
         TrackerConfig {
             filter: FilterConfig::default(),
+            budget: None,
             activity: ActivityConfig::default(),
             positioning: PositioningConfig::default(),
             likelihood: FastConfig::default(),
@@ -254,7 +269,17 @@ impl Tracker {
             };
             motion.set_balances(seen.balances(&refs, &heading_offsets, motion.sides())?)?;
         }
+        if let Some(b) = config.budget
+            && !(1..=crate::particle::MAX_PARTICLES).contains(&b.total)
+        {
+            return Err(Error::invalid(format!(
+                "the bank's particle budget must be in 1..={}, got {}",
+                crate::particle::MAX_PARTICLES,
+                b.total
+            )));
+        }
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
+        share_particles(&mut bank, config.budget, None)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
             .with_motion_model(Arc::new(motion))?;
@@ -410,6 +435,7 @@ impl Tracker {
             None
         };
         let placement = if reacquire {
+            share_particles(&mut self.bank, self.config.budget, None)?;
             self.bank.init_uniform();
             self.acquire(&obs, &moments, &reference)?
         } else {
@@ -490,6 +516,11 @@ impl Tracker {
                 pose_features: (!features.is_empty()).then_some(features.as_slice()),
             }))?
             .clone();
+        share_particles(
+            &mut self.bank,
+            self.config.budget,
+            Some(&activity.probabilities),
+        )?;
         self.history
             .push((!features.is_empty()).then_some(features));
         Ok(TrackFrame {
@@ -519,7 +550,7 @@ impl Tracker {
     fn positioner<'a>(
         &'a self,
         obs: &'a FastObservation,
-        work: &'a mut Hypothesis,
+        work: &'a mut [Hypothesis],
     ) -> Positioner<'a> {
         Positioner {
             skeleton: &self.skeleton,
@@ -527,7 +558,7 @@ impl Tracker {
             body: &self.body,
             camera: &self.camera,
             observation: obs,
-            hypothesis: work,
+            hypotheses: work,
         }
     }
 
@@ -537,11 +568,17 @@ impl Tracker {
         unplaced: &[f64],
         start: Placement,
     ) -> (Placement, f64) {
-        let mut work = std::mem::take(&mut self.work[0]);
-        let r = self
-            .positioner(obs, &mut work)
-            .search(unplaced, start, &self.config.positioning);
-        self.work[0] = work;
+        let mut work = std::mem::take(&mut self.work);
+        let threads = crate::parallel::threads();
+        if work.len() < threads {
+            work.resize_with(threads, Hypothesis::new);
+        }
+        let r = self.positioner(obs, &mut work[..threads]).search(
+            unplaced,
+            start,
+            &self.config.positioning,
+        );
+        self.work = work;
         r
     }
 
@@ -604,6 +641,22 @@ impl Tracker {
             .collect();
         self.bank.step(frame, &mut likelihoods)
     }
+}
+
+/// Shares `budget` out over the bank by `probabilities` (one per filter),
+/// evenly without them; nothing without a budget.
+fn share_particles(
+    bank: &mut FilterBank<Arc<Primitive>>,
+    budget: Option<ParticleBudget>,
+    probabilities: Option<&[f64]>,
+) -> Result<()> {
+    let Some(b) = budget else { return Ok(()) };
+    let even = vec![1.0; bank.len()];
+    bank.set_lens(&crate::particle::bank::shares(
+        b.total,
+        b.floor,
+        probabilities.unwrap_or(&even),
+    ))
 }
 
 /// The turn (radians about the up axis) that makes each primitive's decoded

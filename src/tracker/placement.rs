@@ -153,17 +153,56 @@ pub struct Positioner<'a> {
     pub camera: &'a Camera,
     /// The observed frame.
     pub observation: &'a FastObservation,
-    /// Scratch.
-    pub hypothesis: &'a mut Hypothesis,
+    /// Scratch, one per thread that scores candidates (at least one).
+    pub hypotheses: &'a mut [Hypothesis],
 }
 
 impl Positioner<'_> {
     /// Log-likelihood of `unplaced` at `placement` (-inf if it cannot be scored).
     pub fn score(&mut self, unplaced: &[f64], placement: &Placement) -> f64 {
-        self.hypothesis
-            .place_frame(self.skeleton, self.root, unplaced, placement);
-        self.hypothesis
-            .score(self.observation, self.body, self.camera)
+        let h = &mut self.hypotheses[0];
+        h.place_frame(self.skeleton, self.root, unplaced, placement);
+        h.score(self.observation, self.body, self.camera)
+    }
+
+    /// The log-likelihoods of `unplaced` at each of `placements`, in their
+    /// order: the candidates are split between the scratch hypotheses,
+    /// which score their shares in parallel (feature `rayon`). Each score
+    /// depends on its candidate alone, so the result is the same for any
+    /// split.
+    pub fn score_all(&mut self, unplaced: &[f64], placements: &[Placement], out: &mut Vec<f64>) {
+        out.clear();
+        out.resize(placements.len(), f64::NEG_INFINITY);
+        let share = placements
+            .len()
+            .div_ceil(self.hypotheses.len().max(1))
+            .max(1);
+        let (skeleton, root, body, camera, observation) = (
+            self.skeleton,
+            self.root,
+            self.body,
+            self.camera,
+            self.observation,
+        );
+        let run = |(h, (cands, scores)): (&mut Hypothesis, (&[Placement], &mut [f64]))| {
+            for (c, s) in cands.iter().zip(scores.iter_mut()) {
+                h.place_frame(skeleton, root, unplaced, c);
+                *s = h.score(observation, body, camera);
+            }
+        };
+        #[cfg(feature = "rayon")]
+        let several = self.hypotheses.len() > 1;
+        let jobs = self
+            .hypotheses
+            .iter_mut()
+            .zip(placements.chunks(share).zip(out.chunks_mut(share)));
+        #[cfg(feature = "rayon")]
+        if several {
+            use rayon::prelude::*;
+            jobs.collect::<Vec<_>>().into_par_iter().for_each(run);
+            return;
+        }
+        jobs.for_each(run);
     }
 
     /// Coarse-to-fine search over image translation and scale around
@@ -177,6 +216,8 @@ impl Positioner<'_> {
     ) -> (Placement, f64) {
         let mut best = start;
         let mut best_score = self.score(unplaced, &best);
+        let mut cands = Vec::with_capacity(NEIGHBOURS.len());
+        let mut scores = Vec::with_capacity(NEIGHBOURS.len());
         let right = self.camera.to_world(DVec3::X) - self.camera.to_world(DVec3::ZERO);
         let down = self.camera.to_world(DVec3::Y) - self.camera.to_world(DVec3::ZERO);
         let eye = self.camera.position();
@@ -192,6 +233,7 @@ impl Positioner<'_> {
                 let depth = self.camera.to_camera(best.position).z.max(1e-6);
                 let world_step = step_px * depth / f;
                 let centre = best;
+                cands.clear();
                 for (dx, dy, ds) in NEIGHBOURS {
                     if dx == 0 && dy == 0 && ds == 0 {
                         continue;
@@ -203,14 +245,16 @@ impl Positioner<'_> {
                         let s = 1.0 + ds as f64 * step_s;
                         p = eye + (p - eye) / s;
                     }
-                    let cand = Placement {
+                    cands.push(Placement {
                         position: p,
                         heading: centre.heading,
-                    };
-                    let sc = self.score(unplaced, &cand);
+                    });
+                }
+                self.score_all(unplaced, &cands, &mut scores);
+                for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
-                        best = cand;
+                        best = *cand;
                         improved = true;
                     }
                 }
@@ -219,15 +263,16 @@ impl Positioner<'_> {
             while step_h > 0.0 && turns < 4 {
                 turns += 1;
                 let centre = best;
-                for sign in [-1.0, 1.0] {
-                    let cand = Placement {
-                        heading: centre.heading + sign * step_h,
-                        ..centre
-                    };
-                    let sc = self.score(unplaced, &cand);
+                cands.clear();
+                cands.extend([-1.0, 1.0].map(|sign| Placement {
+                    heading: centre.heading + sign * step_h,
+                    ..centre
+                }));
+                self.score_all(unplaced, &cands, &mut scores);
+                for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
-                        best = cand;
+                        best = *cand;
                     }
                 }
                 if best == centre {
