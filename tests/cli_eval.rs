@@ -176,7 +176,32 @@ fn report_adds_up_and_does_not_depend_on_threads() {
         .map(|r| r["particles"].as_u64().unwrap())
         .collect();
     assert_eq!(sweep, [4, 16]);
+    // Two activities among the tests: each is left once and entered once.
+    let switches = a["switches"].as_array().unwrap();
+    let pairs: Vec<(&str, &str)> = switches
+        .iter()
+        .map(|w| (w["from"].as_str().unwrap(), w["to"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        pairs,
+        [
+            ("wave-left-hand", "raise-arms"),
+            ("raise-arms", "wave-left-hand")
+        ]
+    );
+    for w in switches {
+        let (at, n) = (
+            w["switch_frame"].as_u64().unwrap(),
+            w["frames"].as_u64().unwrap(),
+        );
+        assert!(0 < at && at < n, "{w}");
+        if let Some(d) = w["delay"].as_u64() {
+            assert!(at + d < n, "{w}");
+        }
+    }
+    assert_eq!(a["switch"]["pairs"], 2);
     let md = std::fs::read_to_string(dir.join("one/report.md")).unwrap();
+    assert!(md.contains("## Switches"), "{md}");
     assert!(md.contains("| every-3 |"), "{md}");
     assert!(md.contains("![particles.png](particles.png)"));
 }

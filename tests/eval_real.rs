@@ -52,6 +52,17 @@ fn small_evaluation_on_bandai_and_weizmann() {
     assert!(base.accuracy_a > 0.8, "{}", base.accuracy_a);
     assert!(base.joint_cm < 4.0, "{}", base.joint_cm);
 
+    // The two tests' activities switched both ways, each switch followed;
+    // the second activity starts right after the first take's kept frames
+    // (the cross-fade is labelled with the second).
+    assert_eq!(r.switches.len(), 2);
+    for w in &r.switches {
+        assert!(w.delay.is_some(), "{w:?}");
+        let first = primtrack::bvh::read(std::path::Path::new(&w.from_file)).unwrap();
+        assert_eq!(w.switch_frame, first.motion.num_frames().min(90), "{w:?}");
+    }
+    assert_eq!(r.switch.as_ref().unwrap().followed, 2);
+
     // The punch has no primitive: never recognized, reported as such.
     let punch = r.activities.iter().find(|s| s.name == "punch").unwrap();
     assert_eq!(punch.description, "activity without a primitive");

@@ -12,7 +12,7 @@ use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::synth::{FrameRenderer, Noise, NoiseConfig, build_sequence};
 use glam::DVec3;
 use serde::Serialize;
-use std::path::Path;
+use std::path::PathBuf;
 
 /// How a test take is rendered.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -145,18 +145,26 @@ pub struct Rendered {
     pub fps: f64,
 }
 
-/// Renders `bvh` (read from `path`) under `condition` at `size`, keeping at
-/// most `max_frames` frames; noise is drawn from `seed` and `stream`.
+/// Renders `takes` (each read from its path) played one after another
+/// with a `blend`-frame cross-fade ([`build_sequence`]) under `condition`
+/// at `size`, keeping at most `max_frames` frames; noise is drawn from
+/// `seed` and `stream`. The camera is placed by the first take's first
+/// frame, errors name the first take's file, and each frame's activity is
+/// its take's.
 pub fn render(
-    path: &Path,
-    bvh: &Bvh,
+    takes: &[(PathBuf, Bvh)],
+    blend: usize,
     condition: &Condition,
     size: (usize, usize),
     max_frames: usize,
     seed: u64,
     stream: u64,
 ) -> Result<Rendered> {
-    let seq = build_sequence(&[(path.to_path_buf(), bvh.clone())], 0, condition.every)?;
+    let (path, bvh) = takes
+        .first()
+        .map(|(p, b)| (p.as_path(), b))
+        .ok_or_else(|| Error::invalid("no takes to render"))?;
+    let seq = build_sequence(takes, blend, condition.every)?;
     let sk = &seq.skeleton;
     let config = BodyConfig {
         scale: condition.body_scale,
@@ -233,10 +241,19 @@ mod tests {
     #[test]
     fn conditions_change_what_they_say() {
         let bvh = take(Activity::WaveLeftHand, 0, 2.0, 1).unwrap();
-        let path = Path::new("wave-left-hand_0.bvh");
+        let path = std::path::Path::new("wave-left-hand_0.bvh");
         let r = |name: &str| {
             let c = Condition::parse(name, Preset::Front).unwrap();
-            render(path, &bvh, &c, (96, 72), 1000, 3, 0).unwrap()
+            render(
+                &[(path.to_path_buf(), bvh.clone())],
+                0,
+                &c,
+                (96, 72),
+                1000,
+                3,
+                0,
+            )
+            .unwrap()
         };
         let base = r("baseline");
         assert_eq!(base.masks.len(), bvh.motion.num_frames());

@@ -209,13 +209,17 @@ impl CvReport {
             if let Some(b) = sp.report.conditions.first() {
                 let _ = writeln!(
                     s,
-                    "{}: online {}, offline {}, method (a) {}, Procrustes {:.2} cm, {} frames",
+                    "{}: online {}, offline {}, method (a) {}, Procrustes {:.2} cm, {} frames{}",
                     sp.name,
                     pct(b.accuracy),
                     pct(b.accuracy_offline),
                     pct(b.accuracy_a),
                     b.procrustes_cm,
-                    b.frames
+                    b.frames,
+                    sp.report
+                        .switch
+                        .as_ref()
+                        .map_or(String::new(), |w| format!("; switches: {}", w.describe()))
                 );
             }
         }
@@ -240,14 +244,17 @@ impl CvReport {
         );
         let _ = writeln!(
             m,
-            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm |"
+            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm | switches followed in 10 frames | switch delay, median / longest |"
         );
-        let _ = writeln!(m, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(
+            m,
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        );
         for sp in &self.splits {
             if let Some(b) = sp.report.conditions.first() {
                 let _ = writeln!(
                     m,
-                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
+                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} |",
                     sp.name,
                     sp.learned_from.len(),
                     b.sequences,
@@ -257,7 +264,19 @@ impl CvReport {
                     pct(b.accuracy_a),
                     pct(b.accuracy_b),
                     b.joint_cm,
-                    b.procrustes_cm
+                    b.procrustes_cm,
+                    sp.report
+                        .switch
+                        .as_ref()
+                        .map_or("-".to_string(), |w| format!("{} of {}", w.within, w.pairs)),
+                    sp.report
+                        .switch
+                        .as_ref()
+                        .map_or("-".to_string(), |w| format!(
+                            "{} / {}",
+                            w.median.map_or("-".to_string(), |x| format!("{x}")),
+                            w.max.map_or("-".to_string(), |x| x.to_string())
+                        ))
                 );
             }
         }

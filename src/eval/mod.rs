@@ -18,6 +18,7 @@ pub mod oracle;
 pub mod plots;
 pub mod report;
 pub mod run;
+pub mod switch;
 pub mod unknown;
 pub mod weizmann;
 
@@ -82,6 +83,9 @@ pub struct EvalConfig {
     pub weizmann: Option<PathBuf>,
     /// Given silhouettes, if any.
     pub given: Option<Given>,
+    /// Most changes of activity tracked for the switch delay
+    /// ([`switch::pairs`]; 0: none). Default 6.
+    pub switches: usize,
 }
 
 impl Default for EvalConfig {
@@ -104,6 +108,7 @@ impl Default for EvalConfig {
             timing_frames: 12,
             weizmann: None,
             given: None,
+            switches: 6,
         }
     }
 }
@@ -236,6 +241,32 @@ pub fn evaluate(
         results.push(r);
         recorded.extend(rec);
     }
+    // Changes of activity, at the baseline.
+    let test_activities: Vec<String> = tests
+        .iter()
+        .map(|t| crate::datasets::activity_of(&t.path))
+        .collect();
+    let switch_pairs = switch::pairs(&test_activities, &names, cfg.switches);
+    if !switch_pairs.is_empty() {
+        log(&format!("tracking {} switches", switch_pairs.len()));
+    }
+    let switches = crate::parallel::par_map(&switch_pairs, |&(a, b)| {
+        let takes = switch::SwitchTakes {
+            from: (tests[a].path.as_path(), &tests[a].bvh),
+            to: (tests[b].path.as_path(), &tests[b].bvh),
+        };
+        switch::run(
+            set,
+            &body,
+            &takes,
+            &conditions[0],
+            (cfg.size, cfg.max_frames),
+            &cfg.tracker,
+            &names,
+            (tests.len() + also.len() + a) as u64,
+        )
+    })?;
+
     // The unknown threshold, where some take has no primitive to find.
     let unknown_sweep = if recorded
         .iter()
@@ -400,6 +431,7 @@ pub fn evaluate(
         sweep,
         weizmann,
         unknown_sweep,
+        switches,
         timing,
     ))
 }

@@ -6,6 +6,7 @@ use super::condition::Condition;
 use super::metrics::{CALIBRATION_BINS, Calibration, Confusion};
 use super::oracle::OracleTest;
 use super::run::{SweepRun, TestResult};
+use super::switch::{SwitchRun, SwitchSummary};
 use super::unknown::UnknownRow;
 use super::weizmann::WeizmannClip;
 use super::{EvalConfig, REPORT_KIND};
@@ -269,6 +270,10 @@ pub struct Settings {
     pub size: [usize; 2],
     /// Particles per primitive.
     pub particles: usize,
+    /// The bank's particle budget, all primitives together (null: none).
+    pub bank_particles: Option<usize>,
+    /// The fewest particles a primitive gets under that budget.
+    pub particle_floor: Option<usize>,
     /// Seed.
     pub seed: u64,
     /// Most frames per take (null: all).
@@ -310,6 +315,10 @@ pub struct EvalReport {
     /// The unknown threshold swept over the baseline runs (when some take
     /// has no primitive).
     pub unknown_sweep: Vec<UnknownRow>,
+    /// Changes of activity (baseline) and how fast they were followed.
+    pub switches: Vec<SwitchRun>,
+    /// Their delays in short (null without switches).
+    pub switch: Option<SwitchSummary>,
     /// Times (the only machine-dependent part).
     pub timing: Timing,
 }
@@ -336,6 +345,7 @@ impl EvalReport {
         particles: Vec<SweepRow>,
         weizmann: Vec<WeizmannClip>,
         unknown_sweep: Vec<UnknownRow>,
+        switches: Vec<SwitchRun>,
         timing: Timing,
     ) -> EvalReport {
         let names: Vec<String> = set
@@ -400,6 +410,8 @@ impl EvalReport {
             settings: Settings {
                 size: [cfg.size.0, cfg.size.1],
                 particles: cfg.tracker.filter.particles,
+                bank_particles: cfg.tracker.budget.map(|b| b.total),
+                particle_floor: cfg.tracker.budget.map(|b| b.floor),
                 seed: cfg.tracker.seed,
                 max_frames: (cfg.max_frames != usize::MAX).then_some(cfg.max_frames),
                 sweep_frames: cfg.sweep_frames,
@@ -415,6 +427,8 @@ impl EvalReport {
             particles,
             weizmann,
             unknown_sweep,
+            switch: SwitchSummary::of(&switches),
+            switches,
             timing,
         }
     }
@@ -456,6 +470,9 @@ impl EvalReport {
                 100.0 * c.accuracy_a,
                 c.joint_cm
             );
+        }
+        if let Some(w) = &self.switch {
+            let _ = writeln!(s, "switches: {}", w.describe());
         }
         let _ = write!(s, "{:.1} s in all", self.timing.total_s);
         s
@@ -638,6 +655,31 @@ impl EvalReport {
                     r.out_of_vocabulary_frames,
                     pct(r.rejection),
                     pct(r.rejection_offline)
+                );
+            }
+            let _ = writeln!(m);
+        }
+        if let Some(w) = &self.switch {
+            let _ = writeln!(m, "## Switches: a change of activity followed\n");
+            let _ = writeln!(
+                m,
+                "Two baseline test takes of different activities played one after the other ({} s of each at most, the second cross-faded in over {} frames and moved to go on where the first ends). Delay: frames from the first frame of the second activity until the online answer is it and holds for {} frames. {}.\n",
+                super::switch::PART_SECONDS,
+                super::switch::BLEND_FRAMES,
+                super::switch::HOLD_FRAMES,
+                w.describe()
+            );
+            let _ = writeln!(m, "| from | to | switch frame | frames | delay |");
+            let _ = writeln!(m, "|---|---|---:|---:|---:|");
+            for r in &self.switches {
+                let _ = writeln!(
+                    m,
+                    "| {} | {} | {} | {} | {} |",
+                    r.from,
+                    r.to,
+                    r.switch_frame,
+                    r.frames,
+                    r.delay.map_or("never".to_string(), |d| d.to_string())
                 );
             }
             let _ = writeln!(m);

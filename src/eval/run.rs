@@ -45,7 +45,8 @@ impl Sequence {
         seed: u64,
         stream: u64,
     ) -> Result<Sequence> {
-        let rendered = render(path, bvh, condition, size, max_frames, seed, stream)?;
+        let takes = [(path.to_path_buf(), bvh.clone())];
+        let rendered = render(&takes, 0, condition, size, max_frames, seed, stream)?;
         Ok(Sequence {
             file: path.display().to_string(),
             activity: crate::datasets::activity_of(path),

@@ -355,6 +355,10 @@ pub struct EvalArgs {
     /// Frames timed for the exhaustive search over all primitives.
     #[arg(long, value_parser = primtrack::options::values::frames_or_none, default_value_t = 12)]
     pub timing_frames: usize,
+    /// Changes of activity tracked for the switch delay: pairs of test
+    /// takes of different activities, played one after the other (0: none).
+    #[arg(long, value_parser = primtrack::options::values::frames_or_none, default_value_t = 6)]
+    pub switches: usize,
     /// The Weizmann folder (index.json, masks/) to track its real silhouettes.
     #[arg(long)]
     pub weizmann: Option<PathBuf>,

@@ -67,6 +67,7 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
         sweep_frames: a.sweep_frames,
         oracle: !a.no_oracle,
         timing_frames: a.timing_frames,
+        switches: a.switches,
         weizmann: a.weizmann.clone(),
         tracker: a.tracker.config()?,
         ..EvalConfig::default()

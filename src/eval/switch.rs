@@ -1,0 +1,321 @@
+//! Switch delay: how many frames the tracker's online answer takes to
+//! follow a change of activity.
+//!
+//! Two test takes of different activities are played one after the other,
+//! the second cross-faded in over [`BLEND_FRAMES`] frames (as `primtrack
+//! synth` joins takes) and moved along the ground so that it starts where
+//! the first ends, as one performer would go on. The delay counts frames
+//! from the first frame labelled with the second activity until the answer
+//! is that activity and holds for [`HOLD_FRAMES`] frames.
+
+use super::condition::{Condition, render};
+use super::run::{Sequence, track};
+use crate::body::BodyModel;
+use crate::bvh::Bvh;
+use crate::error::{Error, Result};
+use crate::math::Axis;
+use crate::primitives::PrimitiveSet;
+use crate::tracker::TrackerConfig;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Cross-fade between the two takes (frames), `primtrack synth`'s default.
+pub const BLEND_FRAMES: usize = 10;
+/// Seconds kept of each take: long enough for the first answer to settle
+/// and for the second to be followed.
+pub const PART_SECONDS: f64 = 4.0;
+/// Frames the new answer must hold to count as followed: a flicker is not.
+pub const HOLD_FRAMES: usize = 5;
+/// The delay the tracker should keep within (frames).
+pub const WITHIN_FRAMES: usize = 10;
+
+/// One switch sequence and how it was followed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwitchRun {
+    /// The first take's activity.
+    pub from: String,
+    /// The second's.
+    pub to: String,
+    /// The first take's file.
+    pub from_file: String,
+    /// The second take's file.
+    pub to_file: String,
+    /// Index of the first frame labelled `to`.
+    pub switch_frame: usize,
+    /// Frames in the sequence.
+    pub frames: usize,
+    /// Frames from the switch until the online answer is `to` and holds;
+    /// `None` when it never is.
+    pub delay: Option<usize>,
+}
+
+/// The delays of several switches.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwitchSummary {
+    /// Switch sequences tracked.
+    pub pairs: usize,
+    /// Those whose new activity was followed at all.
+    pub followed: usize,
+    /// Those followed within [`WITHIN_FRAMES`] frames.
+    pub within: usize,
+    /// The frame budget `within` counts against.
+    pub within_frames: usize,
+    /// Median delay of the followed ones (frames).
+    pub median: Option<f64>,
+    /// Longest delay of the followed ones (frames).
+    pub max: Option<usize>,
+}
+
+impl SwitchSummary {
+    /// One line: how many were followed, within the budget, median and
+    /// longest delay.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} of {} followed, {} within {} frames; delay median {}, longest {} frames",
+            self.followed,
+            self.pairs,
+            self.within,
+            self.within_frames,
+            self.median.map_or("-".to_string(), |m| format!("{m}")),
+            self.max.map_or("-".to_string(), |m| m.to_string())
+        )
+    }
+
+    /// The summary of `runs`; `None` when there are none.
+    pub fn of(runs: &[SwitchRun]) -> Option<SwitchSummary> {
+        if runs.is_empty() {
+            return None;
+        }
+        let mut d: Vec<usize> = runs.iter().filter_map(|r| r.delay).collect();
+        d.sort_unstable();
+        let median = (!d.is_empty()).then(|| {
+            let n = d.len();
+            if n % 2 == 1 {
+                d[n / 2] as f64
+            } else {
+                (d[n / 2 - 1] + d[n / 2]) as f64 / 2.0
+            }
+        });
+        Some(SwitchSummary {
+            pairs: runs.len(),
+            followed: d.len(),
+            within: d.iter().filter(|&&x| x <= WITHIN_FRAMES).count(),
+            within_frames: WITHIN_FRAMES,
+            median,
+            max: d.last().copied(),
+        })
+    }
+}
+
+/// Up to `n` pairs (first, second) of indices into `activities`, the test
+/// takes' activities: the first take of each activity that has a primitive
+/// (`known`), in order of appearance, followed by the first take of the
+/// next such activity (the last by the first's), so that each activity is
+/// left once and entered once.
+pub fn pairs(activities: &[String], known: &[String], n: usize) -> Vec<(usize, usize)> {
+    let mut firsts: Vec<usize> = Vec::new();
+    for (i, a) in activities.iter().enumerate() {
+        if known.contains(a) && !firsts.iter().any(|&j| activities[j] == *a) {
+            firsts.push(i);
+        }
+    }
+    if firsts.len() < 2 {
+        return Vec::new();
+    }
+    (0..firsts.len())
+        .map(|k| (firsts[k], firsts[(k + 1) % firsts.len()]))
+        .take(n)
+        .collect()
+}
+
+/// Frames from `switch_at` until `answers` is `Some(target)` on
+/// [`HOLD_FRAMES`] frames in a row (or on every frame left, when fewer
+/// remain); `None` when that never happens.
+pub fn delay(answers: &[Option<usize>], switch_at: usize, target: usize) -> Option<usize> {
+    let n = answers.len();
+    (switch_at..n)
+        .find(|&f| {
+            answers[f..(f + HOLD_FRAMES).min(n)]
+                .iter()
+                .all(|a| *a == Some(target))
+        })
+        .map(|f| f - switch_at)
+}
+
+/// The first `seconds` of `bvh`, at most `max_frames` frames.
+fn head(bvh: &Bvh, seconds: f64, max_frames: usize) -> Bvh {
+    let keep = if bvh.motion.frame_time > 0.0 {
+        ((seconds / bvh.motion.frame_time).round() as usize).max(1)
+    } else {
+        bvh.motion.num_frames()
+    }
+    .min(max_frames.max(1));
+    let mut b = bvh.clone();
+    let n = keep.min(b.motion.num_frames());
+    b.motion.values.truncate(n * b.motion.num_channels);
+    b
+}
+
+/// Moves `second` along the ground (every axis but `up`) so that its first
+/// frame's root is where `first`'s last frame's root is.
+fn continue_from(first: &Bvh, second: &mut Bvh, up: Axis) -> Result<()> {
+    let root = second
+        .skeleton
+        .joints
+        .first()
+        .ok_or_else(|| Error::invalid("skeleton has no joints"))?;
+    let last = first
+        .motion
+        .num_frames()
+        .checked_sub(1)
+        .ok_or_else(|| Error::invalid("take has no frames"))?;
+    if second.motion.num_frames() == 0 {
+        return Err(Error::invalid("take has no frames"));
+    }
+    let channels: Vec<usize> = root
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !c.is_rotation() && c.axis() != up.index())
+        .map(|(k, _)| root.first_channel + k)
+        .collect();
+    let nc = second.motion.num_channels;
+    for c in channels {
+        let shift = first.motion.frame(last)[c] - second.motion.frame(0)[c];
+        for f in second.motion.values.chunks_exact_mut(nc) {
+            f[c] += shift;
+        }
+    }
+    Ok(())
+}
+
+/// A switch to track: the two takes' files and motions.
+pub struct SwitchTakes<'a> {
+    /// The first take.
+    pub from: (&'a std::path::Path, &'a Bvh),
+    /// The second.
+    pub to: (&'a std::path::Path, &'a Bvh),
+}
+
+/// Renders the switch `takes` under `condition` (at most `max_frames`
+/// frames of each take) and tracks it.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    set: &PrimitiveSet,
+    body: &BodyModel,
+    takes: &SwitchTakes<'_>,
+    condition: &Condition,
+    (size, max_frames): ((usize, usize), usize),
+    tracker: &TrackerConfig,
+    names: &[String],
+    stream: u64,
+) -> Result<SwitchRun> {
+    let up = set
+        .primitives
+        .first()
+        .map(|p| p.provenance().up)
+        .ok_or_else(|| Error::invalid("the primitive set is empty"))?;
+    let first = head(takes.from.1, PART_SECONDS, max_frames);
+    let mut second = head(takes.to.1, PART_SECONDS, max_frames);
+    continue_from(&first, &mut second, up).map_err(|e| Error::format(takes.to.0, e.to_string()))?;
+    let joined: [(PathBuf, Bvh); 2] = [
+        (takes.from.0.to_path_buf(), first),
+        (takes.to.0.to_path_buf(), second),
+    ];
+    let rendered = render(
+        &joined,
+        BLEND_FRAMES,
+        condition,
+        size,
+        usize::MAX,
+        tracker.seed,
+        stream,
+    )?;
+    let to = crate::datasets::activity_of(takes.to.0);
+    let from = crate::datasets::activity_of(takes.from.0);
+    let switch_frame = rendered
+        .activities
+        .iter()
+        .position(|a| *a == to)
+        .ok_or_else(|| Error::format(takes.to.0, "no frame of the second take was kept"))?;
+    let target = names
+        .iter()
+        .position(|n| *n == to)
+        .ok_or_else(|| Error::format(takes.to.0, format!("no primitive of {to}")))?;
+    let seq = Sequence {
+        file: format!("{} -> {}", takes.from.0.display(), takes.to.0.display()),
+        activity: to.clone(),
+        style: crate::datasets::style_of(takes.to.0),
+        warmup: 0,
+        rendered,
+        also: false,
+    };
+    let out = track(set, body, &seq, tracker, None)?;
+    let answers: Vec<Option<usize>> = out.frames.iter().map(|f| f.motion).collect();
+    Ok(SwitchRun {
+        from,
+        to,
+        from_file: takes.from.0.display().to_string(),
+        to_file: takes.to.0.display().to_string(),
+        switch_frame,
+        frames: answers.len(),
+        delay: delay(&answers, switch_frame, target),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn pairs_leave_and_enter_each_known_activity_once() {
+        let acts = names(&["a", "a", "b", "walk", "c", "b"]);
+        let known = names(&["a", "b", "c"]);
+        assert_eq!(pairs(&acts, &known, 10), vec![(0, 2), (2, 4), (4, 0)]);
+        assert_eq!(pairs(&acts, &known, 2), vec![(0, 2), (2, 4)]);
+        assert!(pairs(&acts, &known, 0).is_empty());
+        assert!(pairs(&names(&["a", "a"]), &known, 5).is_empty());
+    }
+
+    #[test]
+    fn delay_waits_for_a_held_answer() {
+        let (a, b) = (Some(0), Some(1));
+        // Switch at 3; a one-frame flicker at 4 does not count, the run
+        // from 6 on does.
+        let ans = [a, a, a, a, b, a, b, b, b, b, b, b];
+        assert_eq!(delay(&ans, 3, 1), Some(3));
+        // Right at the switch.
+        assert_eq!(delay(&[a, b, b, b, b, b, b], 1, 1), Some(0));
+        // Never, and a short tail that holds to the end.
+        assert_eq!(delay(&[a, a, a, None, a], 1, 1), None);
+        assert_eq!(delay(&[a, a, a, a, b, b], 1, 1), Some(3));
+    }
+
+    #[test]
+    fn the_second_take_goes_on_from_where_the_first_ends() {
+        use crate::fixtures::parametric::{Activity, take};
+        let a = take(Activity::WaveLeftHand, 0, 2.0, 1).unwrap();
+        let mut b = take(Activity::RaiseArms, 1, 2.0, 1).unwrap();
+        for f in b.motion.values.chunks_exact_mut(b.motion.num_channels) {
+            f[0] += 50.0;
+            f[1] += 3.0;
+        }
+        let a = head(&a, 1.0, usize::MAX);
+        assert_eq!(
+            a.motion.num_frames(),
+            (1.0 / a.motion.frame_time).round() as usize
+        );
+        assert_eq!(head(&a, 1.0, 7).motion.num_frames(), 7);
+        let up_before = b.motion.frame(0)[1];
+        continue_from(&a, &mut b, Axis::Y).unwrap();
+        let last = a.motion.frame(a.motion.num_frames() - 1);
+        assert!((b.motion.frame(0)[0] - last[0]).abs() < 1e-9);
+        assert!((b.motion.frame(0)[2] - last[2]).abs() < 1e-9);
+        // Height is left alone.
+        assert_eq!(b.motion.frame(0)[1], up_before);
+    }
+}
