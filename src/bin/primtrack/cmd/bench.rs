@@ -174,7 +174,12 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     // The motion model alone, per frame, on the held-out take's true poses
     // (its cost does not depend on the poses): one thread's CPU time.
     let t = Instant::now();
-    let motion = motion_model_cost(&ts)?;
+    // In a pool of one thread: the model spreads large state sets over the
+    // pool, and one thread's CPU time would miss the others' share.
+    let motion = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()?
+        .install(|| motion_model_cost(&ts))?;
     walls.push(("motion_model", t.elapsed().as_secs_f64()));
 
     // Exhaustive search over every stored point, one frame, true placement.
