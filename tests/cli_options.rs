@@ -296,22 +296,41 @@ fn track_motion_model_options_move_its_answer() {
     assert!(off.iter().all(|f| f["unknown"].as_f64() == Some(0.0)));
     assert!(unknown(&base) > 0.0);
     // The smaller the distance at which unknown explains a pose, the more
-    // it gains (measured: 18 times the default's share at 0.005).
+    // it gains: the default (0.06) more than 0.12, and 0.005 far more.
+    let loose = track(d, "loose", &["--unknown-distance", "0.12"]);
     let tight = track(d, "tight", &["--unknown-distance", "0.005"]);
     assert!(
-        unknown(&tight) > 5.0 * unknown(&base),
+        unknown(&base) > unknown(&loose),
+        "{} against {}",
+        unknown(&base),
+        unknown(&loose)
+    );
+    assert!(
+        unknown(&tight) > 5.0 * unknown(&loose),
         "{} against {}",
         unknown(&tight),
-        unknown(&base)
+        unknown(&loose)
     );
     // A tiny fit threshold: every silhouette fits "badly", unknown gains
-    // (25 times); a narrower spread of the fit sharpens that (30 times more).
-    let fit = track(d, "fit", &["--unknown-fit", "0.00001"]);
-    assert!(unknown(&fit) > 5.0 * unknown(&base));
+    // (25 times, at distance 0.12); a narrower spread of the fit sharpens
+    // that (30 times more).
+    let fit = track(
+        d,
+        "fit",
+        &["--unknown-fit", "0.00001", "--unknown-distance", "0.12"],
+    );
+    assert!(unknown(&fit) > 5.0 * unknown(&loose));
     let sharp = track(
         d,
         "fit-sharp",
-        &["--unknown-fit", "0.00001", "--fit-sd", "0.000001"],
+        &[
+            "--unknown-fit",
+            "0.00001",
+            "--fit-sd",
+            "0.000001",
+            "--unknown-distance",
+            "0.12",
+        ],
     );
     assert!(
         unknown(&sharp) > 5.0 * unknown(&fit),

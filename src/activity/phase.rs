@@ -89,7 +89,7 @@ pub struct PhaseConfig {
     pub switch_prob: f64,
     /// RMS joint distance, as a share of the figure's height, at which the
     /// unknown state explains a pose as well as a primitive's state does;
-    /// `None` leaves the unknown state out. Default 0.12.
+    /// `None` leaves the unknown state out. Default 0.06.
     pub unknown_distance: Option<f64>,
     /// Silhouette fit ([`crate::tracker::Estimate::fit`]) above which the
     /// unknown state gains on the primitives: its log-likelihood rises by
@@ -131,7 +131,7 @@ impl Default for PhaseConfig {
             speed_max: 2.0,
             states_per_frame: 2,
             switch_prob: 1e-3,
-            unknown_distance: Some(0.12),
+            unknown_distance: Some(0.06),
             unknown_fit: Some(0.005),
             fit_sd: 0.002,
             rhythm_threshold: 0.5,

@@ -64,7 +64,7 @@ pub struct TrackerArgs {
     /// Motion model: RMS joint distance (share of the figure's height) at
     /// which "unknown" explains a pose as well as a primitive does; 0 turns
     /// "unknown" off.
-    #[arg(long, value_parser = values::non_negative, default_value_t = 0.12)]
+    #[arg(long, value_parser = values::non_negative, default_value_t = 0.06)]
     pub unknown_distance: f64,
     /// Motion model: slowest and fastest speed along a trajectory, relative
     /// to the learned one.
