@@ -16,6 +16,7 @@ use crate::error::{Error, Result};
 use crate::math::Axis;
 use crate::primitives::PrimitiveSet;
 use crate::tracker::TrackerConfig;
+use crate::tracker::placement::RootChannels;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -159,11 +160,7 @@ fn head(bvh: &Bvh, seconds: f64, max_frames: usize) -> Bvh {
 /// Moves `second` along the ground (every axis but `up`) so that its first
 /// frame's root is where `first`'s last frame's root is.
 fn continue_from(first: &Bvh, second: &mut Bvh, up: Axis) -> Result<()> {
-    let root = second
-        .skeleton
-        .joints
-        .first()
-        .ok_or_else(|| Error::invalid("skeleton has no joints"))?;
+    let root = RootChannels::new(&second.skeleton, up)?;
     let last = first
         .motion
         .num_frames()
@@ -172,19 +169,11 @@ fn continue_from(first: &Bvh, second: &mut Bvh, up: Axis) -> Result<()> {
     if second.motion.num_frames() == 0 {
         return Err(Error::invalid("take has no frames"));
     }
-    let channels: Vec<usize> = root
-        .channels
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| !c.is_rotation() && c.axis() != up.index())
-        .map(|(k, _)| root.first_channel + k)
-        .collect();
+    let mut shift = root.position(first.motion.frame(last)) - root.position(second.motion.frame(0));
+    shift -= up.unit() * shift.dot(up.unit());
     let nc = second.motion.num_channels;
-    for c in channels {
-        let shift = first.motion.frame(last)[c] - second.motion.frame(0)[c];
-        for f in second.motion.values.chunks_exact_mut(nc) {
-            f[c] += shift;
-        }
+    for f in second.motion.values.chunks_exact_mut(nc) {
+        root.translate(f, shift);
     }
     Ok(())
 }

@@ -92,6 +92,13 @@ impl RootChannels {
         )
     }
 
+    /// Moves the root of `frame` by `by` (world units).
+    pub fn translate(&self, frame: &mut [f64], by: DVec3) {
+        for (c, v) in self.position.iter().zip(by.to_array()) {
+            frame[*c] += v;
+        }
+    }
+
     /// Writes `placement` into `frame`: the root moves to its position and
     /// its rotation is turned by its heading about the up axis.
     pub fn apply(&self, placement: &Placement, frame: &mut [f64]) {
