@@ -363,3 +363,59 @@ fn given_silhouettes_are_scored_against_their_truth() {
     );
     assert!(!dir.join("bad").exists());
 }
+
+#[test]
+fn an_estimated_camera_reports_its_pitch_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    setup(dir);
+    ok(&primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "raise-arms_normal_050.bvh",
+            "--conditions",
+            "baseline,raised-25-auto",
+            "--size",
+            "120x90",
+            "--particles",
+            "10",
+            "--no-oracle",
+            "--sweep",
+            "none",
+            "--switches",
+            "0",
+            "--out",
+            "out",
+        ],
+        dir,
+    ));
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/report.json")).unwrap())
+            .unwrap();
+    let c = r["conditions"].as_array().unwrap();
+    assert!(c[0]["pitch_error_deg"].is_null());
+    let auto = &c[1];
+    assert_eq!(auto["name"], "raised-25-auto");
+    let e = auto["pitch_error_deg"].as_array().unwrap();
+    let (mean, max) = (e[0].as_f64().unwrap(), e[1].as_f64().unwrap());
+    // One sequence: its error is both the mean and the largest, and the
+    // candidates lie 0..60 degrees, 25 from the truth at most 35 away.
+    assert_eq!(mean, max);
+    assert!((0.0..=35.0).contains(&mean), "{e:?}");
+    let per: Vec<&Value> = r["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| t["condition"] == "raised-25-auto")
+        .collect();
+    assert_eq!(per.len(), 1);
+    assert_eq!(per[0]["pitch_error_deg"].as_f64().unwrap(), mean);
+    let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
+    assert!(
+        md.contains("Camera estimated under `raised-25-auto`"),
+        "{md}"
+    );
+}

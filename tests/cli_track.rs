@@ -300,18 +300,84 @@ fn track_writes_the_camera_it_used_and_presets_take_elevation_and_pitch() {
         "seq/silhouettes",
         "no1",
     );
-    assert!(!refused.status.success());
-    assert!(
-        common::stderr(&refused).contains("go with a camera preset"),
-        "{}",
-        common::stderr(&refused)
-    );
+    common::fails(&refused, "go with a camera preset");
     let refused = track(&["front", "--pitch", "95"], "seq/silhouettes", "no2");
-    assert!(!refused.status.success());
-    assert!(
-        common::stderr(&refused).contains("--pitch"),
-        "{}",
-        common::stderr(&refused)
-    );
+    common::fails(&refused, "--pitch");
     assert!(!d.join("no1").exists() && !d.join("no2").exists());
+}
+
+#[test]
+fn an_estimated_camera_tracks_as_if_its_elevation_were_given() {
+    use primtrack::camera::Camera;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    setup(d);
+    let track = |camera: &str, extra: &[&str], out: &str| {
+        let mut args = vec![
+            "track",
+            "--primitives",
+            "prims",
+            "--silhouettes",
+            "seq/silhouettes",
+            "--particles",
+            "5",
+            "--camera",
+            camera,
+            "--out",
+            out,
+        ];
+        args.extend(extra);
+        primtrack(&args, d)
+    };
+    let json = |path: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join(path)).unwrap()).unwrap()
+    };
+    ok(&track(
+        "front",
+        &["--estimate-camera", "--estimate-frames", "8"],
+        "auto",
+    ));
+    let run = json("auto/run.json");
+    let est = &run["camera_estimate"];
+    assert_eq!(est["frames"], 8);
+    let tried = est["tried"].as_array().unwrap();
+    assert!(tried.len() >= 7, "{est}");
+    let score = |t: &serde_json::Value| t["mean_log_likelihood"].as_f64().unwrap();
+    let best = tried.iter().max_by(|a, b| score(a).total_cmp(&score(b)));
+    let elevation = est["elevation_deg"].as_f64().unwrap();
+    assert_eq!(best.unwrap()["elevation_deg"].as_f64().unwrap(), elevation);
+    // Every frame read ahead for the search is tracked, once, in order,
+    // as if the elevation found had been given.
+    let frames = |out: &str| std::fs::read_to_string(d.join(out).join("frames.jsonl")).unwrap();
+    let n = std::fs::read_dir(d.join("seq/silhouettes"))
+        .unwrap()
+        .count();
+    assert_eq!(frames("auto").lines().count(), n);
+    ok(&track(
+        "front",
+        &["--elevation", &elevation.to_string()],
+        "given",
+    ));
+    assert_eq!(frames("auto"), frames("given"));
+    let camera = |out: &str| Camera::read(&d.join(out).join("camera.json")).unwrap();
+    assert_eq!(camera("auto"), camera("given"));
+    assert!(json("given/run.json")["camera_estimate"].is_null());
+    // A view given, a camera file, or frames without the search are refused.
+    let refused = [
+        (
+            "front",
+            &["--estimate-camera", "--elevation", "10"][..],
+            "--elevation",
+        ),
+        (
+            "front",
+            &["--estimate-frames", "4"][..],
+            "--estimate-camera",
+        ),
+        ("seq/camera.json", &["--estimate-camera"][..], "preset"),
+    ];
+    for (cam, extra, says) in refused {
+        common::fails(&track(cam, extra, "no"), says);
+        assert!(!d.join("no").exists());
+    }
 }

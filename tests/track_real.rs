@@ -11,7 +11,7 @@ mod common;
 use glam::DVec3;
 use primtrack::body::BodyModel;
 use primtrack::bvh::{self, Bvh};
-use primtrack::camera::{Camera, Preset};
+use primtrack::camera::{Camera, Preset, View};
 use primtrack::eval::metrics::JointSet;
 use primtrack::imgproc::Mask;
 use primtrack::kinematics::forward_kinematics;
@@ -52,6 +52,12 @@ struct Rendered {
 /// The files played one after another (with `synth`'s cross-fade), rendered
 /// at 320x240 through the `front` preset placed by the first frame.
 fn render(files: &[PathBuf]) -> Rendered {
+    render_from(files, 0.0)
+}
+
+/// [`render`] through the preset raised `elevation` degrees (looking at the
+/// figure).
+fn render_from(files: &[PathBuf], elevation: f64) -> Rendered {
     let takes: Vec<(PathBuf, Bvh)> = files
         .iter()
         .map(|f| (f.clone(), bvh::read(f).unwrap()))
@@ -61,7 +67,11 @@ fn render(files: &[PathBuf]) -> Rendered {
     let body = BodyModel::new(sk);
     let p0 = forward_kinematics(sk, &seq.frames[0]);
     let subject = primtrack::camera::subject_of(sk, &body, &p0).unwrap();
-    let camera = Camera::preset(Preset::Front, &subject, 320, 240).unwrap();
+    let view = View {
+        elevation_deg: Some(elevation),
+        pitch_deg: None,
+    };
+    let camera = Camera::preset_view(Preset::Front, view, &subject, 320, 240).unwrap();
     let mut renderer = Renderer::new();
     let (mut masks, mut joints) = (Vec::new(), Vec::new());
     for f in &seq.frames {
@@ -377,4 +387,50 @@ fn follows_changes_and_survives_a_gap() {
         "{right_after} of {}",
         after.len()
     );
+}
+
+#[test]
+fn the_camera_is_estimated_within_5_degrees_on_held_out_takes() {
+    let Some((set, dir)) = learned() else {
+        return;
+    };
+    let cfg = TrackerConfig::default();
+    for (activity, take, truth) in [
+        ("wave-left-hand", 8, 25.0),
+        ("raise-up-right-hand", 9, 25.0),
+        ("wave-both-hands", 10, 0.0),
+    ] {
+        let file = common::bandai_take(&dir, activity, take);
+        let r = render_from(std::slice::from_ref(&file), truth);
+        let masks: Vec<Mask> = r.masks.iter().flatten().cloned().collect();
+        // The tracker's candidates are placed by the same first frame as the
+        // rendering camera, as `eval` places them.
+        let first = bvh::read(&file).unwrap();
+        let pose = forward_kinematics(&first.skeleton, first.motion.frame(0));
+        let subject = primtrack::camera::subject_of(&first.skeleton, &r.body, &pose).unwrap();
+        let camera_at = |e: f64| {
+            let view = View {
+                elevation_deg: Some(e),
+                pitch_deg: None,
+            };
+            Camera::preset_view(Preset::Front, view, &subject, 320, 240)
+        };
+        let est = primtrack::tracker::estimate_camera(
+            set,
+            &r.body,
+            &cfg,
+            &camera_at,
+            &masks,
+            &primtrack::tracker::CameraSearch::default(),
+        )
+        .unwrap();
+        let up = DVec3::Y;
+        let error = est.camera.pitch_deg(up) - r.camera.pitch_deg(up);
+        eprintln!(
+            "{}: rendered from {truth} degrees, estimated {} (pitch off by {error:.1})",
+            file.display(),
+            est.elevation_deg
+        );
+        assert!(error.abs() <= 5.0, "{:?}", est.tried);
+    }
 }

@@ -523,6 +523,7 @@ fn track(
             Some(c) => camera_arg(c)?,
             None => CameraChoice::Preset(Preset::Front, Default::default()),
         },
+        estimate: None,
         config: settings.tracker.config().map_err(py_err)?,
         body,
         fps,

@@ -5,7 +5,7 @@
 
 use crate::body::{BodyConfig, BodyModel};
 use crate::bvh::Bvh;
-use crate::camera::{Camera, Preset};
+use crate::camera::{Camera, Preset, Subject};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
@@ -30,11 +30,14 @@ pub struct Condition {
     /// Degrees the rendering camera is raised above the preset (looking at
     /// the figure); the tracker is given the level preset, not told.
     pub raised_deg: f64,
+    /// The tracker estimates the preset's elevation from the first frames
+    /// ([`crate::tracker::estimate_camera`]) instead of taking the level one.
+    pub estimate_camera: bool,
 }
 
 impl Condition {
     /// Every condition name [`Condition::parse`] knows, in report order.
-    pub const NAMES: [&'static str; 10] = [
+    pub const NAMES: [&'static str; 11] = [
         "baseline",
         "every-3",
         "every-10",
@@ -45,6 +48,7 @@ impl Condition {
         "body+20",
         "body-20",
         "raised-25",
+        "raised-25-auto",
     ];
 
     /// The condition of a name, with `camera` as the baseline's preset.
@@ -56,6 +60,7 @@ impl Condition {
             noise: false,
             body_scale: 1.0,
             raised_deg: 0.0,
+            estimate_camera: false,
         };
         Ok(match name {
             "baseline" => base,
@@ -81,6 +86,11 @@ impl Condition {
                 raised_deg: 25.0,
                 ..base
             },
+            "raised-25-auto" => Condition {
+                raised_deg: 25.0,
+                estimate_camera: true,
+                ..base
+            },
             _ => {
                 return Err(Error::invalid(format!(
                     "unknown condition {name:?} (expected one of {})",
@@ -98,10 +108,12 @@ impl Condition {
         }
         parts.push(format!("camera {}", self.camera));
         if self.raised_deg != 0.0 {
-            parts.push(format!(
-                "raised {:.0} degrees, the tracker not told",
-                self.raised_deg
-            ));
+            let tracker = if self.estimate_camera {
+                "the tracker estimating the camera"
+            } else {
+                "the tracker not told"
+            };
+            parts.push(format!("raised {:.0} degrees, {tracker}", self.raised_deg));
         }
         if self.noise {
             parts.push("noisy silhouettes".to_string());
@@ -141,6 +153,9 @@ pub struct Rendered {
     /// The camera given to the tracker: the same, unless the condition
     /// hides it.
     pub tracker_camera: Camera,
+    /// With the condition's `estimate_camera`: the preset and the figure it
+    /// is placed by, for the tracker's candidate elevations.
+    pub estimate_from: Option<(Preset, Subject)>,
     /// Kept frames per second of the take.
     pub fps: f64,
 }
@@ -202,6 +217,7 @@ pub fn render(
         activities: seq.activities[..n].to_vec(),
         camera,
         tracker_camera,
+        estimate_from: condition.estimate_camera.then_some((preset, subject)),
         fps: 1.0 / (bvh.motion.frame_time * condition.every as f64),
     };
     let mut frames = FrameRenderer::new(sk, &body, &out.camera, noise);
@@ -278,5 +294,13 @@ mod tests {
         assert_eq!(raised.tracker_camera, base.camera);
         assert_ne!(raised.masks, base.masks);
         assert_eq!(raised.joints, base.joints);
+        assert!(raised.estimate_from.is_none() && base.estimate_from.is_none());
+        // The same rendering; the tracker gets the preset and the figure to
+        // place its candidate cameras by.
+        let auto = r("raised-25-auto");
+        assert_eq!(auto.masks, raised.masks);
+        let (preset, subject) = auto.estimate_from.unwrap();
+        let level = Camera::preset(preset, &subject, 96, 72).unwrap();
+        assert_eq!(level, base.camera);
     }
 }

@@ -220,7 +220,10 @@ pub fn evaluate(
             ..seq
         };
         let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
-        let result = TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints);
+        let result = TestResult {
+            pitch_error_deg: out.pitch_error_deg(&seq),
+            ..TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints)
+        };
         let recorded = (c == 0).then(|| unknown::Recorded {
             truth: seq.rendered.activities.clone(),
             features: out.frames.iter().map(|f| f.features.clone()).collect(),
@@ -409,6 +412,7 @@ pub fn evaluate(
             noise: false,
             body_scale: 1.0,
             raised_deg: 0.0,
+            estimate_camera: false,
         };
         results.push(TestResult::score(&c, &seq, &out.frames, &names, &joints));
     }

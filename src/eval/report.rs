@@ -150,6 +150,9 @@ pub struct Summary {
     pub procrustes_cm: f64,
     /// Frames on which the tracker saw nobody.
     pub lost_frames: usize,
+    /// Mean and largest error of the estimated camera's pitch (degrees),
+    /// over the sequences whose camera was estimated; `None` without any.
+    pub pitch_error_deg: Option<(f64, f64)>,
     /// Method (a)'s confusion matrix (frames).
     pub confusion_a: Confusion,
     /// Method (b)'s confusion matrix (frames).
@@ -198,6 +201,11 @@ impl Summary {
             sa += (r.majority_a.as_deref() == Some(r.activity.as_str())) as usize;
             sb += (r.majority_b.as_deref() == Some(r.activity.as_str())) as usize;
         }
+        let pitch: Vec<f64> = results.iter().filter_map(|r| r.pitch_error_deg).collect();
+        let pitch_error_deg = (!pitch.is_empty()).then(|| {
+            let mean = pitch.iter().sum::<f64>() / pitch.len() as f64;
+            (mean, pitch.iter().copied().fold(0.0, f64::max))
+        });
         let frames = ca.total();
         let ratio = |a: usize, b: usize| if b > 0 { a as f64 / b as f64 } else { f64::NAN };
         Summary {
@@ -225,6 +233,7 @@ impl Summary {
             joint_cm: if jn > 0 { js / jn as f64 } else { f64::NAN },
             procrustes_cm: if jn > 0 { ps / jn as f64 } else { f64::NAN },
             lost_frames: lost,
+            pitch_error_deg,
             confusion_a: ca,
             confusion_b: cb,
             confusion: cm,
@@ -463,13 +472,22 @@ impl EvalReport {
             );
         }
         for c in self.conditions.iter().skip(1) {
-            let _ = writeln!(
+            let _ = write!(
                 s,
                 "{}: method (a) {:.1}%, joint error {:.2} cm",
                 c.name,
                 100.0 * c.accuracy_a,
                 c.joint_cm
             );
+            if let Some((mean, max)) = c.pitch_error_deg {
+                let _ = write!(
+                    s,
+                    ", online {:.1}%, offline {:.1}%, estimated pitch off by {mean:.1} degrees on average, {max:.1} at most",
+                    100.0 * c.accuracy,
+                    100.0 * c.accuracy_offline
+                );
+            }
+            let _ = writeln!(s);
         }
         if let Some(w) = &self.switch {
             let _ = writeln!(s, "switches: {}", w.describe());
@@ -498,6 +516,15 @@ impl EvalReport {
         if !self.conditions.is_empty() {
             let _ = writeln!(m, "## Conditions\n");
             summary_table(&mut m, "condition", &self.conditions);
+            for c in &self.conditions {
+                if let Some((mean, max)) = c.pitch_error_deg {
+                    let _ = writeln!(
+                        m,
+                        "Camera estimated under `{}`: its pitch is {mean:.1} degrees off the rendering camera's on average, {max:.1} at most, over {} sequences.\n",
+                        c.name, c.sequences
+                    );
+                }
+            }
         }
         if !self.activities.is_empty() {
             let _ = writeln!(m, "## Baseline per activity\n");

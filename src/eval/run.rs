@@ -7,10 +7,11 @@ use super::metrics::{Calibration, Confusion, JointSet, majority};
 use super::oracle::{OracleFrame, OracleTest};
 use crate::body::BodyModel;
 use crate::bvh::{Bvh, Skeleton};
+use crate::camera::{Camera, View};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::primitives::PrimitiveSet;
-use crate::tracker::{Tracker, TrackerConfig};
+use crate::tracker::{CameraSearch, Tracker, TrackerConfig, estimate_camera};
 use glam::DVec3;
 use serde::Serialize;
 use std::path::Path;
@@ -137,6 +138,7 @@ impl Sequence {
                 activities,
                 camera: g.camera,
                 tracker_camera: g.camera,
+                estimate_from: None,
                 fps: g.fps,
             },
             also: false,
@@ -165,6 +167,7 @@ impl Sequence {
                 activities: r.activities[..n].to_vec(),
                 camera: r.camera,
                 tracker_camera: r.tracker_camera,
+                estimate_from: r.estimate_from,
                 fps: r.fps,
             },
             ..self.clone()
@@ -206,6 +209,9 @@ pub struct TrackOutput {
     /// The motion model's laterality balance of each primitive, as the
     /// tracker's camera shows them ([`Tracker::balances`]).
     pub balances: Vec<Vec<f64>>,
+    /// The estimated camera's pitch (degrees below the horizontal), when
+    /// the condition has the tracker estimate it.
+    pub camera_pitch_deg: Option<f64>,
 }
 
 /// Tracks `seq` with a tracker over `set`; with `watch`, records the best
@@ -219,7 +225,32 @@ pub fn track(
 ) -> Result<TrackOutput> {
     let mut cfg = cfg.clone();
     cfg.activity.motion.fps = seq.rendered.fps;
-    let mut t = Tracker::new(set.clone(), body.clone(), seq.rendered.tracker_camera, cfg)?;
+    let r = &seq.rendered;
+    let (camera, camera_pitch_deg) = match r.estimate_from {
+        None => (r.tracker_camera, None),
+        Some((preset, subject)) => {
+            let (w, h) = (r.tracker_camera.width(), r.tracker_camera.height());
+            let camera_at = |e: f64| {
+                let view = View {
+                    elevation_deg: Some(e),
+                    pitch_deg: None,
+                };
+                Camera::preset_view(preset, view, &subject, w, h)
+            };
+            let est = estimate_camera(
+                set,
+                body,
+                &cfg,
+                &camera_at,
+                &r.masks,
+                &CameraSearch::default(),
+            )
+            .map_err(|e| Error::invalid(format!("{}: {e}", seq.file)))?;
+            let up = DVec3::from(est.camera.spec().up);
+            (est.camera, Some(est.camera.pitch_deg(up)))
+        }
+    };
+    let mut t = Tracker::new(set.clone(), body.clone(), camera, cfg)?;
     let mut frames = Vec::with_capacity(seq.len());
     for (i, m) in seq.rendered.masks.iter().enumerate() {
         let f = t
@@ -260,7 +291,18 @@ pub fn track(
     Ok(TrackOutput {
         frames,
         balances: t.balances(),
+        camera_pitch_deg,
     })
+}
+
+impl TrackOutput {
+    /// How far the estimated camera's pitch is from the one `seq` was
+    /// rendered with (degrees), when the camera was estimated.
+    pub fn pitch_error_deg(&self, seq: &Sequence) -> Option<f64> {
+        let c = &seq.rendered.camera;
+        let truth = c.pitch_deg(DVec3::from(c.spec().up));
+        self.camera_pitch_deg.map(|p| (p - truth).abs())
+    }
 }
 
 /// The figures of one tracked sequence, over its frames after the first
@@ -311,6 +353,9 @@ pub struct TestResult {
     pub procrustes_cm: f64,
     /// Frames on which the tracker saw nobody.
     pub lost_frames: usize,
+    /// How far the estimated camera's pitch is from the rendering camera's
+    /// (degrees), when the condition has the tracker estimate it.
+    pub pitch_error_deg: Option<f64>,
     /// Per-frame tallies of method (a).
     #[serde(skip)]
     pub confusion_a: Confusion,
@@ -405,6 +450,7 @@ impl TestResult {
             joint_cm: mean(jsum),
             procrustes_cm: mean(psum),
             lost_frames: lost,
+            pitch_error_deg: None,
             confusion_a: ca,
             confusion_b: cb,
             confusion: cm,

@@ -275,6 +275,7 @@ pub fn track_one(
             CameraChoice::Preset(p, _) => CameraChoice::Preset(p, settings.view),
             other => other,
         },
+        estimate: None,
         config: settings.config.clone(),
         body: settings.body.clone(),
         fps: settings.fps,

@@ -5,6 +5,7 @@
 use super::jsonl;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::tracker::CameraEstimate;
 use std::path::Path;
 
 /// The record's file name in a tracker output folder.
@@ -27,6 +28,8 @@ pub struct RunRecord<'a> {
     pub input: &'a Path,
     /// The camera used.
     pub camera: &'a Camera,
+    /// How the camera was estimated, when it was.
+    pub camera_estimate: Option<&'a CameraEstimate>,
     /// Tracked frames per second.
     pub fps: f64,
     /// Where `fps` comes from (`--fps`, `video`, `summary.json`, `default`).
@@ -71,6 +74,15 @@ impl RunRecord<'_> {
             },
             "input": {"kind": self.input_kind, "path": self.input.display().to_string()},
             "camera": camera,
+            "camera_estimate": self.camera_estimate.map(|e| serde_json::json!({
+                "elevation_deg": e.elevation_deg,
+                "pitch_deg": e.camera.pitch_deg(glam::DVec3::from(e.camera.spec().up)),
+                "frames": e.frames,
+                "tried": e.tried.iter().map(|&(d, s)| serde_json::json!({
+                    "elevation_deg": d,
+                    "mean_log_likelihood": s,
+                })).collect::<Vec<_>>(),
+            })),
             "fps": self.fps,
             "fps_source": self.fps_source,
             "units": {

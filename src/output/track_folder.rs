@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::extract::{ExtractOptions, MaskSource};
 use crate::imgproc::Mask;
 use crate::primitives::PrimitiveSet;
-use crate::tracker::{TrackFrame, Tracker, TrackerConfig};
+use crate::tracker::{CameraSearch, TrackFrame, Tracker, TrackerConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -151,6 +151,10 @@ pub struct TrackJob {
     pub input: TrackInput,
     /// The camera.
     pub camera: CameraChoice,
+    /// Estimate the preset camera's elevation from the first frames
+    /// ([`crate::tracker::estimate_camera`]) instead of taking the view's;
+    /// `camera` must then be a preset.
+    pub estimate: Option<CameraSearch>,
     /// The tracker's settings (the motion model's frame rate is set from
     /// the input's).
     pub config: TrackerConfig,
@@ -233,6 +237,32 @@ impl TrackSummary {
 }
 
 impl TrackJob {
+    /// Reads frames after the first into `ahead` until `search.frames` of
+    /// them show a person, or ten times as many are read, or the input
+    /// ends.
+    fn read_ahead(
+        &self,
+        input: &mut MaskSource,
+        search: &CameraSearch,
+        ahead: &mut std::collections::VecDeque<Mask>,
+        source_frames: &mut Vec<usize>,
+    ) -> Result<()> {
+        let min = self.config.min_person_pixels;
+        let person =
+            |m: &Mask| crate::tracker::placement::moments(m).is_some_and(|mo| mo.area >= min);
+        let mut seen = ahead.iter().filter(|m| person(m)).count();
+        let mut mask = Mask::new(1, 1);
+        while seen < search.frames && ahead.len() < 10 * search.frames {
+            match input.next(ahead.len(), &mut mask)? {
+                Some(i) => source_frames.push(i),
+                None => break,
+            }
+            seen += person(&mask) as usize;
+            ahead.push_back(mask.clone());
+        }
+        Ok(())
+    }
+
     /// Refuses `out` when it is one of the inputs, or (without `replace`)
     /// not new: checked before any work.
     pub fn check_output(&self, out: &Path, replace: bool) -> Result<()> {
@@ -292,9 +322,37 @@ impl TrackJob {
             )));
         };
         let mut source_frames = vec![first];
-        let camera = self
-            .camera
-            .resolve(&set, &body, (mask.width, mask.height))?;
+        let size = (mask.width, mask.height);
+        // Frames read ahead for the camera search, tracked before the rest.
+        let mut ahead: std::collections::VecDeque<Mask> = Default::default();
+        let (camera, estimate) = match &self.estimate {
+            None => (self.camera.resolve(&set, &body, size)?, None),
+            Some(search) => {
+                let CameraChoice::Preset(preset, _) = self.camera else {
+                    return Err(Error::invalid(
+                        "the camera is estimated for a preset, not a camera file",
+                    ));
+                };
+                ahead.push_back(mask.clone());
+                self.read_ahead(&mut input, search, &mut ahead, &mut source_frames)?;
+                let masks: Vec<Mask> = ahead.iter().cloned().collect();
+                let camera_at = |e: f64| {
+                    let view = View {
+                        elevation_deg: Some(e),
+                        pitch_deg: None,
+                    };
+                    crate::tracker::preset_camera(&set, &body, preset, view, size)
+                };
+                let mut cfg = self.config.clone();
+                cfg.activity.motion.fps = fps.0;
+                let est =
+                    crate::tracker::estimate_camera(&set, &body, &cfg, &camera_at, &masks, search)
+                        .map_err(|e| {
+                            Error::invalid(format!("{}: {e}", self.input.path().display()))
+                        })?;
+                (est.camera, Some(est))
+            }
+        };
         let mut cfg = self.config.clone();
         cfg.activity.motion.fps = fps.0;
         cfg.activity.validate()?;
@@ -334,7 +392,9 @@ impl TrackJob {
         observer.start(input.len_hint());
         let mut index = 0;
         loop {
-            if index > 0 {
+            if let Some(m) = ahead.pop_front() {
+                mask = m;
+            } else if index > 0 {
                 match input.next(index, &mut mask)? {
                     Some(i) => source_frames.push(i),
                     None => break,
@@ -371,6 +431,7 @@ impl TrackJob {
                 input_kind: self.input.kind(),
                 input: self.input.path(),
                 camera: tracker.camera(),
+                camera_estimate: estimate.as_ref(),
                 fps: fps.0,
                 fps_source: fps.1,
                 step: input.step(),

@@ -27,9 +27,11 @@
 //! primitive that faces away renders the mirror image of the motion (a
 //! right-hand raise seen from behind looks like a left-hand raise).
 
+mod camera_search;
 pub mod placement;
 mod sides;
 
+pub use camera_search::{CameraEstimate, CameraSearch, estimate_camera};
 pub use placement::Hypothesis;
 
 use crate::activity::laterality::Laterality;

@@ -104,6 +104,13 @@ pub fn ok(out: &std::process::Output) {
     );
 }
 
+/// Asserts that a run failed and that its error output says `says`.
+pub fn fails(out: &std::process::Output, says: &str) {
+    let err = stderr(out);
+    assert!(!out.status.success(), "succeeded; stderr: {err}");
+    assert!(err.contains(says), "stderr does not say {says:?}: {err}");
+}
+
 /// Path of Bandai take `i` (1-based) of `activity`, style `normal`.
 pub fn bandai_take(dir: &std::path::Path, activity: &str, i: usize) -> PathBuf {
     dir.join(format!("bandai/bvh/{activity}_normal_{i:03}.bvh"))
