@@ -225,12 +225,7 @@ fn a_bad_video_is_recorded_and_the_rest_go_on() {
         ],
         d,
     );
-    assert!(!run.status.success());
-    assert!(
-        stderr(&run).contains("1 of 3 videos failed"),
-        "{}",
-        stderr(&run)
-    );
+    common::fails(&run, "1 of 3 videos failed");
     let s = summary(&d.join("mixed"));
     let v = s["videos"].as_array().unwrap();
     assert_eq!(
@@ -254,11 +249,6 @@ fn a_folder_that_is_not_a_batch_is_refused() {
     std::fs::write(d.join("mine/notes.txt"), "keep").unwrap();
     let vs = videos();
     let run = primtrack(&batch_args("mine", &vs[..1]), d);
-    assert!(!run.status.success());
-    assert!(
-        stderr(&run).contains("not an earlier batch"),
-        "{}",
-        stderr(&run)
-    );
+    common::fails(&run, "not an earlier batch");
     assert_eq!(common::names(&d.join("mine")), ["notes.txt"]);
 }

@@ -42,16 +42,14 @@ fn an_existing_output_is_replaced_only_with_force_and_never_a_users_file() {
         primtrack(&args, d)
     };
     let o = relearn(&[]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    common::fails(&o, "--force");
     ok(&relearn(&["--force"]));
     let set = primtrack::primitives::PrimitiveSet::load(&d.join("prims")).unwrap();
     assert_eq!(set.primitives.len(), 1);
 
     std::fs::write(d.join("prims/notes.txt"), "mine").unwrap();
     let o = relearn(&["--force"]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("notes.txt"), "{}", stderr(&o));
+    common::fails(&o, "notes.txt");
     assert_eq!(
         std::fs::read_to_string(d.join("prims/notes.txt")).unwrap(),
         "mine"

@@ -159,8 +159,7 @@ fn bad_arguments_are_named() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("missing.bvh"));
     let o = primtrack(d, &["learn", "--out", "s", "bad/name=other.bvh"]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("activity name"), "{}", stderr(&o));
+    common::fails(&o, "activity name");
 }
 
 #[test]
@@ -174,8 +173,7 @@ fn corrupt_set_is_reported() {
     );
     std::fs::write(d.join("set/other.basis.npy"), b"garbage").unwrap();
     let o = primtrack(d, &["primitives", "set"]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("other.basis.npy"), "{}", stderr(&o));
+    common::fails(&o, "other.basis.npy");
     let o = primtrack(d, &["primitives", "nowhere"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("primitives.json"));

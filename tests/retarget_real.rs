@@ -139,12 +139,7 @@ fn learn_puts_takes_from_another_rig_on_the_set_skeleton() {
         ],
         d,
     );
-    assert!(!out.status.success());
-    assert!(
-        common::stderr(&out).contains("Spine"),
-        "{}",
-        common::stderr(&out)
-    );
+    common::fails(&out, "Spine");
     // --skeleton: the set stands on the given file's skeleton.
     let out = common::primtrack(
         &[

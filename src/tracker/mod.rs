@@ -118,6 +118,21 @@ pub struct ParticleBudget {
     pub floor: usize,
 }
 
+impl ParticleBudget {
+    /// Refuses a total outside 1..=[`crate::particle::MAX_PARTICLES`] (the
+    /// floor is cut to a fair share of the total when the bank is split).
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=crate::particle::MAX_PARTICLES).contains(&self.total) {
+            return Err(Error::invalid(format!(
+                "the bank's particle budget must be in 1..={}, got {}",
+                crate::particle::MAX_PARTICLES,
+                self.total
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl Default for TrackerConfig {
     fn default() -> Self {
         TrackerConfig {
@@ -271,14 +286,8 @@ impl Tracker {
             };
             motion.set_balances(seen.balances(&refs, &heading_offsets, motion.sides())?)?;
         }
-        if let Some(b) = config.budget
-            && !(1..=crate::particle::MAX_PARTICLES).contains(&b.total)
-        {
-            return Err(Error::invalid(format!(
-                "the bank's particle budget must be in 1..={}, got {}",
-                crate::particle::MAX_PARTICLES,
-                b.total
-            )));
+        if let Some(b) = config.budget {
+            b.validate()?;
         }
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
         share_particles(&mut bank, config.budget, None)?;
@@ -653,12 +662,12 @@ fn share_particles(
     probabilities: Option<&[f64]>,
 ) -> Result<()> {
     let Some(b) = budget else { return Ok(()) };
-    let even = vec![1.0; bank.len()];
-    bank.set_lens(&crate::particle::bank::shares(
-        b.total,
-        b.floor,
-        probabilities.unwrap_or(&even),
-    ))
+    let shares = match probabilities {
+        Some(p) => crate::particle::bank::shares(b.total, b.floor, p),
+        // Only when tracking (re)starts: an even split.
+        None => crate::particle::bank::shares(b.total, b.floor, &vec![1.0; bank.len()]),
+    };
+    bank.set_lens(&shares)
 }
 
 /// The turn (radians about the up axis) that makes each primitive's decoded
