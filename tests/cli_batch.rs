@@ -131,6 +131,44 @@ fn batch_tracks_every_video_as_track_does() {
 }
 
 #[test]
+fn batch_estimates_each_videos_camera_as_track_does() {
+    let Some(d) = fixture() else { return };
+    let vs = videos();
+    let estimate = ["--estimate-camera", "--estimate-frames", "5"];
+    let mut args = batch_args("estimated", &vs[..2]);
+    args.extend(estimate);
+    ok(&primtrack(&args, d));
+    let mut args = vec![
+        "track",
+        "--primitives",
+        "prims",
+        "--video",
+        "v1.mkv",
+        "--background",
+        "black.png",
+        "--particles",
+        "20",
+        "--out",
+        "one-estimated",
+    ];
+    args.extend(estimate);
+    ok(&primtrack(&args, d));
+    for f in ["frames.jsonl", "camera.json"] {
+        assert!(
+            read(d.join("one-estimated").join(f)) == read(d.join("estimated/v1").join(f)),
+            "{f} differs between batch and track"
+        );
+    }
+    let run: serde_json::Value =
+        serde_json::from_slice(&read(d.join("estimated/v0/run.json"))).unwrap();
+    assert_eq!(run["camera_estimate"]["frames"], 5);
+    let mut args = batch_args("never", &vs[..1]);
+    args.extend(["--estimate-camera", "--pitch", "5"]);
+    common::fails(&primtrack(&args, d), "--pitch");
+    assert!(!d.join("never").exists());
+}
+
+#[test]
 fn a_killed_batch_resumes_with_only_the_rest() {
     let Some(d) = fixture() else { return };
     let vs = videos();

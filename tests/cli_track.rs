@@ -367,7 +367,7 @@ fn an_estimated_camera_tracks_as_if_its_elevation_were_given() {
         (
             "front",
             &["--estimate-camera", "--elevation", "10"][..],
-            "--elevation",
+            "no elevation or pitch",
         ),
         (
             "front",

@@ -131,6 +131,23 @@ def test_a_raised_preset_looks_down_at_its_pitch(demo):
         assert abs(pitch - want) < 1e-9, (kwargs, pitch)
 
 
+def test_an_estimated_camera_equals_the_command(demo, tmp_path):
+    seq = demo / "sequence"
+    run("track", "--primitives", str(demo / "primitives"), "--silhouettes", str(seq / "silhouettes"),
+        "--particles", "5", "--estimate-camera", "--estimate-frames", "6",
+        "--out", str(tmp_path / "cli"))
+    primtrack.track(demo / "primitives", silhouettes=seq / "silhouettes", particles=5,
+                    estimate_camera=True, estimate_frames=6, out=tmp_path / "py")
+    for name in ("frames.jsonl", "camera.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    est = json.loads((tmp_path / "py" / "run.json").read_text())["camera_estimate"]
+    assert est["frames"] == 6 and len(est["tried"]) >= 7
+    with pytest.raises(ValueError, match="elevation"):
+        primtrack.track(demo / "primitives", silhouettes=seq / "silhouettes", particles=5,
+                        camera=primtrack.Camera.preset("front", 80, 60, elevation=10),
+                        estimate_camera=True)
+
+
 def test_silhouettes_equal_the_command(videos, tmp_path):
     clips, black = videos
     run("silhouette", "--video", str(clips[0]), "--background", str(black), "--out", str(tmp_path / "s"))

@@ -218,6 +218,34 @@ pub struct TrackSettings {
     /// How a video is turned into silhouettes.
     #[command(flatten)]
     pub extract: ExtractArgs,
+    /// Whether the camera is estimated.
+    #[command(flatten)]
+    pub camera_search: CameraSearchArgs,
+}
+
+/// Whether the preset camera's elevation is estimated from the video
+/// (`--estimate-camera`, `--estimate-frames`).
+#[derive(Debug, Clone, Copy, Default, Args, serde::Serialize)]
+pub struct CameraSearchArgs {
+    /// Estimate how far above the person the preset camera is (its
+    /// elevation, looking at the person) by tracking the first frames
+    /// through candidate elevations; the camera used goes to
+    /// OUT/camera.json and the candidates to run.json.
+    #[arg(long)]
+    pub estimate_camera: bool,
+    /// Frames with a person tracked per candidate of --estimate-camera.
+    #[arg(long, value_parser = values::frames, default_value_t = 60, requires = "estimate_camera")]
+    pub estimate_frames: usize,
+}
+
+impl CameraSearchArgs {
+    /// The search asked for, if any.
+    pub fn search(&self) -> Option<crate::tracker::CameraSearch> {
+        self.estimate_camera.then(|| crate::tracker::CameraSearch {
+            frames: self.estimate_frames,
+            ..Default::default()
+        })
+    }
 }
 
 /// How a preset camera is raised and tilted (`--elevation`, `--pitch`).

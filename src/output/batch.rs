@@ -240,6 +240,8 @@ pub struct BatchSettings {
     /// How every preset camera is raised and tilted (camera files are
     /// already placed).
     pub view: crate::camera::View,
+    /// Estimate each preset camera's elevation from its video.
+    pub estimate: Option<crate::tracker::CameraSearch>,
     /// The tracker's settings.
     pub config: TrackerConfig,
     /// How silhouettes are extracted (its background is the default one).
@@ -275,7 +277,7 @@ pub fn track_one(
             CameraChoice::Preset(p, _) => CameraChoice::Preset(p, settings.view),
             other => other,
         },
-        estimate: None,
+        estimate: settings.estimate.clone(),
         config: settings.config.clone(),
         body: settings.body.clone(),
         fps: settings.fps,

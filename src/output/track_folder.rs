@@ -328,11 +328,16 @@ impl TrackJob {
         let (camera, estimate) = match &self.estimate {
             None => (self.camera.resolve(&set, &body, size)?, None),
             Some(search) => {
-                let CameraChoice::Preset(preset, _) = self.camera else {
+                let CameraChoice::Preset(preset, view) = self.camera else {
                     return Err(Error::invalid(
                         "the camera is estimated for a preset, not a camera file",
                     ));
                 };
+                if view != View::default() {
+                    return Err(Error::invalid(
+                        "the camera's elevation is estimated: give no elevation or pitch with it",
+                    ));
+                }
                 ahead.push_back(mask.clone());
                 self.read_ahead(&mut input, search, &mut ahead, &mut source_frames)?;
                 let masks: Vec<Mask> = ahead.iter().cloned().collect();

@@ -198,15 +198,9 @@ pub struct TrackArgs {
     /// How a preset camera is raised and tilted.
     #[command(flatten)]
     pub view: ViewArgs,
-    /// Estimate how far above the person the preset camera is (its
-    /// elevation, looking at the person) by tracking the first frames
-    /// through candidate elevations; the camera used goes to
-    /// OUT/camera.json and the candidates to run.json.
-    #[arg(long, conflicts_with_all = ["elevation", "pitch"])]
-    pub estimate_camera: bool,
-    /// Frames with a person tracked per candidate of --estimate-camera.
-    #[arg(long, value_parser = primtrack::options::values::frames, default_value_t = 60, requires = "estimate_camera")]
-    pub estimate_frames: usize,
+    /// Whether the camera's elevation is estimated.
+    #[command(flatten)]
+    pub camera_search: primtrack::options::CameraSearchArgs,
     /// Output folder: frames.jsonl, motion.bvh, activity.png, run.json (and
     /// overlays/); must not exist or be empty (see --force).
     #[arg(long)]
@@ -259,6 +253,9 @@ pub struct BatchArgs {
     /// How a preset camera is raised and tilted.
     #[command(flatten)]
     pub view: ViewArgs,
+    /// Whether each video's camera elevation is estimated.
+    #[command(flatten)]
+    pub camera_search: primtrack::options::CameraSearchArgs,
     /// A CSV file with columns `video` and optional `background` and
     /// `camera` (relative paths from the manifest's folder).
     #[arg(long, conflicts_with = "videos")]

@@ -33,6 +33,7 @@ fn run_batch(a: &BatchArgs) -> anyhow::Result<()> {
         primitives: a.primitives.clone(),
         camera: a.camera.clone(),
         view: a.view.view(),
+        estimate: a.camera_search.search(),
         config: a.tracker.config()?,
         extract: a.extract.options()?,
         body: a.body.clone(),
@@ -40,6 +41,11 @@ fn run_batch(a: &BatchArgs) -> anyhow::Result<()> {
     };
     // A bad default camera fails every video: said once, before any work.
     a.view.view().validate()?;
+    if settings.estimate.is_some() && a.view.view() != Default::default() {
+        anyhow::bail!(
+            "--estimate-camera estimates the elevation: give no --elevation or --pitch with it"
+        );
+    }
     primtrack::output::track_folder::CameraChoice::parse(&a.camera)
         .map_err(|e| anyhow::anyhow!("--{e}"))?;
     primtrack::PrimitiveSet::load(&a.primitives)?;

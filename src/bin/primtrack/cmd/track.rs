@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use primtrack::output::track_folder::{
     CameraChoice, Observer, Provenance, TrackInput, TrackJob, TrackSummary,
 };
-use primtrack::tracker::{CameraSearch, TrackFrame, Tracker};
+use primtrack::tracker::{TrackFrame, Tracker};
 
 pub fn run(a: TrackArgs) -> anyhow::Result<()> {
     super::with_threads(a.threads, || track(&a))
@@ -35,10 +35,7 @@ pub(crate) fn job(a: &TrackArgs) -> anyhow::Result<TrackJob> {
         camera: CameraChoice::parse(&a.camera)
             .and_then(|c| c.with_view(a.view.view()))
             .map_err(|e| anyhow::anyhow!("--{e}"))?,
-        estimate: a.estimate_camera.then(|| CameraSearch {
-            frames: a.estimate_frames,
-            ..CameraSearch::default()
-        }),
+        estimate: a.camera_search.search(),
         config: a.tracker.config()?,
         body: a.body.clone(),
         fps: a.fps,
