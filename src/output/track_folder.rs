@@ -238,8 +238,8 @@ impl TrackSummary {
 
 impl TrackJob {
     /// Reads frames after the first into `ahead` until `search.frames` of
-    /// them show a person, or ten times as many are read, or the input
-    /// ends.
+    /// them show a person, or three times as many are read (the memory
+    /// it takes stays bounded), or the input ends.
     fn read_ahead(
         &self,
         input: &mut MaskSource,
@@ -252,7 +252,7 @@ impl TrackJob {
             |m: &Mask| crate::tracker::placement::moments(m).is_some_and(|mo| mo.area >= min);
         let mut seen = ahead.iter().filter(|m| person(m)).count();
         let mut mask = Mask::new(1, 1);
-        while seen < search.frames && ahead.len() < 10 * search.frames {
+        while seen < search.frames && ahead.len() < 3 * search.frames {
             match input.next(ahead.len(), &mut mask)? {
                 Some(i) => source_frames.push(i),
                 None => break,
