@@ -3,7 +3,7 @@
 //!
 //! This is what `primtrack batch` and the Python package's Ray runner
 //! share: which folder each video gets and which are done ([`plan`]), one
-//! video's run ([`track_one`]) and the summary ([`write_summary`]). A
+//! video's run ([`track_one`]) and the summary ([`SummaryWriter`]). A
 //! video's folder is written whole or not at all, so a video counts as
 //! done exactly when its folder is there with every file it lists: a rerun
 //! skips those, and a run killed part-way leaves nothing half-written.
@@ -387,24 +387,58 @@ pub fn record_of(
 /// Writes `OUT/summary.json` (atomically) from the folders as they are
 /// and this run's `failures`, and returns it.
 pub fn write_summary(plan: &Plan, failures: &HashMap<String, String>) -> Result<BatchSummary> {
-    let videos = plan
-        .entries
-        .iter()
-        .map(|e| record_of(plan, e, failures))
-        .collect::<Result<Vec<_>>>()?;
-    let count = |s: &str| videos.iter().filter(|v| v.status == s).count();
-    let summary = BatchSummary {
-        done: count("done"),
-        failed: count("failed"),
-        pending: count("pending"),
-        videos,
-    };
-    let path = plan.out.join(SUMMARY_FILE);
-    let text = serde_json::to_string_pretty(&summary)
-        .map_err(|e| Error::invalid(format!("{}: {e}", path.display())))?;
-    crate::fsio::write_atomic(&path, format!("{text}\n").as_bytes())?;
-    crate::fsio::mark_output(&plan.out, COMMAND)?;
-    Ok(summary)
+    SummaryWriter::new(plan, failures)?.write()
+}
+
+/// `summary.json` kept up to date through a run: every folder is read once,
+/// then only the video just tracked, so that writing the summary after each
+/// of N videos costs N records rather than every frame of every finished
+/// video again.
+#[derive(Debug)]
+pub struct SummaryWriter<'a> {
+    plan: &'a Plan,
+    records: Vec<VideoRecord>,
+}
+
+impl<'a> SummaryWriter<'a> {
+    /// The records of every video of `plan`, from its folders and `failures`.
+    pub fn new(plan: &'a Plan, failures: &HashMap<String, String>) -> Result<Self> {
+        let records = plan
+            .entries
+            .iter()
+            .map(|e| record_of(plan, e, failures))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(SummaryWriter { plan, records })
+    }
+
+    /// Reads again the record of entry `index` (the video just tracked).
+    pub fn update(&mut self, index: usize, failures: &HashMap<String, String>) -> Result<()> {
+        let entry = self.plan.entries.get(index).ok_or_else(|| {
+            Error::invalid(format!(
+                "batch entry {index} of {}",
+                self.plan.entries.len()
+            ))
+        })?;
+        self.records[index] = record_of(self.plan, entry, failures)?;
+        Ok(())
+    }
+
+    /// Writes `OUT/summary.json` (atomically) and returns it.
+    pub fn write(&self) -> Result<BatchSummary> {
+        let count = |s: &str| self.records.iter().filter(|v| v.status == s).count();
+        let summary = BatchSummary {
+            done: count("done"),
+            failed: count("failed"),
+            pending: count("pending"),
+            videos: self.records.clone(),
+        };
+        let path = self.plan.out.join(SUMMARY_FILE);
+        let text = serde_json::to_string_pretty(&summary)
+            .map_err(|e| Error::invalid(format!("{}: {e}", path.display())))?;
+        crate::fsio::write_atomic(&path, format!("{text}\n").as_bytes())?;
+        crate::fsio::mark_output(&self.plan.out, COMMAND)?;
+        Ok(summary)
+    }
 }
 
 #[cfg(test)]

@@ -162,3 +162,40 @@ fn done_means_every_listed_file_is_there_and_the_summary_reads_them() {
     let back: BatchSummary = serde_json::from_str(&text).unwrap();
     assert_eq!(back, s);
 }
+
+#[test]
+fn the_kept_summary_equals_one_read_afresh_after_each_video() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let items: Vec<BatchItem> = ["a", "b", "c"]
+        .iter()
+        .map(|n| BatchItem::new(format!("x/{n}.mp4")))
+        .collect();
+    let p = plan(&out, items).unwrap();
+    fake_track_output(
+        &out.join("a"),
+        &[r#"{"frame": 0, "activity": "wave"}"#],
+        1.0,
+    );
+    let mut failures = HashMap::new();
+    let mut kept = SummaryWriter::new(&p, &failures).unwrap();
+    assert_eq!(kept.write().unwrap(), write_summary(&p, &failures).unwrap());
+    // b is tracked, c fails: each update reads that video's folder alone.
+    fake_track_output(
+        &out.join("b"),
+        &[r#"{"frame": 0, "activity": "raise", "joints": {}}"#],
+        2.0,
+    );
+    kept.update(1, &failures).unwrap();
+    let s = kept.write().unwrap();
+    assert_eq!((s.done, s.failed, s.pending), (2, 0, 1));
+    assert_eq!(s, write_summary(&p, &failures).unwrap());
+    failures.insert("c".to_string(), "no frames".to_string());
+    kept.update(2, &failures).unwrap();
+    let s = kept.write().unwrap();
+    assert_eq!((s.done, s.failed, s.pending), (2, 1, 0));
+    assert_eq!(s, write_summary(&p, &failures).unwrap());
+    let text = std::fs::read_to_string(out.join(SUMMARY_FILE)).unwrap();
+    assert_eq!(serde_json::from_str::<BatchSummary>(&text).unwrap(), s);
+    assert!(kept.update(3, &failures).is_err());
+}

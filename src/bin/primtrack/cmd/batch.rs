@@ -68,8 +68,9 @@ fn run_batch(a: &BatchArgs) -> anyhow::Result<()> {
     let command: Vec<String> = std::env::args().collect();
     let options = serde_json::to_value(a)?;
     let mut failures = HashMap::new();
-    batch::write_summary(&plan, &failures)?;
-    for entry in plan.entries.iter().filter(|e| !e.done) {
+    let mut summary = batch::SummaryWriter::new(&plan, &failures)?;
+    summary.write()?;
+    for (index, entry) in plan.entries.iter().enumerate().filter(|(_, e)| !e.done) {
         let provenance = Provenance {
             command: &command,
             options: &options,
@@ -80,11 +81,12 @@ fn run_batch(a: &BatchArgs) -> anyhow::Result<()> {
             bar.suspend(|| eprintln!("{}: {message}", entry.item.video.display()));
             failures.insert(entry.name.clone(), message);
         }
-        batch::write_summary(&plan, &failures)?;
+        summary.update(index, &failures)?;
+        summary.write()?;
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let summary = batch::write_summary(&plan, &failures)?;
+    let summary = summary.write()?;
     eprintln!(
         "{} videos: {} done, {} failed; wrote {}",
         summary.videos.len(),
