@@ -157,9 +157,17 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     } else {
         TRACK_MEASURE
     };
-    let t = Instant::now();
-    let default_6 = track_fps(&ts, TrackerConfig::default(), window)?;
-    walls.push(("track_fps_default_6_320x240", t.elapsed().as_secs_f64()));
+    // The 6 x N run with the default N is the default tracker: timed once.
+    let particles = TrackerConfig::default().filter.particles;
+    let default_6 = match track.iter().find(|r| r.0 == particles) {
+        Some(&(_, fps, frames, cpu)) => (fps, frames, cpu),
+        None => {
+            let t = Instant::now();
+            let r = track_fps(&ts, TrackerConfig::default(), window)?;
+            walls.push(("track_fps_default_6_320x240", t.elapsed().as_secs_f64()));
+            r
+        }
+    };
     let t = Instant::now();
     let ts20 = TrackScene::build_with(source, &VOCABULARY_ACTIVITIES, 320, 240, TRACK_MAX_FRAMES)?;
     walls.push(("track_setup_20", t.elapsed().as_secs_f64()));
