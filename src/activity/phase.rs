@@ -1003,12 +1003,16 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
     let mut out = vec![Posterior::default(); frames.len()];
     let mut beta = vec![1.0; n];
     let mut segment: Vec<Vec<f64>> = Vec::with_capacity(CHECKPOINT);
+    // The observations of the segment's frames after its checkpoint, kept
+    // from the recomputed forward pass for the backward one: the model's
+    // observation is most of a step's cost.
+    let mut seen: Vec<Vec<f64>> = vec![Vec::new(); CHECKPOINT];
     for (c, cp) in checkpoints.iter().enumerate().rev() {
         let s = c * CHECKPOINT;
         let e = (s + CHECKPOINT).min(frames.len());
         segment.clear();
         segment.push(cp.clone());
-        for x in &frames[s + 1..e] {
+        for (k, x) in frames[s + 1..e].iter().enumerate() {
             let mut next = Vec::new();
             forward_step(
                 model,
@@ -1018,6 +1022,7 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
                 &mut next,
             );
             segment.push(next);
+            std::mem::swap(&mut obs, &mut seen[k + 1]);
         }
         for t in (s..e).rev() {
             let alpha = &segment[t - s];
@@ -1026,8 +1031,13 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
             out[t] = model.posterior(&g);
             if t > 0 {
                 // beta_{t-1} = T (obs_t * beta_t).
-                model.observe(frames[t], &mut obs);
-                for ((sv, o), b) in scratch.iter_mut().zip(&obs).zip(&beta) {
+                let obs = if t > s {
+                    &seen[t - s]
+                } else {
+                    model.observe(frames[t], &mut obs);
+                    &obs
+                };
+                for ((sv, o), b) in scratch.iter_mut().zip(obs).zip(&beta) {
                     *sv = o * b;
                 }
                 model.pull(&scratch, &mut beta);
