@@ -964,6 +964,26 @@ const CHECKPOINT: usize = 32;
 /// starts the model afresh, as the online filter does under
 /// [`super::NoPerson::Reset`]); one per frame, empty for frames with nobody.
 pub fn smooth(model: &PhaseModel, frames: &[Option<&[f64]>]) -> Vec<Posterior> {
+    smooth_into(model, frames, None)
+}
+
+/// [`smooth`]'s offline posteriors and, first, the online ones: what a
+/// [`PhaseFilter`] cleared on every frame with nobody answers. The
+/// smoother's forward pass is that filter, so it runs once for both.
+pub fn smooth_with_online(
+    model: &PhaseModel,
+    frames: &[Option<&[f64]>],
+) -> (Vec<Posterior>, Vec<Posterior>) {
+    let mut online = vec![Posterior::default(); frames.len()];
+    let offline = smooth_into(model, frames, Some(&mut online));
+    (online, offline)
+}
+
+fn smooth_into(
+    model: &PhaseModel,
+    frames: &[Option<&[f64]>],
+    mut online: Option<&mut [Posterior]>,
+) -> Vec<Posterior> {
     let mut out = vec![Posterior::default(); frames.len()];
     let mut start = 0;
     while start < frames.len() {
@@ -975,7 +995,8 @@ pub fn smooth(model: &PhaseModel, frames: &[Option<&[f64]>]) -> Vec<Posterior> {
             .find(|&t| frames[t].is_none())
             .unwrap_or(frames.len());
         let run: Vec<&[f64]> = frames[start..end].iter().flatten().copied().collect();
-        for (t, p) in smooth_run(model, &run).into_iter().enumerate() {
+        let forward = online.as_deref_mut().map(|o| &mut o[start..end]);
+        for (t, p) in smooth_run(model, &run, forward).into_iter().enumerate() {
             out[start + t] = p;
         }
         start = end;
@@ -983,8 +1004,13 @@ pub fn smooth(model: &PhaseModel, frames: &[Option<&[f64]>]) -> Vec<Posterior> {
     out
 }
 
-/// Forward-backward over frames that all show a person.
-fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
+/// Forward-backward over frames that all show a person; with `online`, the
+/// forward pass's posteriors go there.
+fn smooth_run(
+    model: &PhaseModel,
+    frames: &[&[f64]],
+    mut online: Option<&mut [Posterior]>,
+) -> Vec<Posterior> {
     let n = model.len();
     let mut obs = Vec::new();
     let mut scratch = vec![0.0; n];
@@ -994,6 +1020,9 @@ fn smooth_run(model: &PhaseModel, frames: &[&[f64]]) -> Vec<Posterior> {
     for (t, x) in frames.iter().enumerate() {
         let prev = (t > 0).then(|| std::mem::take(&mut a));
         forward_step(model, prev.as_deref(), x, &mut obs, &mut a);
+        if let Some(o) = online.as_deref_mut() {
+            o[t] = model.posterior(&a);
+        }
         if t % CHECKPOINT == 0 {
             checkpoints.push(a.clone());
         }

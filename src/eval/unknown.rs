@@ -4,7 +4,7 @@
 //! often takes of the vocabulary are still recognized, and how often takes
 //! of activities without a primitive are answered unknown.
 
-use crate::activity::phase::{PhaseConfig, PhaseFilter, PhaseModel, smooth};
+use crate::activity::phase::{PhaseConfig, PhaseModel, Posterior, smooth_with_online};
 use crate::error::Result;
 use crate::primitives::PrimitiveSet;
 use serde::Serialize;
@@ -59,23 +59,15 @@ pub struct UnknownRow {
 type Tally = [usize; 6];
 
 fn tally(model: &PhaseModel, names: &[String], r: &Recorded) -> Tally {
-    let mut f = PhaseFilter::new();
-    let online: Vec<Option<usize>> = r
-        .features
-        .iter()
-        .map(|x| match x {
-            Some(x) => f.update(model, x).decision(),
-            None => {
-                f.clear();
-                None
-            }
-        })
-        .collect();
     let frames: Vec<Option<&[f64]>> = r.features.iter().map(|x| x.as_deref()).collect();
-    let offline: Vec<Option<usize>> = smooth(model, &frames)
-        .iter()
-        .map(|p| p.decision())
-        .collect();
+    let (online, offline) = smooth_with_online(model, &frames);
+    let decide = |p: Vec<Posterior>| -> Vec<Option<usize>> {
+        p.iter()
+            .zip(&frames)
+            .map(|(p, x)| x.and(p.decision()))
+            .collect()
+    };
+    let (online, offline) = (decide(online), decide(offline));
     let mut t = [0usize; 6];
     for i in r.warmup..r.truth.len() {
         match names.iter().position(|n| *n == r.truth[i]) {

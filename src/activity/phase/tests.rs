@@ -152,8 +152,9 @@ fn features_of(
         .collect()
 }
 
-#[test]
-fn smoothing_with_checkpoints_equals_the_dense_reference() {
+/// A model of two activities at 3 frames/s and the features of a wave long
+/// enough to span several of the smoother's checkpoints.
+fn long_wave() -> (PhaseModel, Vec<Vec<f64>>) {
     let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
     let model = model_of(
         &set,
@@ -164,6 +165,12 @@ fn smoothing_with_checkpoints_equals_the_dense_reference() {
     );
     let wave = take(Activity::WaveLeftHand, 9, 30.0, 7).unwrap();
     let xs = features_of(&model, &set, &wave, 10);
+    (model, xs)
+}
+
+#[test]
+fn smoothing_with_checkpoints_equals_the_dense_reference() {
+    let (model, xs) = long_wave();
     assert!(xs.len() > 2 * CHECKPOINT + 5, "{} frames", xs.len());
     let frames: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
     let reference = reference_smooth(&model, &frames);
@@ -362,5 +369,28 @@ fn laterality_costs_each_primitive_its_squared_difference() {
         }
         let best = cost(0).min(cost(1));
         assert!((moved(u) - scale + best).abs() < 1e-9, "b {b}");
+    }
+}
+
+#[test]
+fn the_smoothers_forward_pass_is_the_online_filter() {
+    let (model, xs) = long_wave();
+    // Nobody for a while after the first checkpoint's segment.
+    let frames: Vec<Option<&[f64]>> = xs
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (!(40..45).contains(&i)).then_some(x.as_slice()))
+        .collect();
+    let (online, offline) = smooth_with_online(&model, &frames);
+    assert_eq!(offline, smooth(&model, &frames));
+    let mut f = PhaseFilter::new();
+    for (i, x) in frames.iter().enumerate() {
+        match x {
+            Some(x) => assert_eq!(online[i], f.update(&model, x), "frame {i}"),
+            None => {
+                f.clear();
+                assert_eq!(online[i], Posterior::default(), "frame {i}");
+            }
+        }
     }
 }
