@@ -296,6 +296,14 @@ pub struct View {
 }
 
 impl View {
+    /// Raised `elevation_deg` above the person's centre, looking at it.
+    pub fn raised(elevation_deg: f64) -> View {
+        View {
+            elevation_deg: Some(elevation_deg),
+            pitch_deg: None,
+        }
+    }
+
     /// Refuses angles that are not finite or reach 90 degrees.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [("elevation", self.elevation_deg), ("pitch", self.pitch_deg)] {

@@ -67,11 +67,8 @@ fn render_from(files: &[PathBuf], elevation: f64) -> Rendered {
     let body = BodyModel::new(sk);
     let p0 = forward_kinematics(sk, &seq.frames[0]);
     let subject = primtrack::camera::subject_of(sk, &body, &p0).unwrap();
-    let view = View {
-        elevation_deg: Some(elevation),
-        pitch_deg: None,
-    };
-    let camera = Camera::preset_view(Preset::Front, view, &subject, 320, 240).unwrap();
+    let camera =
+        Camera::preset_view(Preset::Front, View::raised(elevation), &subject, 320, 240).unwrap();
     let mut renderer = Renderer::new();
     let (mut masks, mut joints) = (Vec::new(), Vec::new());
     for f in &seq.frames {
@@ -408,13 +405,8 @@ fn the_camera_is_estimated_within_5_degrees_on_held_out_takes() {
         let first = bvh::read(&file).unwrap();
         let pose = forward_kinematics(&first.skeleton, first.motion.frame(0));
         let subject = primtrack::camera::subject_of(&first.skeleton, &r.body, &pose).unwrap();
-        let camera_at = |e: f64| {
-            let view = View {
-                elevation_deg: Some(e),
-                pitch_deg: None,
-            };
-            Camera::preset_view(Preset::Front, view, &subject, 320, 240)
-        };
+        let camera_at =
+            |e: f64| Camera::preset_view(Preset::Front, View::raised(e), &subject, 320, 240);
         let est = primtrack::tracker::estimate_camera(
             set,
             &r.body,

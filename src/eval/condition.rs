@@ -193,10 +193,7 @@ pub fn render(
     let preset = Preset::from_name(condition.camera)?;
     let tracker_camera = Camera::preset(preset, &subject, size.0, size.1)?;
     let camera = if condition.raised_deg != 0.0 {
-        let view = crate::camera::View {
-            elevation_deg: Some(condition.raised_deg),
-            pitch_deg: None,
-        };
+        let view = crate::camera::View::raised(condition.raised_deg);
         Camera::preset_view(preset, view, &subject, size.0, size.1)?
     } else {
         tracker_camera

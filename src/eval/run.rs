@@ -230,13 +230,7 @@ pub fn track(
         None => (r.tracker_camera, None),
         Some((preset, subject)) => {
             let (w, h) = (r.tracker_camera.width(), r.tracker_camera.height());
-            let camera_at = |e: f64| {
-                let view = View {
-                    elevation_deg: Some(e),
-                    pitch_deg: None,
-                };
-                Camera::preset_view(preset, view, &subject, w, h)
-            };
+            let camera_at = |e: f64| Camera::preset_view(preset, View::raised(e), &subject, w, h);
             let est = estimate_camera(
                 set,
                 body,

@@ -323,6 +323,9 @@ impl TrackJob {
         };
         let mut source_frames = vec![first];
         let size = (mask.width, mask.height);
+        let mut cfg = self.config.clone();
+        cfg.activity.motion.fps = fps.0;
+        cfg.activity.validate()?;
         // Frames read ahead for the camera search, tracked before the rest.
         let mut ahead: std::collections::VecDeque<Mask> = Default::default();
         let (camera, estimate) = match &self.estimate {
@@ -340,27 +343,17 @@ impl TrackJob {
                 }
                 ahead.push_back(mask.clone());
                 self.read_ahead(&mut input, search, &mut ahead, &mut source_frames)?;
-                let masks: Vec<Mask> = ahead.iter().cloned().collect();
+                let masks: &[Mask] = ahead.make_contiguous();
                 let camera_at = |e: f64| {
-                    let view = View {
-                        elevation_deg: Some(e),
-                        pitch_deg: None,
-                    };
-                    crate::tracker::preset_camera(&set, &body, preset, view, size)
+                    crate::tracker::preset_camera(&set, &body, preset, View::raised(e), size)
                 };
-                let mut cfg = self.config.clone();
-                cfg.activity.motion.fps = fps.0;
-                let est =
-                    crate::tracker::estimate_camera(&set, &body, &cfg, &camera_at, &masks, search)
-                        .map_err(|e| {
-                            Error::invalid(format!("{}: {e}", self.input.path().display()))
-                        })?;
+                let est = crate::tracker::estimate_camera(
+                    &set, &body, &cfg, &camera_at, masks, search,
+                )
+                .map_err(|e| Error::invalid(format!("{}: {e}", self.input.path().display())))?;
                 (est.camera, Some(est))
             }
         };
-        let mut cfg = self.config.clone();
-        cfg.activity.motion.fps = fps.0;
-        cfg.activity.validate()?;
         let mut tracker = Tracker::new(set, body, camera, cfg)?;
         let activities = tracker.activities().to_vec();
         let truth = self

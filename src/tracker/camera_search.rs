@@ -192,13 +192,8 @@ mod tests {
         let body = BodyModel::new(&sk);
         let p0 = crate::kinematics::forward_kinematics(&sk, bvh.motion.frame(0));
         let subject = crate::camera::subject_of(&sk, &body, &p0).unwrap();
-        let camera_at = move |e: f64| {
-            let view = View {
-                elevation_deg: Some(e),
-                pitch_deg: None,
-            };
-            Camera::preset_view(Preset::Front, view, &subject, 160, 120)
-        };
+        let camera_at =
+            move |e: f64| Camera::preset_view(Preset::Front, View::raised(e), &subject, 160, 120);
         let camera = camera_at(elevation).unwrap();
         let mut renderer = Renderer::new();
         let masks = (0..bvh.motion.num_frames())
