@@ -247,9 +247,7 @@ impl TrackJob {
         ahead: &mut std::collections::VecDeque<Mask>,
         source_frames: &mut Vec<usize>,
     ) -> Result<()> {
-        let min = self.config.min_person_pixels;
-        let person =
-            |m: &Mask| crate::tracker::placement::moments(m).is_some_and(|mo| mo.area >= min);
+        let person = |m: &Mask| self.config.person(m).is_some();
         let mut seen = ahead.iter().filter(|m| person(m)).count();
         let mut mask = Mask::new(1, 1);
         while seen < search.frames && ahead.len() < 3 * search.frames {

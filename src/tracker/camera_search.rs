@@ -91,10 +91,11 @@ pub fn estimate_camera(
     search: &CameraSearch,
 ) -> Result<CameraEstimate> {
     search.validate()?;
-    let person = |m: &&Mask| {
-        super::placement::moments(m).is_some_and(|mo| mo.area >= config.min_person_pixels)
-    };
-    let frames = masks.iter().filter(person).take(search.frames).count();
+    let frames = masks
+        .iter()
+        .filter(|m| config.person(m).is_some())
+        .take(search.frames)
+        .count();
     if frames == 0 {
         return Err(Error::invalid(format!(
             "no person in the first {} frames to estimate the camera by (give a camera)",

@@ -118,6 +118,14 @@ pub struct ParticleBudget {
     pub floor: usize,
 }
 
+impl TrackerConfig {
+    /// The moments of `mask` when it shows a person: at least
+    /// `min_person_pixels` of foreground.
+    pub fn person(&self, mask: &Mask) -> Option<placement::Moments> {
+        placement::moments(mask).filter(|mo| mo.area >= self.min_person_pixels)
+    }
+}
+
 impl ParticleBudget {
     /// Refuses a total outside 1..=[`crate::particle::MAX_PARTICLES`] (the
     /// floor is cut to a fair share of the total when the bank is split).
@@ -407,9 +415,7 @@ impl Tracker {
                 self.camera.height()
             )));
         }
-        let observed = mask.and_then(|m| {
-            placement::moments(m).filter(|mo| mo.area >= self.config.min_person_pixels)
-        });
+        let observed = mask.and_then(|m| self.config.person(m));
         let (Some(mask), Some(moments)) = (mask, observed) else {
             // No person: forget the placement, so tracking starts afresh
             // when they return.
