@@ -19,6 +19,12 @@
 //! a drift has both positive or both small. The score is
 //! `max_L (r(L) - r(L/2)) / 2` over periods from [`PERIOD_SECONDS`]`.0` to
 //! `.1`, clamped at 0: 1 for a pure oscillation, near 0 without one.
+//!
+//! The long average spans at least the period looked for: an average over
+//! `L` frames removes a motion of period `L` whole, so what it leaves holds
+//! that motion untouched. A fixed, shorter average takes out much of a slow
+//! swing along with the drift, and slow performers wave slowly: an older
+//! performer's swing lasts 1.2-1.3 s, against 0.5-0.8 s for younger ones.
 
 use crate::imgproc::Mask;
 
@@ -34,7 +40,8 @@ const GRID_SPAN: f64 = 1.2;
 pub const WINDOW_SECONDS: f64 = 2.5;
 /// Shortest and longest period looked for (seconds).
 pub const PERIOD_SECONDS: (f64, f64) = (0.27, 1.33);
-/// The band: moving averages over these many seconds (short, long).
+/// The band: moving averages over these many seconds (short, and the
+/// shortest long one; for a longer period the long one spans the period).
 const BAND_SECONDS: (f64, f64) = (1.0 / 6.0, 5.0 / 6.0);
 /// Seconds of motion before the score is given at all: less cannot tell a
 /// swing from a single movement.
@@ -125,6 +132,8 @@ pub struct Rhythm {
     fps: f64,
     /// The last grids, oldest first, `GRID_ROWS * GRID_COLS` values each.
     window: std::collections::VecDeque<Vec<f64>>,
+    /// The window's grids end to end.
+    series: Vec<f64>,
     band: Vec<f64>,
     smooth: Vec<f64>,
 }
@@ -135,6 +144,7 @@ impl Rhythm {
         Rhythm {
             fps,
             window: std::collections::VecDeque::new(),
+            series: Vec::new(),
             band: Vec::new(),
             smooth: Vec::new(),
         }
@@ -167,7 +177,8 @@ impl Rhythm {
         let t = self.window.len();
         let d = self.window[0].len();
         // Band-pass every cell's series: short average less long average
-        // of the short one, both centred, ends repeated.
+        // of the short one (over the period tried, or longer), both
+        // centred, ends repeated.
         let (short, long) = (
             frames(BAND_SECONDS.0, self.fps),
             frames(BAND_SECONDS.1, self.fps),
@@ -176,13 +187,11 @@ impl Rhythm {
         self.smooth.resize(t * d, 0.0);
         self.band.clear();
         self.band.resize(t * d, 0.0);
-        let series: Vec<&[f64]> = self.window.iter().map(|g| g.as_slice()).collect();
-        moving_average(&series, d, short, &mut self.smooth);
-        let smooth_rows: Vec<&[f64]> = self.smooth.chunks_exact(d).collect();
-        moving_average(&smooth_rows, d, long, &mut self.band);
-        for (b, s) in self.band.iter_mut().zip(&self.smooth) {
-            *b = s - *b;
+        self.series.clear();
+        for g in &self.window {
+            self.series.extend_from_slice(g);
         }
+        moving_average(&self.series, d, short, &mut self.smooth);
         let (lo, hi) = (
             frames(PERIOD_SECONDS.0, self.fps),
             frames(PERIOD_SECONDS.1, self.fps),
@@ -190,7 +199,16 @@ impl Rhythm {
         let hi = hi.min(t.saturating_sub(lo));
         let mut best = 0.0f64;
         let mut lag = lo;
+        let mut band_of = 0;
         while lag <= hi {
+            let w = lag.max(long);
+            if w != band_of {
+                moving_average(&self.smooth, d, w, &mut self.band);
+                for (b, s) in self.band.iter_mut().zip(&self.smooth) {
+                    *b = s - *b;
+                }
+                band_of = w;
+            }
             let r = correlation(&self.band, d, lag) - correlation(&self.band, d, lag / 2);
             best = best.max(r / 2.0);
             lag += 2;
@@ -199,22 +217,40 @@ impl Rhythm {
     }
 }
 
-/// Centred moving average over `w` rows of `rows` (`d` values each), the
-/// first and last rows repeated beyond the ends, into `out` (`rows.len() *
-/// d`).
-fn moving_average(rows: &[&[f64]], d: usize, w: usize, out: &mut [f64]) {
-    let t = rows.len() as isize;
-    let before = (w / 2) as isize;
-    for (i, o) in out.chunks_exact_mut(d).enumerate() {
-        o.fill(0.0);
-        for k in 0..w as isize {
-            let j = (i as isize + k - before).clamp(0, t - 1) as usize;
-            for (a, b) in o.iter_mut().zip(rows[j]) {
-                *a += b;
-            }
+/// Centred moving average over `w` rows of `v` (`d` values each), the
+/// first and last rows repeated beyond the ends, into `out` (`v.len()`),
+/// from running sums: time does not grow with `w`.
+fn moving_average(v: &[f64], d: usize, w: usize, out: &mut [f64]) {
+    let t = v.len() / d.max(1);
+    if t == 0 || w == 0 {
+        return;
+    }
+    let before = w / 2;
+    let (first, last) = (&v[..d], &v[(t - 1) * d..]);
+    for c in 0..d {
+        // The window of row i covers rows i - before ..= i - before + w - 1;
+        // rows beyond the ends count as the end rows.
+        let mut sum = 0.0;
+        for k in 0..w {
+            let j = (k as isize - before as isize).clamp(0, t as isize - 1) as usize;
+            sum += v[j * d + c];
         }
-        for a in o.iter_mut() {
-            *a /= w as f64;
+        out[c] = sum / w as f64;
+        for i in 1..t {
+            let gone = i as isize - 1 - before as isize;
+            let come = i as isize - before as isize + w as isize - 1;
+            let gone = if gone < 0 {
+                first[c]
+            } else {
+                v[gone as usize * d + c]
+            };
+            let come = if come >= t as isize {
+                last[c]
+            } else {
+                v[come as usize * d + c]
+            };
+            sum += come - gone;
+            out[i * d + c] = sum / w as f64;
         }
     }
 }
