@@ -7,15 +7,18 @@
 //! shoulder, or beside both. This module measures that from the silhouette
 //! alone.
 //!
-//! When the person appears, their silhouette is binned into a fine
-//! occupancy grid ([`GRID_ROWS`] x [`GRID_COLS`] cells, scaled by their
-//! height then) centred on their legs, which arm movements do not shift as
-//! they shift the centre of mass. Every later frame's grid, centred the same
-//! way, is compared with that first one cell by cell: the change on the
-//! image's left half and on its right half, as shares of the first
-//! silhouette's area. The motion model turns the two halves into the
-//! person's sides with the tracked placement, and compares their balance
-//! with each primitive's ([`super::phase`]).
+//! When the person appears, their height fixes the scale of a fine
+//! occupancy grid ([`GRID_ROWS`] x [`GRID_COLS`] cells) centred on their
+//! legs, which arm movements do not shift as they shift the centre of mass.
+//! Over the last frames (a window the caller sets, a few seconds in the
+//! tracker), each cell's range (its largest occupancy less its smallest) is
+//! the change there: summed on the image's left half and on its right half,
+//! as shares of the silhouette's area. A window, not the first silhouette,
+//! is the reference, so the measure holds wherever the sequence starts (in
+//! the middle of a wave) and forgets an activity once the next has gone on
+//! for a while. The motion model turns the two halves into the person's
+//! sides with the tracked placement, and compares their balance with each
+//! primitive's ([`super::phase`]).
 
 use super::rhythm::{GridShape, lowest_row, occupancy};
 use crate::imgproc::Mask;
@@ -32,9 +35,14 @@ const SHAPE: GridShape = GridShape {
 /// Share of the figure's height, from its lowest row up, whose pixels
 /// centre the grid: the legs, below where hanging hands reach.
 const LEGS: f64 = 0.35;
+/// Seconds a tracked sequence's change is measured over: most of a slow
+/// performer's raise (about 2 s from the hands' start to the top), and
+/// short enough to forget the activity before (2.5 s recognized the same
+/// takes as well, and the demo's 3-second activities worse).
+pub const WINDOW_SECONDS: f64 = 1.5;
 
-/// How much the silhouette changed on each half of the image since the
-/// person appeared, as shares of their first silhouette's area.
+/// How much the silhouette changed on each half of the image over the
+/// window, as shares of its mean area.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SideChange {
     /// On the image's left half.
@@ -58,50 +66,81 @@ fn legs_centre(mask: &Mask, height: f64) -> Option<f64> {
     (n > 0).then(|| sx / n as f64)
 }
 
-/// The running change of a sequence of silhouettes since its first.
-#[derive(Debug, Clone, Default)]
+/// The running change of a sequence of silhouettes over its last frames.
+#[derive(Debug, Clone)]
 pub struct Laterality {
-    /// The first silhouette's grid and the height it was measured at.
-    reference: Option<(Vec<f64>, f64)>,
-    grid: Vec<f64>,
+    /// Frames the change is measured over.
+    window: usize,
+    /// The height the grid was scaled by since the last reset.
+    height: Option<f64>,
+    /// The window's grids and silhouette areas, oldest first.
+    grids: std::collections::VecDeque<(Vec<f64>, f64)>,
+    low: Vec<f64>,
+    high: Vec<f64>,
 }
 
 impl Laterality {
-    /// A measure that has seen nothing yet.
-    pub fn new() -> Self {
-        Self::default()
+    /// A measure over the last `window` frames (at least 1) that has seen
+    /// nothing yet.
+    pub fn new(window: usize) -> Self {
+        Laterality {
+            window: window.max(1),
+            height: None,
+            grids: std::collections::VecDeque::new(),
+            low: Vec::new(),
+            high: Vec::new(),
+        }
     }
 
-    /// Forgets the first silhouette (the person left the image).
+    /// A measure over the last [`WINDOW_SECONDS`] of a sequence at `fps`
+    /// frames per second.
+    pub fn for_fps(fps: f64) -> Self {
+        Self::new((WINDOW_SECONDS * fps).round().max(1.0) as usize)
+    }
+
+    /// Forgets the silhouettes seen (the person left the image).
     pub fn reset(&mut self) {
-        self.reference = None;
+        self.height = None;
+        self.grids.clear();
     }
 
-    /// Adds one silhouette of a figure `height` pixels tall; the first
-    /// after a reset becomes the reference and gives no change. `None` for
-    /// an empty mask or a height that is not positive.
+    /// Adds one silhouette of a figure `height` pixels tall (the height
+    /// the first after a reset gives is kept until the next) and returns
+    /// the change over the window, none for a single frame. `None` for an
+    /// empty mask or a height that is not positive.
     pub fn push(&mut self, mask: &Mask, height: f64) -> Option<SideChange> {
         if !(height.is_finite() && height > 0.0) {
             return None;
         }
-        let height = self.reference.as_ref().map_or(height, |r| r.1);
+        let height = *self.height.get_or_insert(height);
         let cx = legs_centre(mask, height)?;
-        occupancy(mask, cx, height, SHAPE, &mut self.grid);
-        let Some((reference, _)) = &self.reference else {
-            self.reference = Some((self.grid.clone(), height));
-            return Some(SideChange {
-                left: 0.0,
-                right: 0.0,
-            });
+        let mut grid = if self.grids.len() == self.window {
+            self.grids.pop_front().map(|g| g.0).unwrap_or_default()
+        } else {
+            Vec::new()
         };
-        let area: f64 = reference.iter().sum();
+        occupancy(mask, cx, height, SHAPE, &mut grid);
+        let area: f64 = grid.iter().sum();
+        self.grids.push_back((grid, area));
+        self.low.clear();
+        self.high.clear();
+        let first = &self.grids[0].0;
+        self.low.extend_from_slice(first);
+        self.high.extend_from_slice(first);
+        for (g, _) in self.grids.iter().skip(1) {
+            for ((lo, hi), v) in self.low.iter_mut().zip(&mut self.high).zip(g) {
+                *lo = lo.min(*v);
+                *hi = hi.max(*v);
+            }
+        }
+        let area = self.grids.iter().map(|g| g.1).sum::<f64>() / self.grids.len() as f64;
         if area <= 0.0 {
             return None;
         }
         let half = GRID_COLS / 2;
         let (mut left, mut right) = (0.0, 0.0);
-        for (i, (a, b)) in self.grid.iter().zip(reference).enumerate() {
-            let d = (a - b).abs();
+        for (i, (lo, hi)) in self.low.iter().zip(&self.high).enumerate() {
+            let d = hi - lo;
             if i % GRID_COLS < half {
                 left += d;
             } else {

@@ -34,8 +34,8 @@
 //! show, as an older performer's is.
 //!
 //! A third observation, off by default, is the silhouette's
-//! **laterality** ([`super::laterality`]): on which of the person's sides it changed since
-//! they appeared, as a balance from -1 (all on one side) to 1 (all on the
+//! **laterality** ([`super::laterality`]): on which of the person's sides it changed over
+//! the last seconds, as a balance from -1 (all on one side) to 1 (all on the
 //! other). Each take a primitive was learned from has a balance of its
 //! own: by default that of its joints' motion (how far each side's joints
 //! move over its states), and in a tracker the balance its poses'
@@ -111,10 +111,10 @@ pub struct PhaseConfig {
     pub rhythm_penalty: f64,
     /// Log-likelihood lost per frame per unit of squared difference between
     /// the laterality balance seen and a primitive's. 0 leaves laterality
-    /// out. Default 0: the change is measured against the first silhouette,
-    /// which must show the person at rest, and a sequence that starts
-    /// mid-motion (the demo's) then loses more than the styles gain; 3 is
-    /// what the measurements use.
+    /// out. Default 0: a balance is compared with the primitive's takes'
+    /// as a hard cost, so a wave wider than theirs (one that crosses the
+    /// head, as the demo's right-hand wave does, changes both sides) is
+    /// taken for a two-hand one; 3 is what the measurements use.
     pub laterality_weight: f64,
     /// Change of the silhouette, as a share of its area, below which its
     /// laterality is not used (too little moved to tell a side). Default

@@ -99,12 +99,12 @@ pub struct TrackerArgs {
     /// Motion model: log-likelihood a primitive loses per frame per unit of
     /// squared difference between the side of the body the silhouette
     /// changed on and the side its motion is on (balances from -1 to 1);
-    /// 0 leaves laterality out. The change is measured against the first
-    /// silhouette after the person appears, which must show them at rest.
+    /// 0 leaves laterality out. The change is measured over the last 1.5
+    /// seconds.
     #[arg(long, value_parser = values::non_negative, default_value_t = 0.0)]
     pub laterality_weight: f64,
-    /// Motion model: change of the silhouette since the person appeared, as
-    /// a share of its area, below which its side is not used.
+    /// Motion model: change of the silhouette over the laterality's window,
+    /// as a share of its area, below which its side is not used.
     #[arg(long, value_parser = values::share, default_value_t = 0.05)]
     pub laterality_min_change: f64,
 }

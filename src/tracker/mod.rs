@@ -251,7 +251,7 @@ pub struct Tracker {
     rhythm: Rhythm,
     rhythm_height: f64,
     grid: Vec<f64>,
-    /// The silhouette's change since the person appeared.
+    /// The silhouette's change per side over the last seconds.
     laterality: Laterality,
 }
 
@@ -305,6 +305,7 @@ impl Tracker {
         let work = vec![Hypothesis::new(); primitives.len()];
         let scratch_mask = Mask::new(camera.width(), camera.height());
         let rhythm = Rhythm::new(config.activity.motion.fps);
+        let laterality = Laterality::for_fps(config.activity.motion.fps);
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -326,7 +327,7 @@ impl Tracker {
             rhythm,
             rhythm_height: 0.0,
             grid: Vec::new(),
-            laterality: Laterality::new(),
+            laterality,
         })
     }
 

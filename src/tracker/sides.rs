@@ -88,10 +88,10 @@ pub(super) struct SeenBy<'a> {
 impl SeenBy<'_> {
     /// The laterality each take of each primitive shows through this
     /// camera: the take's points decoded, facing the camera at the point it
-    /// looks at, rendered, and their silhouettes' change from its first
-    /// point's measured as a tracked sequence's is
-    /// ([`laterality::Laterality`]), summed per side over
-    /// [`BALANCE_SAMPLES`] points spread over the take's trajectories. The
+    /// looks at, rendered, and their silhouettes' change measured as a
+    /// tracked sequence's is ([`laterality::Laterality`], over a window
+    /// holding the whole take), summed per side over [`BALANCE_SAMPLES`]
+    /// points spread over the take's trajectories. The
     /// same measure on both sides of the comparison: how much of a raised
     /// arm the silhouette shows, and how much the rest of the body changes
     /// with it, depend on the camera and the body, not only on the joints.
@@ -141,7 +141,7 @@ impl SeenBy<'_> {
         let mut frame = vec![0.0; self.skeleton.num_channels()];
         let mut pose = Pose::default();
         let step = points.len().div_ceil(BALANCE_SAMPLES).max(1);
-        let mut lat = Laterality::new();
+        let mut lat = Laterality::new(BALANCE_SAMPLES);
         let mut placement: Option<Placement> = None;
         let mut height = f64::NAN;
         let (mut a, mut b) = (0.0, 0.0);

@@ -35,7 +35,7 @@ const DOWN: (f64, f64) = (4.0, 40.0);
 const UP: (f64, f64) = (8.0, -38.0);
 
 fn change_of(masks: &[Mask]) -> SideChange {
-    let mut l = Laterality::new();
+    let mut l = Laterality::new(masks.len());
     let mut last = None;
     for m in masks {
         last = l.push(m, 100.0);
@@ -72,17 +72,29 @@ fn the_grid_follows_the_legs() {
 }
 
 #[test]
-fn the_change_is_measured_against_the_first_frame_since_a_reset() {
-    let mut l = Laterality::new();
+fn the_change_is_measured_over_the_window_since_a_reset() {
+    let mut l = Laterality::new(3);
     let still = SideChange {
         left: 0.0,
         right: 0.0,
     };
     assert_eq!(l.push(&figure(100, DOWN, DOWN), 100.0), Some(still));
-    assert!(l.push(&figure(100, DOWN, UP), 100.0).unwrap().right > 0.1);
+    let raised = l.push(&figure(100, DOWN, UP), 100.0).unwrap();
+    assert!(raised.right > 0.1, "{raised:?}");
+    // The raise is seen while its start is in the window, then forgotten:
+    // holding the arm up is no change.
+    let held = l.push(&figure(100, DOWN, UP), 100.0).unwrap();
+    assert!(held.right > 0.1 && held.left < 0.1 * held.right, "{held:?}");
+    assert_eq!(l.push(&figure(100, DOWN, UP), 100.0), Some(still));
+    // A sequence that starts with the arm up sees its lowering as the same
+    // change, on the same side.
     l.reset();
     assert_eq!(l.push(&figure(100, DOWN, UP), 100.0), Some(still));
-    assert_eq!(l.push(&figure(100, DOWN, UP), 100.0), Some(still));
+    let lowered = l.push(&figure(100, DOWN, DOWN), 100.0).unwrap();
+    assert!(
+        (lowered.right - raised.right).abs() < 1e-9 && lowered.left < 1e-9,
+        "{lowered:?}"
+    );
     assert_eq!(l.push(&Mask::new(240, 140), 100.0), None);
     assert_eq!(l.push(&figure(100, DOWN, UP), f64::NAN), None);
 }

@@ -459,7 +459,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
         std::hint::black_box(rhythm.push(&grid));
     }
     let c4 = thread_cpu_ns();
-    let mut laterality = primtrack::activity::laterality::Laterality::new();
+    let mut laterality = primtrack::activity::laterality::Laterality::for_fps(model.config().fps);
     for m in &ts.masks {
         std::hint::black_box(laterality.push(m, height));
     }
