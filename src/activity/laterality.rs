@@ -20,7 +20,7 @@
 //! sides with the tracked placement, and compares their balance with each
 //! primitive's ([`super::phase`]).
 
-use super::rhythm::{GridShape, lowest_row, occupancy};
+use super::rhythm::{GridShape, frames, lowest_row, occupancy};
 use crate::imgproc::Mask;
 
 /// Rows of the grid, over 1.2 heights from the lowest row up.
@@ -95,7 +95,7 @@ impl Laterality {
     /// A measure over the last [`WINDOW_SECONDS`] of a sequence at `fps`
     /// frames per second.
     pub fn for_fps(fps: f64) -> Self {
-        Self::new((WINDOW_SECONDS * fps).round().max(1.0) as usize)
+        Self::new(frames(WINDOW_SECONDS, fps))
     }
 
     /// Forgets the silhouettes seen (the person left the image).
