@@ -33,7 +33,7 @@
 //! tells a wave from a raise when the swing is too small for the pose to
 //! show, as an older performer's is.
 //!
-//! A third observation, off by default, is the silhouette's
+//! A third observation is the silhouette's
 //! **laterality** ([`super::laterality`]): on which of the person's sides it changed over
 //! the last seconds, as a balance from -1 (all on one side) to 1 (all on the
 //! other). Each take a primitive was learned from has a balance of its
@@ -43,8 +43,10 @@
 //! ([`PhaseModel::set_balances`]), measured the same way as the frames'.
 //! Performers differ (one moves the whole body as they raise an arm,
 //! another only the arm), so a frame's balance `b` costs primitive `k`
-//! [`PhaseConfig::laterality_weight`] `* (b - b_t)^2` for `b_t` the nearest
-//! of its takes'. This is what tells a
+//! [`PhaseConfig::laterality_weight`] `* (b - s b_t)^2` for `b_t` the
+//! nearest of its takes' and `s` the share of it, from
+//! [`LATERALITY_SHRINK`] to 1, that comes nearest `b` (a performer's
+//! balance is weaker than a clean render's). This is what tells a
 //! raise of both hands from one of a single hand when the hands stay in
 //! front of the chest, where the silhouette hides them.
 //!
@@ -67,6 +69,15 @@ use crate::primitives::Primitive;
 /// Writes the unplaced frame of primitive `k`'s latent point `z` into
 /// `frame`, as the tracker decodes it.
 pub type Decode<'a> = dyn Fn(usize, &[f64], &mut [f64]) + 'a;
+
+/// The least share of a take's laterality balance a performer's frames
+/// are expected to show. A take's balance comes from clean renders of its
+/// poses; a performer sways, moves the other arm a little, or swings wider
+/// (across the head), which all pull the balance seen towards 0. A frame
+/// is not charged for that shrink down to half; a balance on the other
+/// side, or one that a two-hand motion (balance 0) explains better than
+/// half of a one-hand take's, still costs.
+pub const LATERALITY_SHRINK: f64 = 0.5;
 
 /// Parameters of the motion model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,11 +121,8 @@ pub struct PhaseConfig {
     /// lead-in, before the swinging starts, costs less than its swings gain.
     pub rhythm_penalty: f64,
     /// Log-likelihood lost per frame per unit of squared difference between
-    /// the laterality balance seen and a primitive's. 0 leaves laterality
-    /// out. Default 0: a balance is compared with the primitive's takes'
-    /// as a hard cost, so a wave wider than theirs (one that crosses the
-    /// head, as the demo's right-hand wave does, changes both sides) is
-    /// taken for a two-hand one; 3 is what the measurements use.
+    /// the laterality balance seen and a primitive's (shrunk as
+    /// [`LATERALITY_SHRINK`] allows). 0 leaves laterality out. Default 6.
     pub laterality_weight: f64,
     /// Change of the silhouette, as a share of its area, below which its
     /// laterality is not used (too little moved to tell a side). Default
@@ -137,7 +145,7 @@ impl Default for PhaseConfig {
             rhythm_threshold: 0.5,
             rhythm_gain: 2.0,
             rhythm_penalty: 0.6,
-            laterality_weight: 0.0,
+            laterality_weight: 6.0,
             laterality_min_change: 0.05,
         }
     }
@@ -571,14 +579,22 @@ impl PhaseModel {
     }
 
     /// The laterality cost of balance `b` to primitive `k`, before the
-    /// weight: the squared difference to the nearest of its takes'; 0 when
-    /// none has one.
+    /// weight: the squared difference to the nearest of its takes', each
+    /// shrunk towards 0 by as much as [`LATERALITY_SHRINK`] allows if that
+    /// brings it nearer; 0 when none has one.
     fn laterality_cost(&self, k: usize, b: f64) -> f64 {
         self.chains[k]
             .balances
             .iter()
             .filter(|x| x.is_finite())
-            .map(|x| (b - x).powi(2))
+            .map(|&x| {
+                let keep = if x != 0.0 {
+                    (b / x).clamp(LATERALITY_SHRINK, 1.0)
+                } else {
+                    1.0
+                };
+                (b - keep * x).powi(2)
+            })
             .reduce(f64::min)
             .unwrap_or(0.0)
     }

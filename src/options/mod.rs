@@ -101,7 +101,7 @@ pub struct TrackerArgs {
     /// changed on and the side its motion is on (balances from -1 to 1);
     /// 0 leaves laterality out. The change is measured over the last 1.5
     /// seconds.
-    #[arg(long, value_parser = values::non_negative, default_value_t = 0.0)]
+    #[arg(long, value_parser = values::non_negative, default_value_t = 6.0)]
     pub laterality_weight: f64,
     /// Motion model: change of the silhouette over the laterality's window,
     /// as a share of its area, below which its side is not used.

@@ -226,9 +226,11 @@ fn each_primitive_shows_its_side_through_the_camera() {
         assert!(l * r < 0.0 && l * left[0] > 0.0, "{b:?}");
     }
     assert!(raise.iter().all(|x| x.abs() < 0.15), "{b:?}");
-    // Without laterality (the default) the model keeps its joints' own
-    // balances, of the same signs.
-    let own = Tracker::new(primitives(), s.body, s.camera, TrackerConfig::default())
+    // Without laterality the model keeps its joints' own balances, of the
+    // same signs.
+    let mut off = TrackerConfig::default();
+    off.activity.motion.laterality_weight = 0.0;
+    let own = Tracker::new(primitives(), s.body, s.camera, off)
         .unwrap()
         .balances();
     assert_ne!(own, b);

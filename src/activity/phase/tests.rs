@@ -345,30 +345,39 @@ fn laterality_costs_each_primitive_its_squared_difference() {
     let none = with(f64::NAN);
     for b in [-1.0, -0.3, 0.0, 0.4, 1.0] {
         let seen = with(b);
+        // Brute force over the shares of each take's balance a frame may
+        // show, from LATERALITY_SHRINK to all of it.
         let cost = |k: usize| {
+            let steps = 100_000;
             let nearest = model
                 .balances(k)
                 .iter()
-                .map(|x| (b - x).powi(2))
+                .flat_map(|x| {
+                    (0..=steps).map(move |i| {
+                        let keep =
+                            LATERALITY_SHRINK + (1.0 - LATERALITY_SHRINK) * i as f64 / steps as f64;
+                        (b - keep * x).powi(2)
+                    })
+                })
                 .reduce(f64::min);
             w * nearest.unwrap()
         };
         // Ratios against the same state without laterality: every state of
         // primitive k moves by -cost(k), the squared distance to the nearest
-        // of its takes' balances (up to the shared scale), unknown by the
-        // smaller of the two costs.
+        // of its takes' balances, shrunk (up to the shared scale), unknown by
+        // the smaller of the two costs.
         let moved = |s: usize| (seen[s] / none[s]).ln();
         let scale = moved(first(0)) + cost(0);
         for k in 0..2 {
             for s in [first(k), last(k)] {
                 assert!(
-                    (moved(s) - scale + cost(k)).abs() < 1e-9,
+                    (moved(s) - scale + cost(k)).abs() < 1e-8,
                     "b {b}, state {s}"
                 );
             }
         }
         let best = cost(0).min(cost(1));
-        assert!((moved(u) - scale + best).abs() < 1e-9, "b {b}");
+        assert!((moved(u) - scale + best).abs() < 1e-8, "b {b}");
     }
 }
 
