@@ -343,7 +343,8 @@ fn track_motion_model_options_move_its_answer() {
     let c = certainty(&base);
     let jumpy = certainty(&track(d, "jumpy", &["--switch-prob", "0.5"]));
     assert!(jumpy < c - 0.01, "{jumpy} against {c}");
-    // (Rhythm left out: it alone would make the answer certain.)
+    // (Rhythm and laterality left out: either alone would make the answer
+    // certain.)
     let vague = certainty(&track(
         d,
         "vague",
@@ -353,6 +354,8 @@ fn track_motion_model_options_move_its_answer() {
             "--rhythm-gain",
             "0",
             "--rhythm-penalty",
+            "0",
+            "--laterality-weight",
             "0",
         ],
     ));
@@ -395,10 +398,20 @@ fn track_rhythm_options_move_the_cyclic_primitives() {
     assert_ne!(base, off);
     // Every frame rhythmic, and a large gain: after the first second the
     // wave (the cyclic primitive) is the answer, through the raise too.
+    // (Laterality left out: the raise of both arms changes both sides,
+    // the wave one, so unknown, which gains with the wave, would take the
+    // raise's frames.)
     let always = track(
         d,
         "always",
-        &["--rhythm-gain", "50", "--rhythm-threshold", "0.000001"],
+        &[
+            "--rhythm-gain",
+            "50",
+            "--rhythm-threshold",
+            "0.000001",
+            "--laterality-weight",
+            "0",
+        ],
     );
     let wave = "wave-left-hand";
     let later = share_answered(&always, wave, 40, frames);

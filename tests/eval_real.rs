@@ -111,8 +111,10 @@ fn small_evaluation_on_bandai_and_weizmann() {
 /// The README's Weizmann figure: with the held-out split's primitives (the
 /// six Bandai arm activities learned from every style, `normal_008..010`
 /// left out) and the default tracker, one-hand against two-hand waving is
-/// right on 10 of the 12 wave clips, online and offline. A recognizer that
-/// answers one hand count throughout gets 6; one that tracks nothing, none.
+/// right on 9 of the 12 wave clips, online and offline (10 without
+/// laterality, which turns one clip of 52% against 48% the other way). A
+/// recognizer that answers one hand count throughout gets 6; one that
+/// tracks nothing, none.
 #[test]
 fn weizmann_waves_one_hand_against_two_as_the_readme_says() {
     let Some(dir) = common::data_dir() else {
@@ -138,27 +140,31 @@ fn weizmann_waves_one_hand_against_two_as_the_readme_says() {
     assert_eq!(takes.len(), 96);
     let set = primtrack::primitives::learn_set(&takes, &Default::default()).unwrap();
     let body = primtrack::body::BodyModel::new(set.skeleton().unwrap());
-    let clips = primtrack::eval::weizmann::evaluate(
-        &set,
-        &body,
-        &dir.join("weizmann"),
-        &primtrack::tracker::TrackerConfig::default(),
-    )
-    .unwrap();
-    let waves: Vec<_> = clips.iter().filter(|c| c.correct.is_some()).collect();
-    assert_eq!(waves.len(), 12);
-    let right = waves.iter().filter(|c| c.correct == Some(true)).count();
-    let right_offline = waves
-        .iter()
-        .filter(|c| c.correct_offline == Some(true))
-        .count();
-    let answers: Vec<_> = waves
-        .iter()
-        .map(|c| (&c.file, &c.recognized, &c.recognized_offline))
-        .collect();
-    assert!(right >= 10, "online right on {right} of 12: {answers:?}");
-    assert!(
-        right_offline >= 10,
-        "offline right on {right_offline} of 12: {answers:?}"
-    );
+    let mut without = primtrack::tracker::TrackerConfig::default();
+    without.activity.motion.laterality_weight = 0.0;
+    for (config, least) in [(Default::default(), 9), (without, 10)] {
+        let clips =
+            primtrack::eval::weizmann::evaluate(&set, &body, &dir.join("weizmann"), &config)
+                .unwrap();
+        let waves: Vec<_> = clips.iter().filter(|c| c.correct.is_some()).collect();
+        assert_eq!(waves.len(), 12);
+        let right = waves.iter().filter(|c| c.correct == Some(true)).count();
+        let right_offline = waves
+            .iter()
+            .filter(|c| c.correct_offline == Some(true))
+            .count();
+        let answers: Vec<_> = waves
+            .iter()
+            .map(|c| (&c.file, &c.recognized, &c.recognized_offline))
+            .collect();
+        let weight = config.activity.motion.laterality_weight;
+        assert!(
+            right >= least,
+            "laterality {weight}: online right on {right} of 12: {answers:?}"
+        );
+        assert!(
+            right_offline >= least,
+            "laterality {weight}: offline right on {right_offline} of 12: {answers:?}"
+        );
+    }
 }
