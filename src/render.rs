@@ -157,8 +157,8 @@ impl RowShape {
             for &(a, b, y0, y1) in &self.edges {
                 if y >= y0 && y <= y1 {
                     let x = a + b * y;
-                    lo = lo.min(x);
-                    hi = hi.max(x);
+                    lo = lower(lo, x);
+                    hi = higher(hi, x);
                     active += 1;
                 }
             }
@@ -173,8 +173,8 @@ impl RowShape {
             let h2 = r * r - dy * dy;
             if h2 >= 0.0 {
                 let h = h2.sqrt();
-                lo = lo.min(c.x - h);
-                hi = hi.max(c.x + h);
+                lo = lower(lo, c.x - h);
+                hi = higher(hi, c.x + h);
             }
         }
         (lo <= hi).then_some((lo, hi))
@@ -296,32 +296,41 @@ impl Renderer {
                 continue;
             }
             let (j0, j1) = (j0 as usize, j1 as usize);
-            // Rows met by both tangents: the span comes from them alone.
+            // Rows met by both tangents, [b0, b1): the span comes from them
+            // alone, so those rows skip the discs. The rows above and below
+            // ask the whole outline.
             let (band0, band1) = shape.band();
-            let jb0 = (band0 - 0.5).ceil();
-            let jb1 = (band1 - 0.5).floor();
-            let (e0, e1) = (shape.edges[0], shape.edges[1]);
-            for j in j0..=j1 {
-                let y = j as f64 + 0.5;
-                let jf = j as f64;
-                let (lo, hi) = if jf >= jb0 && jf <= jb1 {
-                    let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
-                    (xa.min(xb), xa.max(xb))
-                } else {
-                    match shape.interval(y) {
-                        Some(i) => i,
-                        None => continue,
-                    }
-                };
-                // Pixels i with lo <= i + 0.5 <= hi: from round(lo) to
-                // round(hi) exclusive (ties, measure zero, may go either way).
-                let x0 = round_clamped(lo, wf);
-                let x1 = round_clamped(hi, wf);
-                if x0 < x1 {
-                    let k = self.counts[j] as usize;
-                    self.spans[j * self.stride + k] = Span { x0, x1 };
-                    self.counts[j] += 1;
+            let (b0, b1) = match ((band0 - 0.5).ceil(), (band1 - 0.5).floor()) {
+                (lo, hi) if lo <= hi && hi >= j0 as f64 && lo <= j1 as f64 => {
+                    let lo = (lo.max(j0 as f64)) as usize;
+                    (lo, (hi.min(j1 as f64) as usize + 1).max(lo))
                 }
+                _ => (j1 + 1, j1 + 1),
+            };
+            let (e0, e1) = (shape.edges[0], shape.edges[1]);
+            for j in (j0..b0).chain(b1..=j1) {
+                if let Some((lo, hi)) = shape.interval(j as f64 + 0.5) {
+                    push_span(
+                        &mut self.spans,
+                        &mut self.counts,
+                        self.stride,
+                        j,
+                        (lo, hi),
+                        wf,
+                    );
+                }
+            }
+            for j in b0..b1 {
+                let y = j as f64 + 0.5;
+                let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+                push_span(
+                    &mut self.spans,
+                    &mut self.counts,
+                    self.stride,
+                    j,
+                    (lower(xa, xb), higher(xa, xb)),
+                    wf,
+                );
             }
             self.row_lo = self.row_lo.min(j0);
             self.row_hi = self.row_hi.max(j1 + 1);
@@ -436,15 +445,54 @@ impl Renderer {
     }
 }
 
+/// Adds to row `j` the pixels whose centres lie in `[lo, hi]` (pixels).
+#[inline]
+fn push_span(
+    spans: &mut [Span],
+    counts: &mut [u32],
+    stride: usize,
+    j: usize,
+    (lo, hi): (f64, f64),
+    wf: f64,
+) {
+    // Pixels i with lo <= i + 0.5 <= hi: from round(lo) to round(hi)
+    // exclusive (ties, measure zero, may go either way).
+    let x0 = round_clamped(lo, wf);
+    let x1 = round_clamped(hi, wf);
+    if x0 < x1 {
+        let k = counts[j] as usize;
+        spans[j * stride + k] = Span { x0, x1 };
+        counts[j] += 1;
+    }
+}
+
+/// The smaller of `a` and `b`, `a` when `b` is NaN: one minsd, where
+/// `f64::min`'s handling of a NaN `a` costs a few more instructions in the
+/// renderer's row loop.
+#[inline]
+fn lower(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
+/// The larger of `a` and `b`, `a` when `b` is NaN (see [`lower`]).
+#[inline]
+fn higher(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
 /// `v` rounded to the nearest integer and clamped to `0..=w`, branch-free
-/// and without a libm call (baseline x86-64 has no rounding instruction):
-/// adding and subtracting 1.5 * 2^52 leaves an f64 rounded to an integer.
+/// and without a libm call or a float-to-integer conversion (baseline
+/// x86-64 has no rounding instruction): adding 1.5 * 2^52 leaves the
+/// rounded integer in the low bits of the sum's mantissa.
 #[inline]
 fn round_clamped(v: f64, w: f64) -> u32 {
     const MAGIC: f64 = 6_755_399_441_055_744.0;
-    // NaN becomes 0 (max and min return the non-NaN operand).
-    let v = v.max(0.0).min(w);
-    ((v + MAGIC) - MAGIC) as u32
+    // Written as comparisons, these are single maxsd/minsd instructions;
+    // NaN fails the first and becomes 0.
+    let v = if v > 0.0 { v } else { 0.0 };
+    let v = if v < w { v } else { w };
+    // 0 <= v <= w < 2^31: the low 32 bits hold round(v) exactly.
+    (v + MAGIC).to_bits() as u32
 }
 
 /// Cuts the part of segment `a`-`b` (camera coordinates) in front of the

@@ -331,3 +331,41 @@ fn ray_segment_distance_matches_dense_sampling() {
         );
     }
 }
+
+#[test]
+fn rounding_through_the_mantissa_is_round_half_even_clamped() {
+    let w = 320.0;
+    let reference = |v: f64| -> u32 {
+        if v.is_nan() {
+            return 0;
+        }
+        let v = v.clamp(0.0, w);
+        // Round half to even, as the FPU's default mode does.
+        let f = v.floor();
+        let r = if v - f > 0.5 || (v - f == 0.5 && f % 2.0 != 0.0) {
+            f + 1.0
+        } else {
+            f
+        };
+        r as u32
+    };
+    let mut rng = crate::rng::stream(9, &[2]);
+    let mut values = vec![
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -0.0,
+        0.5,
+        1.5,
+        2.5,
+        319.5,
+        320.0,
+        1e300,
+        -1e300,
+    ];
+    values.extend((0..2000).map(|_| rng.random_range(-50.0..400.0)));
+    values.extend((0..700).map(|i| i as f64 * 0.5 - 10.0));
+    for v in values {
+        assert_eq!(round_clamped(v, w), reference(v), "{v}");
+    }
+}
