@@ -388,6 +388,28 @@ fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
     }
 }
 
+/// Squared Euclidean distance of `a` and `b` (equal lengths), summed in
+/// four lanes so that the loop vectorizes: the motion model's observation
+/// is this over every state's features, most of a step's cost.
+#[inline]
+fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            let d = x[k] - y[k];
+            lanes[k] += d * d;
+        }
+    }
+    (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]) + tail
+}
+
 impl PhaseModel {
     /// The model of `primitives` (all on `skeleton`), whose decoded poses
     /// `decode(k, z, frame)` writes as the tracker places them.
@@ -677,8 +699,7 @@ impl PhaseModel {
         out.resize(states, 0.0);
         let distances = |(o, f): (&mut [f64], &[f64])| {
             for (v, g) in o.iter_mut().zip(f.chunks_exact(dim)) {
-                let d2: f64 = g.iter().zip(pose).map(|(a, b)| (a - b) * (a - b)).sum();
-                *v = -d2 * scale;
+                *v = -squared_distance(g, pose) * scale;
             }
         };
         par_chunks(out, &self.features, dim, distances);

@@ -403,3 +403,18 @@ fn the_smoothers_forward_pass_is_the_online_filter() {
         }
     }
 }
+
+#[test]
+fn lane_sums_equal_the_plain_squared_distance() {
+    let mut rng = stream(11, &[0]);
+    for n in [0, 1, 3, 4, 5, 8, 78, 81] {
+        let a: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let b: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let plain: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
+        let lanes = squared_distance(&a, &b);
+        assert!(
+            (lanes - plain).abs() <= 1e-12 * plain.max(1.0),
+            "{n}: {lanes} vs {plain}"
+        );
+    }
+}
