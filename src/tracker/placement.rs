@@ -178,6 +178,31 @@ impl Positioner<'_> {
     /// depends on its candidate alone, so the result is the same for any
     /// split.
     pub fn score_all(&mut self, unplaced: &[f64], placements: &[Placement], out: &mut Vec<f64>) {
+        self.score_each(unplaced, None, placements, out);
+    }
+
+    /// [`Positioner::score_all`] for placements with `centre`'s heading:
+    /// the pose at `centre` is computed once and moved to each of them.
+    pub fn score_moves(
+        &mut self,
+        unplaced: &[f64],
+        centre: &Placement,
+        placements: &[Placement],
+        out: &mut Vec<f64>,
+    ) {
+        let h = &mut self.hypotheses[0];
+        h.place_frame(self.skeleton, self.root, unplaced, centre);
+        let base = h.pose().clone();
+        self.score_each(unplaced, Some((centre, &base)), placements, out);
+    }
+
+    fn score_each(
+        &mut self,
+        unplaced: &[f64],
+        base: Option<(&Placement, &Pose)>,
+        placements: &[Placement],
+        out: &mut Vec<f64>,
+    ) {
         out.clear();
         out.resize(placements.len(), f64::NEG_INFINITY);
         let share = placements
@@ -193,7 +218,14 @@ impl Positioner<'_> {
         );
         let run = |(h, (cands, scores)): (&mut Hypothesis, (&[Placement], &mut [f64]))| {
             for (c, s) in cands.iter().zip(scores.iter_mut()) {
-                h.place_frame(skeleton, root, unplaced, c);
+                match base {
+                    Some((centre, pose)) if centre.heading == c.heading => {
+                        h.place_moved(pose, c.position - centre.position);
+                    }
+                    _ => {
+                        h.place_frame(skeleton, root, unplaced, c);
+                    }
+                }
                 *s = h.score(observation, body, camera);
             }
         };
@@ -257,7 +289,7 @@ impl Positioner<'_> {
                         heading: centre.heading,
                     });
                 }
-                self.score_all(unplaced, &cands, &mut scores);
+                self.score_moves(unplaced, &centre, &cands, &mut scores);
                 for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
@@ -478,6 +510,22 @@ impl Hypothesis {
         self.frame.extend_from_slice(unplaced);
         root.apply(placement, &mut self.frame);
         forward_kinematics_into(skeleton, &self.frame, &mut self.pose);
+        &self.pose
+    }
+
+    /// Poses `base` moved by `by` (world units): what
+    /// [`Hypothesis::place_frame`] gives for a placement `by` away from
+    /// `base`'s with the same heading, without the forward kinematics.
+    pub fn place_moved(&mut self, base: &Pose, by: DVec3) -> &Pose {
+        let pose = &mut self.pose;
+        pose.positions.clear();
+        pose.positions
+            .extend(base.positions.iter().map(|&p| p + by));
+        pose.rotations.clear();
+        pose.rotations.extend_from_slice(&base.rotations);
+        pose.end_sites.clear();
+        pose.end_sites
+            .extend(base.end_sites.iter().map(|e| e.map(|p| p + by)));
         &self.pose
     }
 
