@@ -30,13 +30,28 @@ pub fn channel_rotation(channel: Channel, angle: f64) -> DMat3 {
     }
 }
 
+/// `r * channel_rotation(channel, angle)`, leaving out the products with
+/// the rotation's zeros and ones: the same numbers (up to the sign of a
+/// zero), in a third of the arithmetic of forward kinematics' hottest step.
+#[inline]
+fn turned(r: DMat3, channel: Channel, angle: f64) -> DMat3 {
+    let (s, c) = angle.sin_cos();
+    let (x, y, z) = (r.x_axis, r.y_axis, r.z_axis);
+    match channel {
+        Channel::Xrotation => DMat3::from_cols(x, y * c + z * s, y * -s + z * c),
+        Channel::Yrotation => DMat3::from_cols(x * c + z * -s, y, x * s + z * c),
+        Channel::Zrotation => DMat3::from_cols(x * c + y * s, x * -s + y * c, z),
+        _ => r,
+    }
+}
+
 /// A joint's local rotation and translation from its channel values.
 pub fn local_transform(channels: &[Channel], values: &[f64], offset: DVec3) -> (DMat3, DVec3) {
     let mut r = DMat3::IDENTITY;
     let mut t = offset;
     for (&c, &v) in channels.iter().zip(values) {
         if c.is_rotation() {
-            r *= channel_rotation(c, v);
+            r = turned(r, c, v);
         } else {
             t[c.axis()] = v;
         }
@@ -109,4 +124,31 @@ pub fn figure_height(skeleton: &Skeleton, frame: &[f64], up: crate::math::Axis) 
     let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     hi - lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turned_is_the_plain_product() {
+        let mut rng = crate::rng::stream(5, &[1]);
+        use rand::RngExt;
+        let axes = [Channel::Xrotation, Channel::Yrotation, Channel::Zrotation];
+        for _ in 0..500 {
+            let mut r = DMat3::IDENTITY;
+            for _ in 0..3 {
+                let c = axes[rng.random_range(0..3)];
+                let a = rng.random_range(-7.0..7.0);
+                let plain = r * channel_rotation(c, a);
+                r = turned(r, c, a);
+                // Equal numbers: the skipped terms are exact zeros.
+                assert_eq!(r, plain);
+            }
+        }
+        assert_eq!(
+            turned(DMat3::IDENTITY, Channel::Xposition, 1.0),
+            DMat3::IDENTITY
+        );
+    }
 }
