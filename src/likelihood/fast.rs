@@ -152,15 +152,17 @@ impl FastObservation {
     fn cost(&self, renderer: &Renderer, scratch: &mut CapsuleTable) -> f64 {
         let (lo, hi) = renderer.row_range();
         let mut dt_i_on_s = 0.0;
+        let mut area = 0usize;
         for y in lo..hi {
             for &s in renderer.row_spans(y) {
                 dt_i_on_s += self.row_sum(y, s);
+                area += (s.x1 - s.x0) as usize;
             }
         }
         if renderer.is_full() || self.foreground == 0 {
             return dt_i_on_s;
         }
-        if renderer.area() == 0 {
+        if area == 0 {
             // The exact transform of an empty mask is this constant everywhere.
             return self.foreground as f64 * f64::from(empty_distance(self.width, self.height));
         }
