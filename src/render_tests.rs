@@ -369,3 +369,67 @@ fn rounding_through_the_mantissa_is_round_half_even_clamped() {
         assert_eq!(round_clamped(v, w), reference(v), "{v}");
     }
 }
+
+/// The runs of each row's pixels covered by some shape's interval, pixel by
+/// pixel: the reference for the renderer's spans.
+fn reference_spans(r: &Renderer, height: usize, width: usize) -> Vec<Vec<Span>> {
+    let wf = width as f64;
+    (0..height)
+        .map(|j| {
+            let mut covered = vec![false; width];
+            for shape in &r.shapes {
+                if let Some((lo, hi)) = shape.interval(j as f64 + 0.5) {
+                    let (x0, x1) = (round_clamped(lo, wf), round_clamped(hi, wf));
+                    for c in &mut covered[x0 as usize..x1.max(x0) as usize] {
+                        *c = true;
+                    }
+                }
+            }
+            let mut runs = Vec::new();
+            let mut x = 0;
+            while x < width {
+                if covered[x] {
+                    let x0 = x;
+                    while x < width && covered[x] {
+                        x += 1;
+                    }
+                    runs.push(Span {
+                        x0: x0 as u32,
+                        x1: x as u32,
+                    });
+                } else {
+                    x += 1;
+                }
+            }
+            runs
+        })
+        .collect()
+}
+
+#[test]
+fn spans_are_the_runs_of_the_shapes_intervals() {
+    let fig = standard_figure().unwrap();
+    let body = BodyModel::new(&fig.skeleton);
+    let mut r = Renderer::new();
+    // Widths on and off a multiple of 64, so runs cross and end at words.
+    for (seed, (w, h)) in (0..60).zip(
+        [(96, 72), (128, 96), (200, 150), (320, 240)]
+            .into_iter()
+            .cycle(),
+    ) {
+        let pose = random_pose(&fig, seed, 1.0);
+        let cam = random_camera(seed, w, h);
+        r.rasterize(&body, &pose, &cam).unwrap();
+        if r.is_full() {
+            continue;
+        }
+        let expected = reference_spans(&r, h, w);
+        for (y, e) in expected.iter().enumerate() {
+            assert_eq!(
+                r.row_spans(y),
+                e.as_slice(),
+                "seed {seed}, {w}x{h}, row {y}"
+            );
+        }
+    }
+}
