@@ -84,12 +84,20 @@ fn track_writes_frames_motion_and_plot() {
         "fit",
         "outline_distance",
         "rhythm",
+        "laterality",
         "activity_offline",
         "probabilities_offline",
         "unknown_offline",
     ] {
         assert!(f.get(key).is_some(), "missing {key} in {f}");
     }
+    // The side of the change is a balance, where it is told at all.
+    let sides: Vec<f64> = frames
+        .iter()
+        .filter_map(|f| f["laterality"].as_f64())
+        .collect();
+    assert!(!sides.is_empty());
+    assert!(sides.iter().all(|b| (-1.0..=1.0).contains(b)));
     let sum = |k: &str| -> f64 {
         f[k].as_object()
             .unwrap()

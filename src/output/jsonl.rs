@@ -118,9 +118,9 @@ pub fn read_activities(path: &Path, names: &[String]) -> Result<Vec<Option<usize
 /// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
 /// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`
-/// and the offline fields; 3 added `rhythm`.
+/// and the offline fields; 3 added `rhythm`; 4 added `laterality`.
 /// Fields are only ever added; a new version means one was added.
-pub const FRAMES_SCHEMA_VERSION: u32 = 3;
+pub const FRAMES_SCHEMA_VERSION: u32 = 4;
 
 /// What one line of the tracker's `frames.jsonl` holds; see [`track_line`].
 #[derive(Debug, Clone, Copy)]
@@ -158,6 +158,10 @@ pub struct TrackLine<'a> {
     /// The silhouette's rhythm score ([`crate::tracker::Estimate::rhythm`]);
     /// `None` with no person and in the first second after one appeared.
     pub rhythm: Option<f64>,
+    /// The side the silhouette changed on
+    /// ([`crate::tracker::Estimate::laterality`]); `None` with no person,
+    /// with laterality off, and while the change is too small.
+    pub laterality: Option<f64>,
 }
 
 /// A number as JSON: the shortest round-trip text, `null` when not finite.
@@ -218,11 +222,12 @@ pub fn track_line(l: &TrackLine<'_>) -> String {
     let null = || "null".to_string();
     let _ = write!(
         s,
-        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}}}",
+        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}, \"laterality\": {}}}",
         l.likelihood.map(json_num).unwrap_or_else(null),
         l.fit.map(json_num).unwrap_or_else(null),
         l.outline_distance.map(json_num).unwrap_or_else(null),
-        l.rhythm.map(json_num).unwrap_or_else(null)
+        l.rhythm.map(json_num).unwrap_or_else(null),
+        l.laterality.map(json_num).unwrap_or_else(null)
     );
     s
 }
@@ -281,6 +286,7 @@ pub fn track_frame_line(
         fit: t.estimate.as_ref().map(|e| e.fit),
         outline_distance: t.estimate.as_ref().map(|e| e.outline_distance),
         rhythm: t.estimate.as_ref().and_then(|e| e.rhythm),
+        laterality: t.estimate.as_ref().and_then(|e| e.laterality),
     })
 }
 

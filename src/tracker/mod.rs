@@ -197,6 +197,11 @@ pub struct Estimate {
     /// when its motion over the last seconds repeats, near 0 when it does
     /// not; `None` in the first second after the person appeared.
     pub rhythm: Option<f64>,
+    /// The side the silhouette changed on over the laterality window
+    /// ([`crate::activity::laterality`]), as the motion model sees it: -1
+    /// all on the person's left, 1 all on their right, 0 even; `None` when
+    /// laterality is off or the change is too small to tell a side.
+    pub laterality: Option<f64>,
     /// The placement used.
     pub placement: Placement,
 }
@@ -504,6 +509,7 @@ impl Tracker {
         self.root.apply(&placement, &mut channels);
         forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let mut features = Vec::new();
+        let mut balance = None;
         if let Some(m) = self.recognizer.motion_model() {
             let laterality = match change {
                 Some(c) => sides::person_balance(
@@ -517,6 +523,8 @@ impl Tracker {
             };
             let mut unplaced_pose = Pose::default();
             forward_kinematics_into(&self.skeleton, &unplaced, &mut unplaced_pose);
+            let right = sides::right_sign(&self.skeleton, m.sides());
+            balance = Some(laterality * right).filter(|b| b.is_finite());
             let cues = Cues {
                 fit,
                 rhythm,
@@ -553,6 +561,7 @@ impl Tracker {
                 fit,
                 outline_distance,
                 rhythm: rhythm.is_finite().then_some(rhythm),
+                laterality: balance,
                 placement,
             }),
             log_likelihoods,

@@ -6,7 +6,7 @@ use super::decode_turned;
 use super::placement::{self, Placement, RootChannels};
 use crate::activity::laterality::{self, Laterality};
 use crate::activity::phase::Sides;
-use crate::body::BodyModel;
+use crate::body::{BodyModel, JointRole, Side, joint_role};
 use crate::bvh::Skeleton;
 use crate::camera::Camera;
 use crate::error::Result;
@@ -70,6 +70,30 @@ pub(super) fn person_balance(
     match person_sides(camera, pose, sides, change) {
         Some((a, b)) => laterality::balance(a, b, min_change),
         None => f64::NAN,
+    }
+}
+
+/// 1 when side `a` of `sides` is the person's right by the joints' names
+/// ([`crate::body::joint_role`]), -1 when it is their left, NaN when the
+/// names do not tell: turns a balance with side `a` positive into one with
+/// the person's right positive.
+pub(super) fn right_sign(skeleton: &Skeleton, sides: &Sides) -> f64 {
+    let count = |joints: &[usize], want: Side| {
+        joints
+            .iter()
+            .filter(|&&j| {
+                skeleton.joints.get(j).is_some_and(
+                    |joint| matches!(joint_role(&joint.name), JointRole::Part(_, s) if s == want),
+                )
+            })
+            .count()
+    };
+    let right = count(&sides.a, Side::Right) + count(&sides.b, Side::Left);
+    let left = count(&sides.a, Side::Left) + count(&sides.b, Side::Right);
+    match right.cmp(&left) {
+        std::cmp::Ordering::Greater => 1.0,
+        std::cmp::Ordering::Less => -1.0,
+        std::cmp::Ordering::Equal => f64::NAN,
     }
 }
 
@@ -172,5 +196,30 @@ impl SeenBy<'_> {
             }
         }
         Ok(laterality::balance(a, b, 0.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::standard_figure;
+
+    #[test]
+    fn the_right_side_is_found_by_the_joints_names() {
+        let fig = standard_figure().unwrap();
+        let of = |suffix: &str| -> Vec<usize> {
+            (0..fig.skeleton.joints.len())
+                .filter(|&j| fig.skeleton.joints[j].name.ends_with(suffix))
+                .collect()
+        };
+        let (left, right) = (of("_L"), of("_R"));
+        assert!(!left.is_empty() && !right.is_empty());
+        let sides = |a: &[usize], b: &[usize]| Sides {
+            a: a.to_vec(),
+            b: b.to_vec(),
+        };
+        assert_eq!(right_sign(&fig.skeleton, &sides(&right, &left)), 1.0);
+        assert_eq!(right_sign(&fig.skeleton, &sides(&left, &right)), -1.0);
+        assert!(right_sign(&fig.skeleton, &sides(&[], &[])).is_nan());
     }
 }
