@@ -2,8 +2,11 @@
 //! and after the best rigid alignment) and recognition tallies (confusion
 //! matrix, majority vote).
 
+use crate::body::{JointRole, Part, Side, joint_role};
 use crate::bvh::Skeleton;
+use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::math::Axis;
 use glam::{DMat3, DVec3};
 use serde::Serialize;
 
@@ -59,6 +62,83 @@ impl JointSet {
             .map(|&j| (rot * (got[j] - cg) + ct - truth[j]).length())
             .sum();
         sum / self.scored.len() as f64
+    }
+}
+
+/// Where the figure is in the image and which way it faces, compared
+/// between the truth and the tracked pose: what whole-body tracking must
+/// follow as the person travels and turns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacementSet {
+    /// The joint whose image position is compared (as [`JointSet`]'s).
+    pub reference: usize,
+    /// The person's left and right hip joints (the first thigh joint of
+    /// each side by name), whose line tells the facing; `None` when the
+    /// names do not tell.
+    pub hips: Option<(usize, usize)>,
+    /// The world's vertical.
+    pub up: DVec3,
+}
+
+impl PlacementSet {
+    /// The placement measures of `skeleton`, `up` its vertical axis.
+    pub fn of(skeleton: &Skeleton, up: Axis) -> PlacementSet {
+        let thigh = |side: Side| {
+            skeleton
+                .joints
+                .iter()
+                .position(|j| joint_role(&j.name) == JointRole::Part(Part::Thigh, side))
+        };
+        PlacementSet {
+            reference: skeleton.joint_index("Hips").unwrap_or(0),
+            hips: thigh(Side::Left).zip(thigh(Side::Right)),
+            up: up.unit(),
+        }
+    }
+
+    /// Image distance between the truth's and the tracked reference joint,
+    /// over the height of the truth's joints in the image; `None` when a
+    /// point does not project or the figure has no height there.
+    pub fn image_offset(&self, camera: &Camera, truth: &[DVec3], got: &[DVec3]) -> Option<f64> {
+        let at = |p: &[DVec3]| p.get(self.reference).and_then(|&x| camera.project(x));
+        let (t, g) = (at(truth)?, at(got)?);
+        let ys: Vec<f64> = truth
+            .iter()
+            .filter_map(|&p| camera.project(p))
+            .map(|q| q.y)
+            .collect();
+        let top = ys.iter().copied().fold(f64::INFINITY, f64::min);
+        let bottom = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let height = bottom - top;
+        (height > 0.0).then(|| (t - g).length() / height)
+    }
+
+    /// The facing of `joints`: the angle about the vertical of the line
+    /// from the right hip to the left, turned a quarter (radians); `None`
+    /// without hips or when that line is vertical.
+    fn heading(&self, joints: &[DVec3]) -> Option<f64> {
+        let (l, r) = self.hips?;
+        let across = *joints.get(l)? - *joints.get(r)?;
+        let flat = across - self.up * across.dot(self.up);
+        if flat.length_squared() < 1e-12 {
+            return None;
+        }
+        // Any two fixed axes of the ground plane do.
+        let x = if self.up.x.abs() < 0.9 {
+            DVec3::X
+        } else {
+            DVec3::Y
+        };
+        let e1 = (x - self.up * x.dot(self.up)).normalize();
+        let e2 = self.up.cross(e1);
+        Some(flat.dot(e2).atan2(flat.dot(e1)))
+    }
+
+    /// How far the tracked facing is from the truth's, about the vertical
+    /// (degrees, 0 to 180).
+    pub fn heading_error_deg(&self, truth: &[DVec3], got: &[DVec3]) -> Option<f64> {
+        let d = self.heading(truth)? - self.heading(got)?;
+        Some(crate::math::wrap_angle(d).abs().to_degrees())
     }
 }
 
@@ -284,6 +364,53 @@ mod tests {
                 )
             })
             .collect()
+    }
+
+    #[test]
+    fn placement_measures_a_known_shift_and_turn() {
+        let fig = crate::body::standard_figure().unwrap();
+        let truth =
+            crate::kinematics::forward_kinematics(&fig.skeleton, fig.motion.frame(0)).positions;
+        let ps = PlacementSet::of(&fig.skeleton, Axis::Y);
+        assert!(ps.hips.is_some());
+        let subject = crate::camera::Subject {
+            centre: DVec3::new(0.0, 88.0, 0.0),
+            height: 175.0,
+            forward: DVec3::Z,
+            up: DVec3::Y,
+        };
+        let cam = Camera::preset(crate::camera::Preset::Front, &subject, 320, 240).unwrap();
+        assert_eq!(ps.image_offset(&cam, &truth, &truth), Some(0.0));
+        assert_eq!(ps.heading_error_deg(&truth, &truth), Some(0.0));
+        // Moved sideways by a tenth of the figure's image height, at the
+        // hips' depth: an offset of 0.1, and the facing unchanged.
+        let hips = truth[ps.reference];
+        let px = |p: DVec3| cam.project(p).unwrap();
+        let ys: Vec<f64> = truth.iter().map(|&p| px(p).y).collect();
+        let height = ys.iter().copied().fold(f64::MIN, f64::max)
+            - ys.iter().copied().fold(f64::MAX, f64::min);
+        let right = cam.to_world(DVec3::X) - cam.to_world(DVec3::ZERO);
+        let depth = cam.to_camera(hips).z;
+        let by = right * (0.1 * height * depth / cam.focal().x);
+        let moved: Vec<DVec3> = truth.iter().map(|&p| p + by).collect();
+        let off = ps.image_offset(&cam, &truth, &moved).unwrap();
+        assert!((off - 0.1).abs() < 1e-9, "{off}");
+        assert!(ps.heading_error_deg(&truth, &moved).unwrap() < 1e-9);
+        // Turned about the vertical through the hips: the turn, whichever way.
+        for deg in [-170.0f64, -45.0, 10.0, 90.0, 179.0] {
+            let r = DMat3::from_rotation_y(deg.to_radians());
+            let turned: Vec<DVec3> = truth.iter().map(|&p| hips + r * (p - hips)).collect();
+            let e = ps.heading_error_deg(&truth, &turned).unwrap();
+            assert!((e - deg.abs()).abs() < 1e-9, "{deg}: {e}");
+            assert!(ps.image_offset(&cam, &turned, &turned) == Some(0.0));
+        }
+        // A skeleton whose names tell no sides has no facing.
+        let mut anonymous = fig.skeleton.clone();
+        for (i, j) in anonymous.joints.iter_mut().enumerate() {
+            j.name = format!("j{i}");
+        }
+        let ps = PlacementSet::of(&anonymous, Axis::Y);
+        assert_eq!(ps.heading_error_deg(&truth, &truth), None);
     }
 
     #[test]

@@ -31,7 +31,7 @@ use crate::primitives::PrimitiveSet;
 use crate::tracker::TrackerConfig;
 use crate::tracker::placement::Placement;
 use condition::Condition;
-use metrics::JointSet;
+use metrics::{JointSet, PlacementSet};
 use oracle::OracleTest;
 use report::{EvalReport, OracleReport, SweepRow, Timing};
 use run::{Sequence, TestResult};
@@ -168,6 +168,7 @@ pub fn evaluate(
         .ok_or_else(|| Error::invalid("the primitive set is empty"))?
         .clone();
     let joints = JointSet::of(&sk)?;
+    let placement = PlacementSet::of(&sk, set.primitives[0].provenance().up);
     let body = BodyModel::new(&sk);
     let tests = read_takes(&cfg.tests, set)?;
     let also = read_takes(&cfg.also, set)?;
@@ -222,7 +223,14 @@ pub fn evaluate(
         let out = run::track(set, &body, &seq, &cfg.tracker, None)?;
         let result = TestResult {
             pitch_error_deg: out.pitch_error_deg(&seq),
-            ..TestResult::score(&conditions[c], &seq, &out.frames, &names, &joints)
+            ..TestResult::score(
+                &conditions[c],
+                &seq,
+                &out.frames,
+                &names,
+                &joints,
+                &placement,
+            )
         };
         let recorded = (c == 0).then(|| unknown::Recorded {
             truth: seq.rendered.activities.clone(),
@@ -414,7 +422,14 @@ pub fn evaluate(
             raised_deg: 0.0,
             estimate_camera: false,
         };
-        results.push(TestResult::score(&c, &seq, &out.frames, &names, &joints));
+        results.push(TestResult::score(
+            &c,
+            &seq,
+            &out.frames,
+            &names,
+            &joints,
+            &placement,
+        ));
     }
 
     let weizmann = match &cfg.weizmann {

@@ -148,6 +148,14 @@ pub struct Summary {
     pub joint_cm: f64,
     /// Mean joint error after rigid alignment.
     pub procrustes_cm: f64,
+    /// Mean image distance of the tracked hips from the true ones, over the
+    /// figure's height in the image (frame-weighted).
+    pub hips_image_offset: f64,
+    /// Share of frames with the tracked hips within 5% of the figure's
+    /// height of the true ones in the image.
+    pub hips_within_5: f64,
+    /// Mean error of the tracked facing about the vertical (degrees).
+    pub heading_error_deg: f64,
     /// Frames on which the tracker saw nobody.
     pub lost_frames: usize,
     /// Mean and largest error of the estimated camera's pitch (degrees),
@@ -180,6 +188,8 @@ impl Summary {
         let mut cal = Calibration::default();
         let mut cal_off = Calibration::default();
         let (mut jn, mut js, mut ps, mut lost) = (0usize, 0.0, 0.0, 0);
+        // Placement figures: (weighted sum, weight) each.
+        let mut placed = [(0.0, 0.0); 3];
         let (mut sa, mut sb, mut sm) = (0usize, 0usize, 0usize);
         let (mut unk, mut unk_off) = (0.0, 0.0);
         for r in results {
@@ -196,6 +206,16 @@ impl Summary {
                 jn += r.joint_frames;
                 js += r.joint_cm * r.joint_frames as f64;
                 ps += r.procrustes_cm * r.joint_frames as f64;
+                let w = r.joint_frames as f64;
+                for (acc, v) in placed.iter_mut().zip([
+                    r.hips_image_offset,
+                    r.hips_within_5,
+                    r.heading_error_deg,
+                ]) {
+                    if v.is_finite() {
+                        *acc = (acc.0 + v * w, acc.1 + w);
+                    }
+                }
             }
             lost += r.lost_frames;
             sa += (r.majority_a.as_deref() == Some(r.activity.as_str())) as usize;
@@ -232,6 +252,9 @@ impl Summary {
             sequence_accuracy_b: ratio(sb, results.len()),
             joint_cm: if jn > 0 { js / jn as f64 } else { f64::NAN },
             procrustes_cm: if jn > 0 { ps / jn as f64 } else { f64::NAN },
+            hips_image_offset: weighted(placed[0]),
+            hips_within_5: weighted(placed[1]),
+            heading_error_deg: weighted(placed[2]),
             lost_frames: lost,
             pitch_error_deg,
             confusion_a: ca,
@@ -757,19 +780,24 @@ pub(crate) fn pct(x: f64) -> String {
     }
 }
 
+/// A weighted mean from its (sum, weight); NaN without weight.
+fn weighted((sum, weight): (f64, f64)) -> f64 {
+    if weight > 0.0 { sum / weight } else { f64::NAN }
+}
+
 fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
     let _ = writeln!(
         m,
-        "| {what} | what | sequences | frames | online | offline | unknown (online) | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm |"
+        "| {what} | what | sequences | frames | online | offline | unknown (online) | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm | hips off in image (of height) | hips within 5% | heading error deg |"
     );
     let _ = writeln!(
         m,
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for s in rows {
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {:.1} |",
             s.name,
             s.description,
             s.sequences,
@@ -782,7 +810,10 @@ fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
             pct(s.sequence_accuracy_a),
             pct(s.sequence_accuracy_b),
             s.joint_cm,
-            s.procrustes_cm
+            s.procrustes_cm,
+            pct(s.hips_image_offset),
+            pct(s.hips_within_5),
+            s.heading_error_deg
         );
     }
     let _ = writeln!(m);

@@ -3,7 +3,7 @@
 
 use super::Given;
 use super::condition::{Condition, Rendered, render};
-use super::metrics::{Calibration, Confusion, JointSet, majority};
+use super::metrics::{Calibration, Confusion, JointSet, PlacementSet, majority};
 use super::oracle::{OracleFrame, OracleTest};
 use crate::body::BodyModel;
 use crate::bvh::{Bvh, Skeleton};
@@ -345,6 +345,15 @@ pub struct TestResult {
     pub joint_cm: f64,
     /// Mean joint error after rigid alignment.
     pub procrustes_cm: f64,
+    /// Mean image distance between the true and the tracked hips, over the
+    /// true figure's height in the image.
+    pub hips_image_offset: f64,
+    /// Share of the frames with joint truth whose hips are tracked within
+    /// 5% of the figure's height of the truth in the image.
+    pub hips_within_5: f64,
+    /// Mean difference between the true and the tracked facing about the
+    /// vertical (degrees), from the line across the hips.
+    pub heading_error_deg: f64,
     /// Frames on which the tracker saw nobody.
     pub lost_frames: usize,
     /// How far the estimated camera's pitch is from the rendering camera's
@@ -378,8 +387,10 @@ impl TestResult {
         out: &[Tracked],
         names: &[String],
         joints: &JointSet,
+        placement: &PlacementSet,
     ) -> TestResult {
         let r = &seq.rendered;
+        let (mut offsets, mut turns) = (Vec::new(), Vec::new());
         let mut ca = Confusion::new(names);
         let mut cb = Confusion::new(names);
         let mut cm = Confusion::new(names);
@@ -410,6 +421,8 @@ impl TestResult {
                 jsum += joints.root_relative(&r.joints[i], &o.joints);
                 psum += joints.procrustes(&r.joints[i], &o.joints);
                 jn += 1;
+                offsets.extend(placement.image_offset(&r.camera, &r.joints[i], &o.joints));
+                turns.extend(placement.heading_error_deg(&r.joints[i], &o.joints));
             }
         }
         let share = |n: usize| {
@@ -420,6 +433,14 @@ impl TestResult {
             }
         };
         let mean = |s: f64| if jn > 0 { s / jn as f64 } else { f64::NAN };
+        let average = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        let within: Vec<f64> = offsets.iter().map(|&d| f64::from(d <= 0.05)).collect();
         let tail = || out.iter().skip(seq.warmup);
         let name = |k: Option<usize>| k.map(|k| names[k].clone());
         TestResult {
@@ -443,6 +464,9 @@ impl TestResult {
             joint_frames: jn,
             joint_cm: mean(jsum),
             procrustes_cm: mean(psum),
+            hips_image_offset: average(&offsets),
+            hips_within_5: average(&within),
+            heading_error_deg: average(&turns),
             lost_frames: lost,
             pitch_error_deg: None,
             confusion_a: ca,
