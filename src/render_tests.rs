@@ -411,7 +411,7 @@ fn spans_are_the_runs_of_the_shapes_intervals() {
     let fig = standard_figure().unwrap();
     let body = BodyModel::new(&fig.skeleton);
     let mut r = Renderer::new();
-    // Widths on and off a multiple of 64, so runs cross and end at words.
+    // Several image sizes, so figures meet the image's edges in several ways.
     for (seed, (w, h)) in (0..60).zip(
         [(96, 72), (128, 96), (200, 150), (320, 240)]
             .into_iter()

@@ -258,6 +258,9 @@ pub struct Tracker {
     grid: Vec<f64>,
     /// The silhouette's change per side over the last seconds.
     laterality: Laterality,
+    /// Turns the motion model's balance into one with the person's right
+    /// positive ([`sides::right_sign`]).
+    right_sign: f64,
 }
 
 impl Tracker {
@@ -299,6 +302,7 @@ impl Tracker {
             };
             motion.set_balances(seen.balances(&refs, &heading_offsets, motion.sides())?)?;
         }
+        let right_sign = sides::right_sign(&skeleton, motion.sides());
         if let Some(b) = config.budget {
             b.validate()?;
         }
@@ -333,6 +337,7 @@ impl Tracker {
             rhythm_height: 0.0,
             grid: Vec::new(),
             laterality,
+            right_sign,
         })
     }
 
@@ -523,8 +528,7 @@ impl Tracker {
             };
             let mut unplaced_pose = Pose::default();
             forward_kinematics_into(&self.skeleton, &unplaced, &mut unplaced_pose);
-            let right = sides::right_sign(&self.skeleton, m.sides());
-            balance = Some(laterality * right).filter(|b| b.is_finite());
+            balance = Some(laterality * self.right_sign).filter(|b| b.is_finite());
             let cues = Cues {
                 fit,
                 rhythm,
