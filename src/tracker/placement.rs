@@ -584,6 +584,39 @@ mod tests {
     }
 
     #[test]
+    fn a_moved_pose_is_the_pose_placed_there() {
+        let b = parametric::take(parametric::Activity::WaveLeftHand, 0, 0.2, 1).unwrap();
+        let sk = &b.skeleton;
+        let root = RootChannels::new(sk, Axis::Y).unwrap();
+        let frame = b.motion.frame(3).to_vec();
+        let centre = Placement {
+            position: DVec3::new(10.0, 90.0, -30.0),
+            heading: 0.7,
+        };
+        let (mut at_centre, mut there, mut moved) =
+            (Hypothesis::new(), Hypothesis::new(), Hypothesis::new());
+        at_centre.place_frame(sk, &root, &frame, &centre);
+        for by in [DVec3::new(4.0, -2.0, 0.5), DVec3::new(-30.0, 0.0, 120.0)] {
+            let p = Placement {
+                position: centre.position + by,
+                ..centre
+            };
+            let want = there.place_frame(sk, &root, &frame, &p).clone();
+            let got = moved.place_moved(at_centre.pose(), by);
+            for (a, b) in want.positions.iter().zip(&got.positions) {
+                assert!((*a - *b).length() < 1e-9);
+            }
+            for (a, b) in want.end_sites.iter().zip(&got.end_sites) {
+                assert_eq!(a.is_some(), b.is_some());
+                if let (Some(a), Some(b)) = (a, b) {
+                    assert!((*a - *b).length() < 1e-9);
+                }
+            }
+            assert_eq!(want.rotations, got.rotations);
+        }
+    }
+
+    #[test]
     fn signed_angle_and_moments() {
         let a = signed_angle(DVec3::Z, DVec3::X, DVec3::Y);
         assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
