@@ -296,41 +296,23 @@ impl Renderer {
                 continue;
             }
             let (j0, j1) = (j0 as usize, j1 as usize);
-            // Rows met by both tangents, [b0, b1): the span comes from them
-            // alone, so those rows skip the discs. The rows above and below
-            // ask the whole outline.
+            // Rows met by both tangents: the span comes from them alone.
             let (band0, band1) = shape.band();
-            let (b0, b1) = match ((band0 - 0.5).ceil(), (band1 - 0.5).floor()) {
-                (lo, hi) if lo <= hi && hi >= j0 as f64 && lo <= j1 as f64 => {
-                    let lo = (lo.max(j0 as f64)) as usize;
-                    (lo, (hi.min(j1 as f64) as usize + 1).max(lo))
-                }
-                _ => (j1 + 1, j1 + 1),
-            };
+            let jb0 = (band0 - 0.5).ceil();
+            let jb1 = (band1 - 0.5).floor();
             let (e0, e1) = (shape.edges[0], shape.edges[1]);
-            for j in (j0..b0).chain(b1..=j1) {
-                if let Some((lo, hi)) = shape.interval(j as f64 + 0.5) {
-                    push_span(
-                        &mut self.spans,
-                        &mut self.counts,
-                        self.stride,
-                        j,
-                        (lo, hi),
-                        wf,
-                    );
-                }
-            }
-            for j in b0..b1 {
+            for j in j0..=j1 {
                 let y = j as f64 + 0.5;
-                let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
-                push_span(
-                    &mut self.spans,
-                    &mut self.counts,
-                    self.stride,
-                    j,
-                    (lower(xa, xb), higher(xa, xb)),
-                    wf,
-                );
+                let jf = j as f64;
+                let span = if jf >= jb0 && jf <= jb1 {
+                    let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+                    Some((lower(xa, xb), higher(xa, xb)))
+                } else {
+                    shape.interval(y)
+                };
+                if let Some(span) = span {
+                    push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
+                }
             }
             self.row_lo = self.row_lo.min(j0);
             self.row_hi = self.row_hi.max(j1 + 1);
@@ -487,10 +469,8 @@ fn higher(a: f64, b: f64) -> f64 {
 #[inline]
 fn round_clamped(v: f64, w: f64) -> u32 {
     const MAGIC: f64 = 6_755_399_441_055_744.0;
-    // Written as comparisons, these are single maxsd/minsd instructions;
-    // NaN fails the first and becomes 0.
-    let v = if v > 0.0 { v } else { 0.0 };
-    let v = if v < w { v } else { w };
+    // NaN becomes 0 (higher keeps its first operand then).
+    let v = lower(w, higher(0.0, v));
     // 0 <= v <= w < 2^31: the low 32 bits hold round(v) exactly.
     (v + MAGIC).to_bits() as u32
 }
