@@ -18,6 +18,9 @@ use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod framing;
+pub use framing::{Framing, place};
+
 /// The JSON fields of a camera, as written on disk.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -64,6 +64,43 @@ fn a_bad_camera_preset_lists_the_presets() {
 }
 
 #[test]
+fn a_bad_framing_lists_the_framings_and_a_pitch_is_refused_with_whole_take() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    learned(d);
+    let synth = |extra: &[&str]| {
+        let mut args = vec!["synth", "raise-arms_0.bvh", "--out", "o"];
+        args.extend_from_slice(extra);
+        primtrack(&args, d)
+    };
+    fails_with(
+        &synth(&["--framing", "whole"]),
+        &["whole", "first-frame, whole-take"],
+    );
+    fails_with(
+        &synth(&["--framing", "whole-take", "--pitch", "10"]),
+        &["raise-arms_0.bvh", "pitch"],
+    );
+    assert!(!d.join("o").exists());
+    let eval = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "prims",
+            "--test",
+            "raise-arms_0.bvh",
+            "--framing",
+            "all",
+            "--out",
+            "e",
+        ],
+        d,
+    );
+    fails_with(&eval, &["--framing", "first-frame, whole-take"]);
+    ok(&synth(&["--framing", "whole-take", "--size", "80x60"]));
+}
+
+#[test]
 fn a_bad_body_file_is_named_with_what_is_wrong() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();

@@ -103,3 +103,59 @@ fn spearman(a: &[f64], b: &[f64]) -> f64 {
     let var: f64 = ra.iter().map(|x| (x - m).powi(2)).sum();
     cov / var
 }
+
+/// Whether the mask has foreground on its outermost rows or columns.
+fn touches_border(m: &Mask) -> bool {
+    let (w, h) = (m.width, m.height);
+    (0..w).any(|x| m.get(x, 0) != 0 || m.get(x, h - 1) != 0)
+        || (0..h).any(|y| m.get(0, y) != 0 || m.get(w - 1, y) != 0)
+}
+
+#[test]
+fn whole_take_framing_keeps_travelling_figures_in_the_image() {
+    let Some(d) = common::data_dir() else { return };
+    for file in [
+        "bandai/bvh/walk_normal_008.bvh",
+        "bandai/bvh/run_normal_008.bvh",
+        "bandai/bvh/walk-turn-left_normal_009.bvh",
+    ] {
+        let b = primtrack::bvh::read(d.join(file)).unwrap();
+        let body = BodyModel::new(&b.skeleton);
+        let frames: Vec<Vec<f64>> = b.motion.frames().map(|f| f.to_vec()).collect();
+        let mut lost = [0usize; 2];
+        for (k, framing) in [
+            primtrack::camera::Framing::FirstFrame,
+            primtrack::camera::Framing::WholeTake,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let camera = primtrack::camera::place(
+                Preset::Front,
+                primtrack::camera::View::default(),
+                framing,
+                &b.skeleton,
+                &body,
+                &frames,
+                (160, 120),
+            )
+            .unwrap();
+            let mut r = Renderer::new();
+            for f in frames.iter().step_by(5) {
+                let pose = forward_kinematics(&b.skeleton, f);
+                let m = r.render(&body, &pose, &camera).unwrap();
+                if m.count() < 40 || touches_border(&m) {
+                    lost[k] += 1;
+                }
+            }
+        }
+        assert!(
+            lost[0] > 0,
+            "{file}: the first frame's camera keeps the figure"
+        );
+        assert_eq!(
+            lost[1], 0,
+            "{file}: the whole take's camera loses the figure"
+        );
+    }
+}

@@ -5,7 +5,7 @@
 
 use crate::body::{BodyConfig, BodyModel};
 use crate::bvh::Bvh;
-use crate::camera::{Camera, Preset, Subject};
+use crate::camera::{Camera, Framing, Preset, Subject, View};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::kinematics::{Pose, forward_kinematics_into};
@@ -33,6 +33,8 @@ pub struct Condition {
     /// The tracker estimates the preset's elevation from the first frames
     /// ([`crate::tracker::estimate_camera`]) instead of taking the level one.
     pub estimate_camera: bool,
+    /// What the camera is placed by.
+    pub framing: Framing,
 }
 
 impl Condition {
@@ -61,6 +63,7 @@ impl Condition {
             body_scale: 1.0,
             raised_deg: 0.0,
             estimate_camera: false,
+            framing: Framing::FirstFrame,
         };
         Ok(match name {
             "baseline" => base,
@@ -107,6 +110,9 @@ impl Condition {
             parts.push(format!("1 frame in {}", self.every));
         }
         parts.push(format!("camera {}", self.camera));
+        if self.framing == Framing::WholeTake {
+            parts.push("framing the whole take".to_string());
+        }
         if self.raised_deg != 0.0 {
             let tracker = if self.estimate_camera {
                 "the tracker estimating the camera"
@@ -186,17 +192,36 @@ pub fn render(
         ..BodyConfig::default()
     };
     let body = BodyModel::with_config(sk, &config)?;
-    let mut pose = Pose::default();
-    forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-    let subject = crate::camera::subject_of(sk, &body, &pose)
-        .map_err(|e| Error::format(path, e.to_string()))?;
     let preset = Preset::from_name(condition.camera)?;
-    let tracker_camera = Camera::preset(preset, &subject, size.0, size.1)?;
+    if condition.estimate_camera && condition.framing != Framing::FirstFrame {
+        return Err(Error::invalid(format!(
+            "condition {}: the tracker's camera estimate places the camera by the first frame",
+            condition.name
+        )));
+    }
+    let place = |view: View| {
+        crate::camera::place(
+            preset,
+            view,
+            condition.framing,
+            sk,
+            &body,
+            &seq.frames,
+            size,
+        )
+        .map_err(|e| Error::format(path, e.to_string()))
+    };
+    let tracker_camera = place(View::default())?;
     let camera = if condition.raised_deg != 0.0 {
-        let view = crate::camera::View::raised(condition.raised_deg);
-        Camera::preset_view(preset, view, &subject, size.0, size.1)?
+        place(View::raised(condition.raised_deg))?
     } else {
         tracker_camera
+    };
+    let subject = {
+        let mut pose = Pose::default();
+        forward_kinematics_into(sk, &seq.frames[0], &mut pose);
+        crate::camera::subject_of(sk, &body, &pose)
+            .map_err(|e| Error::format(path, e.to_string()))?
     };
     let n = seq.frames.len().min(max_frames);
     let noise = if condition.noise {

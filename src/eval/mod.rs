@@ -24,7 +24,7 @@ pub mod weizmann;
 
 use crate::body::BodyModel;
 use crate::bvh::Bvh;
-use crate::camera::{Camera, Preset};
+use crate::camera::{Camera, Framing, Preset};
 use crate::error::{Error, Result};
 use crate::likelihood::fast::FastObservation;
 use crate::primitives::PrimitiveSet;
@@ -65,6 +65,8 @@ pub struct EvalConfig {
     pub conditions: Vec<Condition>,
     /// The baseline's camera preset. Default front.
     pub camera: Preset,
+    /// What every condition's camera is placed by. Default the first frame.
+    pub framing: Framing,
     /// Rendered image size. Default 320 x 240.
     pub size: (usize, usize),
     /// Most frames used of each take. Default unlimited.
@@ -99,6 +101,7 @@ impl Default for EvalConfig {
                 .collect::<Result<_>>()
                 .unwrap_or_default(),
             camera: Preset::Front,
+            framing: Framing::FirstFrame,
             size: (320, 240),
             max_frames: usize::MAX,
             tracker: TrackerConfig::default(),
@@ -180,6 +183,9 @@ pub fn evaluate(
             .filter(|c| c.name != "baseline")
             .cloned(),
     );
+    for c in &mut conditions {
+        c.framing = cfg.framing;
+    }
     // (condition, take index into tests ++ also)
     let mut jobs: Vec<(usize, usize)> = Vec::new();
     for c in 0..conditions.len() {
@@ -421,6 +427,7 @@ pub fn evaluate(
             body_scale: 1.0,
             raised_deg: 0.0,
             estimate_camera: false,
+            framing: Framing::FirstFrame,
         };
         results.push(TestResult::score(
             &c,

@@ -114,6 +114,10 @@ pub struct SynthArgs {
     /// Image size WxH for a preset (default 320x240); a camera file has its own.
     #[arg(long)]
     pub size: Option<String>,
+    /// What a preset is placed by: `first-frame` (the figure standing
+    /// there) or `whole-take` (every frame's figure stays in the image).
+    #[arg(long, default_value = "first-frame")]
+    pub framing: String,
     /// Output folder (must not exist yet, or be empty; see --force).
     #[arg(long)]
     pub out: PathBuf,
@@ -328,6 +332,11 @@ pub struct EvalArgs {
     /// --silhouettes, a camera JSON file or a preset.
     #[arg(long, default_value = "front")]
     pub camera: String,
+    /// What each take's camera is placed by: `first-frame` (the figure
+    /// standing there) or `whole-take` (every frame's figure stays in the
+    /// image: for takes that travel). The tracker is given that camera.
+    #[arg(long, default_value = "first-frame")]
+    pub framing: String,
     /// Output folder: report.json, report.md and the plots (must not exist
     /// or be empty; see --force).
     #[arg(long)]

@@ -3,7 +3,7 @@
 use crate::args::EvalArgs;
 use anyhow::{Context, bail};
 use primtrack::body::BodyModel;
-use primtrack::camera::{Camera, Preset};
+use primtrack::camera::{Camera, Framing, Preset};
 use primtrack::eval::condition::Condition;
 use primtrack::eval::{EvalConfig, Given};
 use primtrack::options::parse_size;
@@ -87,6 +87,7 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
         );
     }
     c.camera = preset.unwrap_or(Preset::Front);
+    c.framing = Framing::from_name(&a.framing).map_err(|e| anyhow::anyhow!("--framing: {e}"))?;
     c.conditions = if a.conditions.trim() == "all" {
         Condition::NAMES.to_vec()
     } else {

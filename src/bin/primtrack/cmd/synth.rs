@@ -3,12 +3,11 @@
 use crate::args::SynthArgs;
 use anyhow::{Context, bail};
 use primtrack::body::{BodyConfig, BodyModel};
-use primtrack::camera::Camera;
-use primtrack::kinematics::{Pose, forward_kinematics_into};
+use primtrack::camera::{self, Camera, Framing};
 use primtrack::options::parse_size;
 use primtrack::output::synth_folder;
 use primtrack::output::track_folder::CameraChoice;
-use primtrack::{bvh, camera::subject_of, synth};
+use primtrack::{bvh, synth};
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let mut inputs: Vec<&std::path::Path> = a.files.iter().map(|f| f.as_path()).collect();
@@ -30,17 +29,15 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             .as_ref()
             .map_or("the default body".to_string(), |p| p.display().to_string())
     })?;
-    let mut pose = Pose::default();
     let choice = CameraChoice::parse(&a.camera)
         .and_then(|c| c.with_view(a.view.view()))
         .map_err(|e| anyhow::anyhow!("--{e}"))?;
     let camera = match choice {
         CameraChoice::Preset(preset, view) => {
             let (w, h) = parse_size(a.size.as_deref().unwrap_or("320x240"))?;
-            forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-            let subject = subject_of(sk, &body, &pose)
-                .with_context(|| format!("{}: frame 0", a.files[0].display()))?;
-            Camera::preset_view(preset, view, &subject, w, h)?
+            let framing = Framing::from_name(&a.framing)?;
+            camera::place(preset, view, framing, sk, &body, &seq.frames, (w, h))
+                .with_context(|| format!("{}", a.files[0].display()))?
         }
         CameraChoice::Camera(c) => c,
         CameraChoice::File(path) => {
