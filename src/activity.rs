@@ -37,6 +37,7 @@
 pub mod laterality;
 pub mod phase;
 pub mod rhythm;
+pub mod turning;
 
 use std::collections::VecDeque;
 

@@ -178,3 +178,38 @@ fn the_twenty_activity_vocabulary_reads_both_datasets() {
         }
     }
 }
+
+#[test]
+fn each_trajectory_keeps_how_far_its_take_turned() {
+    let Some(d) = common::data_dir() else { return };
+    let mut takes = Vec::new();
+    for activity in ["walk", "walk-turn-left", "walk-turn-right"] {
+        for i in 1..=3 {
+            let path = common::bandai_take(&d, activity, i);
+            takes.push(primtrack::primitives::Take {
+                activity: activity.to_string(),
+                source: path.display().to_string(),
+                bvh: primtrack::bvh::read(&path).unwrap(),
+            });
+        }
+    }
+    let set = primtrack::primitives::learn_set(&takes, &Default::default()).unwrap();
+    for p in &set.primitives {
+        let pv = p.provenance();
+        assert_eq!(pv.trajectory_turns.len(), p.num_trajectories());
+        // Each take's trajectories follow on from one another, so their
+        // turns add up to about the take's (a cut leaves a frame or two out).
+        let mut per_take = vec![0.0f64; pv.files.len()];
+        for (t, turn) in pv.trajectory_takes.iter().zip(&pv.trajectory_turns) {
+            per_take[*t as usize] += turn.to_degrees();
+        }
+        for (f, deg) in pv.files.iter().zip(&per_take) {
+            match p.activity() {
+                // Counter-clockwise seen from above (Y up) is positive.
+                "walk-turn-left" => assert!(*deg > 60.0, "{f}: {deg}"),
+                "walk-turn-right" => assert!(*deg < -60.0, "{f}: {deg}"),
+                _ => assert!(deg.abs() < 30.0, "{f}: {deg}"),
+            }
+        }
+    }
+}

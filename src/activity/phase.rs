@@ -50,6 +50,14 @@
 //! raise of both hands from one of a single hand when the hands stay in
 //! front of the chest, where the silhouette hides them.
 //!
+//! A fourth observation is **turning** ([`super::turning`]): how fast the
+//! tracked figure turned about the vertical over the last second, against
+//! how fast each trajectory's take turned over it (its recorded turn over
+//! its duration). The pose leaves the heading out, so this is what tells a
+//! walk that turns from one straight on. A rate `r` costs each state of
+//! trajectory `t` [`PhaseConfig::turn_weight`] `* max(0, |r - r_t| -`
+//! [`TURN_TOLERANCE`]`)^2`; trajectories without a record cost nothing.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
@@ -78,6 +86,12 @@ pub type Decode<'a> = dyn Fn(usize, &[f64], &mut [f64]) + 'a;
 /// side, or one that a two-hand motion (balance 0) explains better than
 /// half of a one-hand take's, still costs.
 pub const LATERALITY_SHRINK: f64 = 0.5;
+
+/// Radians a second of turn rate that cost nothing: a trajectory's rate is
+/// its take's mean over one cycle or so (a cycle's steps swing the hips
+/// either way, and its cut is not exact: straight walks' cycles read
+/// -0.4 to 0.5 rad/s), and the tracked heading wavers by a few degrees.
+pub const TURN_TOLERANCE: f64 = 0.3;
 
 /// Parameters of the motion model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,6 +142,10 @@ pub struct PhaseConfig {
     /// laterality is not used (too little moved to tell a side). Default
     /// 0.05.
     pub laterality_min_change: f64,
+    /// Log-likelihood lost per frame per (radian a second)^2 of turn rate
+    /// between the figure's and a trajectory's, beyond [`TURN_TOLERANCE`].
+    /// 0 leaves turning out. Default 2.
+    pub turn_weight: f64,
 }
 
 impl Default for PhaseConfig {
@@ -147,6 +165,7 @@ impl Default for PhaseConfig {
             rhythm_penalty: 0.6,
             laterality_weight: 6.0,
             laterality_min_change: 0.05,
+            turn_weight: 2.0,
         }
     }
 }
@@ -203,6 +222,10 @@ impl PhaseConfig {
                 (0.0..=1.0).contains(&self.laterality_min_change),
                 "laterality_min_change must be in [0, 1]",
             ),
+            (
+                self.turn_weight.is_finite() && self.turn_weight >= 0.0,
+                "turn_weight must be finite and >= 0",
+            ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("motion model: {what}"))),
@@ -258,6 +281,9 @@ struct Chains {
     /// Balance of each take's motion between the two sides, as
     /// [`super::laterality::balance`] of [`Sides`].
     balances: Vec<f64>,
+    /// Rate of turn of each trajectory's take over it (radians a second;
+    /// NaN where the set has no record).
+    turn_rates: Vec<f64>,
 }
 
 /// The skeleton's joints on either side of the body: those at least
@@ -351,6 +377,9 @@ pub struct Cues {
     /// The balance of the silhouette's change between the person's sides,
     /// side `a` of [`PhaseModel::sides`] positive.
     pub laterality: f64,
+    /// How fast the figure turned about the vertical over the last second
+    /// ([`super::turning::Turning::push`] of [`PhaseModel::heading`]).
+    pub turn: f64,
 }
 
 impl Cues {
@@ -359,6 +388,7 @@ impl Cues {
         fit: f64::NAN,
         rhythm: f64::NAN,
         laterality: f64::NAN,
+        turn: f64::NAN,
     };
 }
 
@@ -376,6 +406,7 @@ pub struct PhaseModel {
     /// Figure height the distances are measured against (file units).
     height: f64,
     heading_joint: usize,
+    up: crate::math::Axis,
     sides: Sides,
 }
 
@@ -428,7 +459,8 @@ impl PhaseModel {
             .iter()
             .position(|j| j.name == first.provenance().heading_joint)
             .unwrap_or(0);
-        let up = first.provenance().up.index();
+        let up_axis = first.provenance().up;
+        let up = up_axis.index();
         let mut frame = vec![0.0; skeleton.num_channels()];
         let mut pose = Pose::default();
         let mut point_features = Vec::new();
@@ -440,6 +472,7 @@ impl PhaseModel {
         for (k, p) in primitives.iter().enumerate() {
             let mut bounds = vec![features.len() / (3 * skeleton.joints.len()).max(1)];
             let mut roles = Vec::new();
+            let mut turn_rates = Vec::new();
             let takes = &p.provenance().trajectory_takes;
             let mut start = 0usize;
             for t in 0..p.num_trajectories() {
@@ -468,6 +501,12 @@ impl PhaseModel {
                     .get(t)
                     .copied()
                     .unwrap_or((len.max(2) - 1) as f64 / 30.0);
+                turn_rates.push(
+                    p.provenance()
+                        .trajectory_turns
+                        .get(t)
+                        .map_or(f64::NAN, |turn| turn / secs),
+                );
                 let n = ((secs * config.fps * spf).round() as usize + 1).clamp(3, 100_000);
                 for s in 0..n {
                     let u = s as f64 * (len - 1) as f64 / (n - 1) as f64;
@@ -513,6 +552,7 @@ impl PhaseModel {
                 cyclic: has_middle,
                 takes,
                 balances: Vec::new(),
+                turn_rates,
             });
         }
         let dim = 3 * skeleton.joints.len();
@@ -540,6 +580,7 @@ impl PhaseModel {
             steps: (lo, hi),
             height,
             heading_joint,
+            up: up_axis,
             sides,
         })
     }
@@ -561,7 +602,7 @@ impl PhaseModel {
 
     /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 3
+        self.dim + 4
     }
 
     /// The joints on either side of the body.
@@ -621,6 +662,15 @@ impl PhaseModel {
             .unwrap_or(0.0)
     }
 
+    /// The figure's heading in `pose` (placed, radians about the
+    /// primitives' up axis): its heading joint's, as the trajectories' turns
+    /// were measured.
+    pub fn heading(&self, pose: &Pose) -> f64 {
+        pose.rotations
+            .get(self.heading_joint)
+            .map_or(f64::NAN, |r| crate::math::heading(*r, self.up))
+    }
+
     /// Whether primitive `k` is cyclic (its takes were cut into cycles).
     pub fn is_cyclic(&self, k: usize) -> bool {
         self.chains.get(k).is_some_and(|c| c.cyclic)
@@ -633,6 +683,7 @@ impl PhaseModel {
         out.push(cues.fit);
         out.push(cues.rhythm);
         out.push(cues.laterality);
+        out.push(cues.turn);
     }
 
     /// Log-likelihood terms of a laterality balance, per primitive, into
@@ -691,6 +742,10 @@ impl PhaseModel {
         let (cyclic, mut unknown) = self.rhythm_terms(rest.get(1).copied());
         let mut sides = Vec::new();
         self.laterality_terms(rest.get(2).copied(), &mut sides);
+        let turn = rest
+            .get(3)
+            .copied()
+            .filter(|r| r.is_finite() && self.config.turn_weight > 0.0);
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
@@ -721,6 +776,27 @@ impl PhaseModel {
         // it best: laterality alone never leaves the vocabulary.
         if let Some(best) = sides.iter().copied().reduce(f64::max) {
             unknown += best;
+        }
+        if let Some(r) = turn {
+            let w = self.config.turn_weight;
+            let mut best = f64::NEG_INFINITY;
+            for c in &self.chains {
+                for (win, rate) in c.bounds.windows(2).zip(&c.turn_rates) {
+                    if !rate.is_finite() {
+                        continue;
+                    }
+                    let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
+                    let term = -w * miss * miss;
+                    best = best.max(term);
+                    for v in &mut out[win[0]..win[1]] {
+                        *v += term;
+                    }
+                }
+            }
+            // Likewise turning.
+            if best.is_finite() {
+                unknown += best;
+            }
         }
         if let Some(u) = self.config.unknown_distance {
             let mut o = unknown - (u * u) / (2.0 * self.config.pose_sd * self.config.pose_sd);

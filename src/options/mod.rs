@@ -107,6 +107,11 @@ pub struct TrackerArgs {
     /// as a share of its area, below which its side is not used.
     #[arg(long, value_parser = values::share, default_value_t = 0.05)]
     pub laterality_min_change: f64,
+    /// Motion model: log-likelihood a frame loses per (radian a second)^2
+    /// between how fast the figure turned over the last second and how fast
+    /// a trajectory's take did, beyond 0.3 rad/s. 0 leaves turning out.
+    #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
+    pub turn_weight: f64,
 }
 
 /// How silhouettes are extracted from frames, shared by `primtrack
@@ -314,6 +319,7 @@ impl TrackerArgs {
         m.rhythm_threshold = self.rhythm_threshold;
         m.laterality_weight = self.laterality_weight;
         m.laterality_min_change = self.laterality_min_change;
+        m.turn_weight = self.turn_weight;
         c.activity.validate()?;
         Ok(c)
     }

@@ -90,6 +90,8 @@ struct ProvMeta {
     trajectory_seconds: Vec<f64>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     trajectory_takes: Vec<u32>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    trajectory_turns: Vec<f64>,
 }
 
 /// Sets written before `min_dims` was recorded used the plain variance rule.
@@ -375,6 +377,7 @@ impl PrimitiveSet {
                     start_heading: pr.start_heading,
                     trajectory_seconds: pr.trajectory_seconds.clone(),
                     trajectory_takes: pr.trajectory_takes.clone(),
+                    trajectory_turns: pr.trajectory_turns.clone(),
                 },
                 arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
             });
@@ -448,6 +451,7 @@ impl PrimitiveSet {
                 start_heading: pv.start_heading,
                 trajectory_seconds: pv.trajectory_seconds.clone(),
                 trajectory_takes: pv.trajectory_takes.clone(),
+                trajectory_turns: pv.trajectory_turns.clone(),
             };
             let parts = PrimitiveParts {
                 activity: m.activity.clone(),
@@ -473,6 +477,18 @@ impl PrimitiveSet {
                     &path,
                     format!(
                         "primitive {}: trajectory_seconds must hold one positive duration per trajectory ({})",
+                        m.activity, m.trajectories
+                    ),
+                ));
+            }
+            let turns = &p.provenance().trajectory_turns;
+            if !turns.is_empty()
+                && (turns.len() != m.trajectories || turns.iter().any(|t| !t.is_finite()))
+            {
+                return Err(Error::format(
+                    &path,
+                    format!(
+                        "primitive {}: trajectory_turns must hold one finite angle per trajectory ({})",
                         m.activity, m.trajectories
                     ),
                 ));

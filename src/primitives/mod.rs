@@ -76,6 +76,12 @@ pub struct Provenance {
     /// order (lead-in, cycles, lead-out). Empty for sets written before it
     /// was recorded.
     pub trajectory_takes: Vec<u32>,
+    /// How far the figure turned about `up` over each trajectory in its
+    /// take (radians, counter-clockwise seen from above positive; the
+    /// heading joint's heading, unwrapped from frame to frame), in
+    /// trajectory order: a walk that turns left against one straight on.
+    /// Empty for sets written before it was recorded.
+    pub trajectory_turns: Vec<f64>,
 }
 
 /// One activity's motion primitive: its [`PrimitiveParts`], checked, with

@@ -256,6 +256,22 @@ impl AngleExtractor {
         best.0
     }
 
+    /// How far the heading joint turns about `up` from frame `start` to
+    /// `end` of `motion` (radians, the frame-to-frame changes of its
+    /// heading summed, so that a turn past a half turn still counts).
+    pub fn turn(&self, skeleton: &Skeleton, motion: &Motion, start: usize, end: usize) -> f64 {
+        let heading_at =
+            |f: usize| heading(self.chain_rotations(skeleton, motion.frame(f)).1, self.up);
+        let mut last = heading_at(start);
+        let mut total = 0.0;
+        for f in start + 1..=end {
+            let h = heading_at(f);
+            total += crate::math::wrap_angle(h - last);
+            last = h;
+        }
+        total
+    }
+
     /// Continuous joint-angle vectors (`frames x dim`) of frames
     /// `start..=end` of `motion`, heading-normalized so the heading joint
     /// starts at heading `start_heading` (radians).

@@ -38,6 +38,7 @@ use crate::activity::laterality::Laterality;
 use crate::activity::phase::Cues;
 use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::rhythm::{self, Rhythm};
+use crate::activity::turning::Turning;
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
@@ -258,6 +259,8 @@ pub struct Tracker {
     grid: Vec<f64>,
     /// The silhouette's change per side over the last seconds.
     laterality: Laterality,
+    /// The tracked heading's rate of turn since the person appeared.
+    turning: Turning,
     /// Turns the motion model's balance into one with the person's right
     /// positive ([`sides::right_sign`]).
     right_sign: f64,
@@ -315,6 +318,7 @@ impl Tracker {
         let scratch_mask = Mask::new(camera.width(), camera.height());
         let rhythm = Rhythm::new(config.activity.motion.fps);
         let laterality = Laterality::for_fps(config.activity.motion.fps);
+        let turning = Turning::new(config.activity.motion.fps);
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -337,6 +341,7 @@ impl Tracker {
             rhythm_height: 0.0,
             grid: Vec::new(),
             laterality,
+            turning,
             right_sign,
         })
     }
@@ -433,6 +438,7 @@ impl Tracker {
             self.placement = None;
             self.rhythm.reset();
             self.laterality.reset();
+            self.turning.reset();
             self.history.push(None);
             let activity = self.recognizer.update(None)?.clone();
             return Ok(TrackFrame {
@@ -453,6 +459,7 @@ impl Tracker {
         if reacquire {
             self.rhythm.reset();
             self.laterality.reset();
+            self.turning.reset();
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
         }
         rhythm::grid(mask, self.rhythm_height, &mut self.grid);
@@ -533,6 +540,7 @@ impl Tracker {
                 fit,
                 rhythm,
                 laterality,
+                turn: self.turning.push(m.heading(&pose)),
             };
             m.features(&unplaced_pose, cues, &mut features);
         }

@@ -33,6 +33,16 @@ fn dense(model: &PhaseModel) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The observation of features `x` with cue `cue` (0 fit, 1 rhythm, 2
+/// laterality, 3 turn) set to `value`.
+fn observed_with(model: &PhaseModel, x: &[f64], cue: usize, value: f64) -> Vec<f64> {
+    let mut y = x.to_vec();
+    y[model.dim + cue] = value;
+    let mut obs = Vec::new();
+    model.observe(&y, &mut obs);
+    obs
+}
+
 fn small_model() -> PhaseModel {
     let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
     model_of(
@@ -252,13 +262,7 @@ fn rhythm_moves_the_cyclic_primitives_and_unknown_by_its_gain() {
     let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
     let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
     let x = features_of(&model, &set, &bvh, 1)[20].clone();
-    let with = |r: f64| {
-        let mut y = x.clone();
-        y[model.dim + 1] = r;
-        let mut obs = Vec::new();
-        model.observe(&y, &mut obs);
-        obs
-    };
+    let with = |r: f64| observed_with(&model, &x, 1, r);
     let (none, rhythmic, still) = (with(f64::NAN), with(0.9), with(0.1));
     let c = &model.config;
     let wave = model.chains[0].bounds[0]..*model.chains[0].bounds.last().unwrap();
@@ -331,13 +335,7 @@ fn laterality_costs_each_primitive_its_squared_difference() {
     );
     let bvh = take(Activity::WaveBothHands, 4, 2.0, 5).unwrap();
     let x = features_of(&model, &set, &bvh, 1)[20].clone();
-    let with = |b: f64| {
-        let mut y = x.clone();
-        y[model.dim + 2] = b;
-        let mut obs = Vec::new();
-        model.observe(&y, &mut obs);
-        obs
-    };
+    let with = |b: f64| observed_with(&model, &x, 2, b);
     let w = model.config.laterality_weight;
     let first = |k: usize| model.chains[k].bounds[0];
     let last = |k: usize| *model.chains[k].bounds.last().unwrap() - 1;
@@ -416,5 +414,56 @@ fn lane_sums_equal_the_plain_squared_distance() {
             (lanes - plain).abs() <= 1e-12 * plain.max(1.0),
             "{n}: {lanes} vs {plain}"
         );
+    }
+}
+
+#[test]
+fn turning_costs_each_trajectory_its_rate_miss_beyond_the_tolerance() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let mut model = model_of(&set, PhaseConfig::default());
+    // The parametric takes stand still: every trajectory's rate is 0.
+    for c in &model.chains {
+        assert_eq!(c.turn_rates.len(), c.bounds.len() - 1);
+        assert!(
+            c.turn_rates.iter().all(|r| r.abs() < 1e-9),
+            "{:?}",
+            c.turn_rates
+        );
+    }
+    // Give the wave's trajectories turns of their own: 1.5, -0.5, 1.5, ...
+    let rates: Vec<f64> = (0..model.chains[0].turn_rates.len())
+        .map(|t| if t % 2 == 0 { 1.5 } else { -0.5 })
+        .collect();
+    model.chains[0].turn_rates = rates.clone();
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    let with = |r: f64| observed_with(&model, &x, 3, r);
+    let none = with(f64::NAN);
+    let w = model.config.turn_weight;
+    let cost = |r: f64, rate: f64| {
+        let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
+        w * miss * miss
+    };
+    let u = model.states;
+    for r in [-1.0, 0.0, 0.2, 1.0, 2.0] {
+        let seen = with(r);
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        // The raise's first state pays cost(r, 0): the shared scale.
+        let scale = moved(model.chains[1].bounds[0]) + cost(r, 0.0);
+        for (k, c) in model.chains.iter().enumerate() {
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let rate = if k == 0 { rates[t] } else { 0.0 };
+                for s in [win[0], win[1] - 1] {
+                    let m = moved(s) - scale;
+                    assert!((m + cost(r, rate)).abs() < 1e-8, "r {r}, state {s}: {m}");
+                }
+            }
+        }
+        let best = [0.0, 1.5, -0.5]
+            .map(|rate| cost(r, rate))
+            .into_iter()
+            .reduce(f64::min)
+            .unwrap();
+        assert!((moved(u) - scale + best).abs() < 1e-8, "r {r}");
     }
 }

@@ -427,6 +427,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
                     fit: 0.002,
                     rhythm: 0.6,
                     laterality: 0.3,
+                    turn: 0.4,
                 },
                 &mut x,
             );
