@@ -590,6 +590,21 @@ impl PhaseModel {
         &self.config
     }
 
+    /// Changes how the unknown state scores
+    /// ([`PhaseConfig::unknown_distance`], [`PhaseConfig::unknown_fit`]):
+    /// the same model as one built with them, without decoding the states
+    /// again.
+    pub fn set_unknown(&mut self, distance: Option<f64>, fit: Option<f64>) -> Result<()> {
+        let config = PhaseConfig {
+            unknown_distance: distance,
+            unknown_fit: fit,
+            ..self.config
+        };
+        config.validate()?;
+        self.config = config;
+        Ok(())
+    }
+
     /// Number of primitives.
     pub fn primitives(&self) -> usize {
         self.chains.len()

@@ -104,34 +104,32 @@ pub fn sweep(
     values.extend(FITS.iter().map(|&f| (config.unknown_distance, Some(f))));
     values.push((config.unknown_distance, None));
     values.push((None, None));
+    // One model per frame rate and set of balances the runs had (each
+    // camera gives its own balances), built once: the settings swept only
+    // change how the unknown state scores.
+    let mut keys: Vec<(f64, &[Vec<f64>])> = Vec::new();
+    for r in runs {
+        if !keys
+            .iter()
+            .any(|(f, b)| *f == r.fps && *b == r.balances.as_slice())
+        {
+            keys.push((r.fps, &r.balances));
+        }
+    }
+    let mut models: Vec<(f64, &[Vec<f64>], PhaseModel)> =
+        crate::parallel::par_map(&keys, |&(f, b)| {
+            let c = PhaseConfig { fps: f, ..*config };
+            let mut m = crate::tracker::motion_model(set, &c)?;
+            if !b.is_empty() {
+                m.set_balances(b.to_vec())?;
+            }
+            Ok((f, b, m))
+        })?;
     let mut rows = Vec::with_capacity(values.len());
     for (distance, fit) in values {
-        // One model per frame rate and set of balances the runs had.
-        let mut keys: Vec<(f64, &[Vec<f64>])> = Vec::new();
-        for r in runs {
-            if !keys
-                .iter()
-                .any(|(f, b)| *f == r.fps && *b == r.balances.as_slice())
-            {
-                keys.push((r.fps, &r.balances));
-            }
+        for (_, _, m) in &mut models {
+            m.set_unknown(distance, fit)?;
         }
-        let models: Vec<(f64, &[Vec<f64>], PhaseModel)> = keys
-            .iter()
-            .map(|&(f, b)| {
-                let c = PhaseConfig {
-                    fps: f,
-                    unknown_distance: distance,
-                    unknown_fit: fit,
-                    ..*config
-                };
-                let mut m = crate::tracker::motion_model(set, &c)?;
-                if !b.is_empty() {
-                    m.set_balances(b.to_vec())?;
-                }
-                Ok((f, b, m))
-            })
-            .collect::<Result<_>>()?;
         let tallies = crate::parallel::par_map(runs, |r| {
             let m = models
                 .iter()

@@ -467,3 +467,26 @@ fn turning_costs_each_trajectory_its_rate_miss_beyond_the_tolerance() {
         assert!((moved(u) - scale + best).abs() < 1e-8, "r {r}");
     }
 }
+
+#[test]
+fn set_unknown_gives_the_model_built_with_it() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let mut changed = model_of(&set, PhaseConfig::default());
+    let frames = features_of(&changed, &set, &bvh, 1);
+    let refs: Vec<Option<&[f64]>> = frames.iter().map(|f| Some(f.as_slice())).collect();
+    for (distance, fit) in [(Some(0.02), None), (None, None), (Some(0.1), Some(0.01))] {
+        let built = model_of(
+            &set,
+            PhaseConfig {
+                unknown_distance: distance,
+                unknown_fit: fit,
+                ..Default::default()
+            },
+        );
+        changed.set_unknown(distance, fit).unwrap();
+        assert_eq!(changed.len(), built.len());
+        assert_eq!(smooth(&changed, &refs), smooth(&built, &refs));
+    }
+    assert!(changed.set_unknown(Some(-1.0), None).is_err());
+}
