@@ -37,7 +37,7 @@
 pub mod laterality;
 pub mod phase;
 pub mod rhythm;
-pub mod turning;
+pub mod root_motion;
 
 use std::collections::VecDeque;
 

@@ -169,6 +169,20 @@ pub fn heading(m: DMat3, up: Axis) -> f64 {
     wrap_angle(2.0 * f64::atan2(v, q.w))
 }
 
+/// The horizontal part of `d`, turned about `up` by `-heading`: a
+/// displacement in the frame of a figure of that heading, as its two
+/// components along the horizontal axes (z and x for y up, x and y for z
+/// up, y and z for x up).
+pub fn in_heading_frame(d: DVec3, heading: f64, up: Axis) -> [f64; 2] {
+    let v = up.rotation(-heading) * d;
+    let [a, b] = match up {
+        Axis::X => [1, 2],
+        Axis::Y => [2, 0],
+        Axis::Z => [0, 1],
+    };
+    [v[a], v[b]]
+}
+
 /// `m` turned about the `up` axis so that its heading is zero.
 pub fn remove_heading(m: DMat3, up: Axis) -> DMat3 {
     up.rotation(-heading(m, up)) * m

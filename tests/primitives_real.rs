@@ -179,21 +179,29 @@ fn the_twenty_activity_vocabulary_reads_both_datasets() {
     }
 }
 
+/// A set learned with the default settings from `(activity, file)` pairs.
+fn learn_paths(paths: &[(&str, PathBuf)]) -> PrimitiveSet {
+    let takes: Vec<primitives::Take> = paths
+        .iter()
+        .map(|(activity, path)| primitives::Take {
+            activity: activity.to_string(),
+            source: path.display().to_string(),
+            bvh: bvh::read(path).unwrap(),
+        })
+        .collect();
+    primitives::learn_set(&takes, &Default::default()).unwrap()
+}
+
 #[test]
 fn each_trajectory_keeps_how_far_its_take_turned() {
     let Some(d) = common::data_dir() else { return };
-    let mut takes = Vec::new();
+    let mut paths = Vec::new();
     for activity in ["walk", "walk-turn-left", "walk-turn-right"] {
         for i in 1..=3 {
-            let path = common::bandai_take(&d, activity, i);
-            takes.push(primtrack::primitives::Take {
-                activity: activity.to_string(),
-                source: path.display().to_string(),
-                bvh: primtrack::bvh::read(&path).unwrap(),
-            });
+            paths.push((activity, common::bandai_take(&d, activity, i)));
         }
     }
-    let set = primtrack::primitives::learn_set(&takes, &Default::default()).unwrap();
+    let set = learn_paths(&paths);
     for p in &set.primitives {
         let pv = p.provenance();
         assert_eq!(pv.trajectory_turns.len(), p.num_trajectories());
@@ -210,6 +218,55 @@ fn each_trajectory_keeps_how_far_its_take_turned() {
                 "walk-turn-right" => assert!(*deg < -60.0, "{f}: {deg}"),
                 _ => assert!(deg.abs() < 30.0, "{f}: {deg}"),
             }
+        }
+    }
+}
+
+#[test]
+fn each_trajectory_keeps_how_far_its_take_travelled_in_its_own_frame() {
+    let Some(d) = common::data_dir() else { return };
+    let mut paths = Vec::new();
+    for activity in [
+        "walk",
+        "walk-back",
+        "walk-left",
+        "walk-right",
+        "dash",
+        "bow",
+    ] {
+        for style in ["normal", "tired", "happy"] {
+            let path = d.join(format!("bandai/dataset-1/{activity}_{style}_001.bvh"));
+            paths.push((activity, path));
+        }
+    }
+    let set = learn_paths(&paths);
+    for p in &set.primitives {
+        let pv = p.provenance();
+        assert_eq!(pv.trajectory_travel.len(), p.num_trajectories());
+        let mut per_take = vec![[0.0f64; 3]; pv.files.len()];
+        for ((t, d), s) in pv
+            .trajectory_takes
+            .iter()
+            .zip(&pv.trajectory_travel)
+            .zip(&pv.trajectory_seconds)
+        {
+            let x = &mut per_take[*t as usize];
+            x[0] += d[0];
+            x[1] += d[1];
+            x[2] += s;
+        }
+        for (f, x) in pv.files.iter().zip(&per_take) {
+            // cm a second: forward along the figure's facing, then to its left.
+            let (fwd, left) = (x[0] / x[2], x[1] / x[2]);
+            let ok = match p.activity() {
+                "walk" => fwd > 50.0 && left.abs() < 25.0,
+                "walk-back" => fwd < -30.0 && left.abs() < 25.0,
+                "walk-left" => left > 10.0,
+                "walk-right" => left < -10.0,
+                "dash" => fwd > 200.0,
+                _ => fwd.hypot(left) < 10.0,
+            };
+            assert!(ok, "{f}: forward {fwd:.0}, left {left:.0} cm/s");
         }
     }
 }

@@ -50,13 +50,18 @@
 //! raise of both hands from one of a single hand when the hands stay in
 //! front of the chest, where the silhouette hides them.
 //!
-//! A fourth observation is **turning** ([`super::turning`]): how fast the
-//! tracked figure turned about the vertical over the last second, against
-//! how fast each trajectory's take turned over it (its recorded turn over
-//! its duration). The pose leaves the heading out, so this is what tells a
-//! walk that turns from one straight on. A rate `r` costs each state of
-//! trajectory `t` [`PhaseConfig::turn_weight`] `* max(0, |r - r_t| -`
-//! [`TURN_TOLERANCE`]`)^2`; trajectories without a record cost nothing.
+//! A fourth observation is the **root's motion** ([`super::root_motion`]):
+//! how fast the tracked figure turned about the vertical and travelled in
+//! its own frame over the last second, against how fast each trajectory's
+//! take did over it (its recorded turn and travel over its duration). The
+//! pose leaves the root out, so this is what tells a walk that turns from
+//! one straight on, a walk backward or sideways from one forward, and a run
+//! from a walk. A turn rate `r` costs each state of trajectory `t`
+//! [`PhaseConfig::turn_weight`] `* max(0, |r - r_t| -`
+//! [`TURN_TOLERANCE`]`)^2`, a velocity `v` [`PhaseConfig::travel_weight`]
+//! `* max(0, (|v - v_t| -` [`TRAVEL_SHARE`] `|v_t|) / h -`
+//! [`TRAVEL_TOLERANCE`]`)^2` for the figure's height `h`; trajectories
+//! without a record cost nothing.
 //!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
@@ -92,6 +97,17 @@ pub const LATERALITY_SHRINK: f64 = 0.5;
 /// either way, and its cut is not exact: straight walks' cycles read
 /// -0.4 to 0.5 rad/s), and the tracked heading wavers by a few degrees.
 pub const TURN_TOLERANCE: f64 = 0.3;
+
+/// Figure heights a second of velocity that cost nothing: the tracked
+/// depth wavers with the figure's scale in the image, by tens of
+/// centimetres at several metres.
+pub const TRAVEL_TOLERANCE: f64 = 0.2;
+
+/// Share of a trajectory's own speed that also costs nothing: performers
+/// walk and run at their own pace (an older one at half another's), so
+/// what must match is the kind of travel (standing, forward, backward, a
+/// run), not its speed.
+pub const TRAVEL_SHARE: f64 = 0.5;
 
 /// Parameters of the motion model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,6 +162,10 @@ pub struct PhaseConfig {
     /// between the figure's and a trajectory's, beyond [`TURN_TOLERANCE`].
     /// 0 leaves turning out. Default 2.
     pub turn_weight: f64,
+    /// Log-likelihood lost per frame per (figure height a second)^2 of
+    /// velocity between the figure's and a trajectory's, beyond
+    /// [`TRAVEL_TOLERANCE`]. 0 leaves travel out. Default 2.
+    pub travel_weight: f64,
 }
 
 impl Default for PhaseConfig {
@@ -166,6 +186,7 @@ impl Default for PhaseConfig {
             laterality_weight: 6.0,
             laterality_min_change: 0.05,
             turn_weight: 2.0,
+            travel_weight: 2.0,
         }
     }
 }
@@ -226,6 +247,10 @@ impl PhaseConfig {
                 self.turn_weight.is_finite() && self.turn_weight >= 0.0,
                 "turn_weight must be finite and >= 0",
             ),
+            (
+                self.travel_weight.is_finite() && self.travel_weight >= 0.0,
+                "travel_weight must be finite and >= 0",
+            ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
             Some((_, what)) => Err(Error::invalid(format!("motion model: {what}"))),
@@ -284,6 +309,9 @@ struct Chains {
     /// Rate of turn of each trajectory's take over it (radians a second;
     /// NaN where the set has no record).
     turn_rates: Vec<f64>,
+    /// Velocity of each trajectory's take over it in its own frame (file
+    /// units a second; NaN where the set has no record).
+    travel_rates: Vec<[f64; 2]>,
 }
 
 /// The skeleton's joints on either side of the body: those at least
@@ -378,8 +406,11 @@ pub struct Cues {
     /// side `a` of [`PhaseModel::sides`] positive.
     pub laterality: f64,
     /// How fast the figure turned about the vertical over the last second
-    /// ([`super::turning::Turning::push`] of [`PhaseModel::heading`]).
+    /// ([`super::root_motion::RootMotion::push`] of [`PhaseModel::root`]).
     pub turn: f64,
+    /// How fast it travelled in its own frame over the last second (file
+    /// units a second), likewise.
+    pub travel: [f64; 2],
 }
 
 impl Cues {
@@ -389,6 +420,7 @@ impl Cues {
         rhythm: f64::NAN,
         laterality: f64::NAN,
         turn: f64::NAN,
+        travel: [f64::NAN; 2],
     };
 }
 
@@ -473,6 +505,7 @@ impl PhaseModel {
             let mut bounds = vec![features.len() / (3 * skeleton.joints.len()).max(1)];
             let mut roles = Vec::new();
             let mut turn_rates = Vec::new();
+            let mut travel_rates = Vec::new();
             let takes = &p.provenance().trajectory_takes;
             let mut start = 0usize;
             for t in 0..p.num_trajectories() {
@@ -506,6 +539,12 @@ impl PhaseModel {
                         .trajectory_turns
                         .get(t)
                         .map_or(f64::NAN, |turn| turn / secs),
+                );
+                travel_rates.push(
+                    p.provenance()
+                        .trajectory_travel
+                        .get(t)
+                        .map_or([f64::NAN; 2], |d| [d[0] / secs, d[1] / secs]),
                 );
                 let n = ((secs * config.fps * spf).round() as usize + 1).clamp(3, 100_000);
                 for s in 0..n {
@@ -553,6 +592,7 @@ impl PhaseModel {
                 takes,
                 balances: Vec::new(),
                 turn_rates,
+                travel_rates,
             });
         }
         let dim = 3 * skeleton.joints.len();
@@ -617,7 +657,7 @@ impl PhaseModel {
 
     /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 4
+        self.dim + 6
     }
 
     /// The joints on either side of the body.
@@ -678,12 +718,21 @@ impl PhaseModel {
     }
 
     /// The figure's heading in `pose` (placed, radians about the
-    /// primitives' up axis): its heading joint's, as the trajectories' turns
-    /// were measured.
-    pub fn heading(&self, pose: &Pose) -> f64 {
-        pose.rotations
-            .get(self.heading_joint)
-            .map_or(f64::NAN, |r| crate::math::heading(*r, self.up))
+    /// primitives' up axis) and where it is: its heading joint's, as the
+    /// trajectories' turns and travel were measured.
+    pub fn root(&self, pose: &Pose) -> (f64, glam::DVec3) {
+        match (
+            pose.rotations.get(self.heading_joint),
+            pose.positions.get(self.heading_joint),
+        ) {
+            (Some(r), Some(p)) => (crate::math::heading(*r, self.up), *p),
+            _ => (f64::NAN, glam::DVec3::NAN),
+        }
+    }
+
+    /// The primitives' up axis.
+    pub fn up(&self) -> crate::math::Axis {
+        self.up
     }
 
     /// Whether primitive `k` is cyclic (its takes were cut into cycles).
@@ -699,6 +748,7 @@ impl PhaseModel {
         out.push(cues.rhythm);
         out.push(cues.laterality);
         out.push(cues.turn);
+        out.extend_from_slice(&cues.travel);
     }
 
     /// Log-likelihood terms of a laterality balance, per primitive, into
@@ -761,6 +811,14 @@ impl PhaseModel {
             .get(3)
             .copied()
             .filter(|r| r.is_finite() && self.config.turn_weight > 0.0);
+        let travel = match (rest.get(4), rest.get(5)) {
+            (Some(&a), Some(&b))
+                if a.is_finite() && b.is_finite() && self.config.travel_weight > 0.0 =>
+            {
+                Some([a, b])
+            }
+            _ => None,
+        };
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
@@ -792,23 +850,30 @@ impl PhaseModel {
         if let Some(best) = sides.iter().copied().reduce(f64::max) {
             unknown += best;
         }
-        if let Some(r) = turn {
-            let w = self.config.turn_weight;
+        if turn.is_some() || travel.is_some() {
+            let (wt, wv) = (self.config.turn_weight, self.config.travel_weight);
             let mut best = f64::NEG_INFINITY;
             for c in &self.chains {
-                for (win, rate) in c.bounds.windows(2).zip(&c.turn_rates) {
-                    if !rate.is_finite() {
-                        continue;
+                let rates = c.bounds.windows(2).zip(&c.turn_rates).zip(&c.travel_rates);
+                for ((win, rate), velocity) in rates {
+                    let mut term = 0.0;
+                    if let Some(r) = turn.filter(|_| rate.is_finite()) {
+                        let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
+                        term -= wt * miss * miss;
                     }
-                    let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
-                    let term = -w * miss * miss;
+                    if let Some(v) = travel.filter(|_| velocity.iter().all(|x| x.is_finite())) {
+                        let off = (v[0] - velocity[0]).hypot(v[1] - velocity[1]) / self.height;
+                        let own = velocity[0].hypot(velocity[1]) / self.height;
+                        let miss = (off - TRAVEL_TOLERANCE - TRAVEL_SHARE * own).max(0.0);
+                        term -= wv * miss * miss;
+                    }
                     best = best.max(term);
                     for v in &mut out[win[0]..win[1]] {
                         *v += term;
                     }
                 }
             }
-            // Likewise turning.
+            // Likewise the root's motion.
             if best.is_finite() {
                 unknown += best;
             }

@@ -112,6 +112,12 @@ pub struct TrackerArgs {
     /// a trajectory's take did, beyond 0.3 rad/s. 0 leaves turning out.
     #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
     pub turn_weight: f64,
+    /// Motion model: log-likelihood a frame loses per (figure height a
+    /// second)^2 between how fast the figure travelled in its own frame over
+    /// the last second and how fast a trajectory's take did, beyond 0.2
+    /// heights a second. 0 leaves travel out.
+    #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
+    pub travel_weight: f64,
 }
 
 /// How silhouettes are extracted from frames, shared by `primtrack
@@ -320,6 +326,7 @@ impl TrackerArgs {
         m.laterality_weight = self.laterality_weight;
         m.laterality_min_change = self.laterality_min_change;
         m.turn_weight = self.turn_weight;
+        m.travel_weight = self.travel_weight;
         c.activity.validate()?;
         Ok(c)
     }

@@ -39,6 +39,7 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
         ("laterality-weight", text("2.5")),
         ("laterality_min_change", text("0.1")),
         ("turn_weight", text("4")),
+        ("travel-weight", text("3")),
         ("step-offset", text("2")),
         ("no_alternate", OptionValue::Flag(true)),
         ("particles", text("7")),
@@ -49,7 +50,7 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
     assert_eq!(t.rhythm_gain, 3.5);
     let m = t.config().unwrap().activity.motion;
     assert_eq!((m.laterality_weight, m.laterality_min_change), (2.5, 0.1));
-    assert_eq!(m.turn_weight, 4.0);
+    assert_eq!((m.turn_weight, m.travel_weight), (4.0, 3.0));
     assert_eq!(t.step_offset, 2.0);
     assert!(t.no_alternate);
     assert_eq!(t.particles, 7);

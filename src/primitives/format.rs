@@ -92,6 +92,8 @@ struct ProvMeta {
     trajectory_takes: Vec<u32>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     trajectory_turns: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    trajectory_travel: Vec<[f64; 2]>,
 }
 
 /// Sets written before `min_dims` was recorded used the plain variance rule.
@@ -378,6 +380,7 @@ impl PrimitiveSet {
                     trajectory_seconds: pr.trajectory_seconds.clone(),
                     trajectory_takes: pr.trajectory_takes.clone(),
                     trajectory_turns: pr.trajectory_turns.clone(),
+                    trajectory_travel: pr.trajectory_travel.clone(),
                 },
                 arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
             });
@@ -452,6 +455,7 @@ impl PrimitiveSet {
                 trajectory_seconds: pv.trajectory_seconds.clone(),
                 trajectory_takes: pv.trajectory_takes.clone(),
                 trajectory_turns: pv.trajectory_turns.clone(),
+                trajectory_travel: pv.trajectory_travel.clone(),
             };
             let parts = PrimitiveParts {
                 activity: m.activity.clone(),
@@ -489,6 +493,19 @@ impl PrimitiveSet {
                     &path,
                     format!(
                         "primitive {}: trajectory_turns must hold one finite angle per trajectory ({})",
+                        m.activity, m.trajectories
+                    ),
+                ));
+            }
+            let travel = &p.provenance().trajectory_travel;
+            if !travel.is_empty()
+                && (travel.len() != m.trajectories
+                    || travel.iter().flatten().any(|t| !t.is_finite()))
+            {
+                return Err(Error::format(
+                    &path,
+                    format!(
+                        "primitive {}: trajectory_travel must hold one finite pair per trajectory ({})",
                         m.activity, m.trajectories
                     ),
                 ));

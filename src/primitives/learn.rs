@@ -283,10 +283,10 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         .iter()
         .map(|(m, (s, e))| (e - s) as f64 * m.frame_time)
         .collect();
-    let trajectory_turns: Vec<f64> = parts
+    let (trajectory_turns, trajectory_travel): (Vec<f64>, Vec<[f64; 2]>) = parts
         .iter()
-        .map(|(m, (s, e))| ex.turn(skeleton, m, *s, *e))
-        .collect();
+        .map(|(m, (s, e))| ex.root_motion(skeleton, m, *s, *e))
+        .unzip();
     for (ti, (m, (s, e))) in parts.iter().enumerate() {
         let v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
         if reference.is_none() {
@@ -353,6 +353,7 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
             trajectory_seconds,
             trajectory_takes,
             trajectory_turns,
+            trajectory_travel,
         },
     })
 }

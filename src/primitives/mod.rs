@@ -82,6 +82,12 @@ pub struct Provenance {
     /// trajectory order: a walk that turns left against one straight on.
     /// Empty for sets written before it was recorded.
     pub trajectory_turns: Vec<f64>,
+    /// How far the figure travelled over each trajectory in its own frame
+    /// (file units; [`crate::math::in_heading_frame`] of each frame's step
+    /// of the heading joint, summed), in trajectory order: a walk forward,
+    /// backward or sideways, a run and a standing motion each have their
+    /// own. Empty for sets written before it was recorded.
+    pub trajectory_travel: Vec<[f64; 2]>,
 }
 
 /// One activity's motion primitive: its [`PrimitiveParts`], checked, with

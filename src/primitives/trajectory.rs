@@ -256,20 +256,50 @@ impl AngleExtractor {
         best.0
     }
 
-    /// How far the heading joint turns about `up` from frame `start` to
-    /// `end` of `motion` (radians, the frame-to-frame changes of its
-    /// heading summed, so that a turn past a half turn still counts).
-    pub fn turn(&self, skeleton: &Skeleton, motion: &Motion, start: usize, end: usize) -> f64 {
-        let heading_at =
-            |f: usize| heading(self.chain_rotations(skeleton, motion.frame(f)).1, self.up);
-        let mut last = heading_at(start);
-        let mut total = 0.0;
-        for f in start + 1..=end {
-            let h = heading_at(f);
-            total += crate::math::wrap_angle(h - last);
-            last = h;
+    /// World rotation and position of the heading joint in `frame`.
+    fn chain_place(&self, skeleton: &Skeleton, frame: &[f64]) -> (DMat3, DVec3) {
+        let mut world = DMat3::IDENTITY;
+        let mut at = DVec3::ZERO;
+        for &ji in &self.chain {
+            let j = &skeleton.joints[ji];
+            let vals = &frame[j.first_channel..j.first_channel + j.channels.len()];
+            let (r, t) = local_transform(&j.channels, vals, j.offset);
+            at += world * t;
+            world *= r;
         }
-        total
+        (world, at)
+    }
+
+    /// How the heading joint moves from frame `start` to `end` of
+    /// `motion`: how far it turns about `up` (radians, the frame-to-frame
+    /// changes of its heading summed, so that a turn past a half turn still
+    /// counts), and how far it travels in its own frame
+    /// ([`crate::math::in_heading_frame`] of each frame's step, summed),
+    /// so that a walk forward, backward or sideways each have their own
+    /// direction whichever way the take faces.
+    pub fn root_motion(
+        &self,
+        skeleton: &Skeleton,
+        motion: &Motion,
+        start: usize,
+        end: usize,
+    ) -> (f64, [f64; 2]) {
+        let place = |f: usize| {
+            let (r, p) = self.chain_place(skeleton, motion.frame(f));
+            (heading(r, self.up), p)
+        };
+        let (mut last_h, mut last_p) = place(start);
+        let mut turn = 0.0;
+        let mut travel = [0.0; 2];
+        for f in start + 1..=end {
+            let (h, p) = place(f);
+            let step = crate::math::in_heading_frame(p - last_p, last_h, self.up);
+            travel[0] += step[0];
+            travel[1] += step[1];
+            turn += crate::math::wrap_angle(h - last_h);
+            (last_h, last_p) = (h, p);
+        }
+        (turn, travel)
     }
 
     /// Continuous joint-angle vectors (`frames x dim`) of frames

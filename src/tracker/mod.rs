@@ -38,7 +38,7 @@ use crate::activity::laterality::Laterality;
 use crate::activity::phase::Cues;
 use crate::activity::phase::{PhaseModel, Posterior};
 use crate::activity::rhythm::{self, Rhythm};
-use crate::activity::turning::Turning;
+use crate::activity::root_motion::RootMotion;
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
 use crate::body::BodyModel;
 use crate::bvh::Skeleton;
@@ -259,8 +259,8 @@ pub struct Tracker {
     grid: Vec<f64>,
     /// The silhouette's change per side over the last seconds.
     laterality: Laterality,
-    /// The tracked heading's rate of turn since the person appeared.
-    turning: Turning,
+    /// The tracked root's turn and travel since the person appeared.
+    root_motion: RootMotion,
     /// Turns the motion model's balance into one with the person's right
     /// positive ([`sides::right_sign`]).
     right_sign: f64,
@@ -318,7 +318,12 @@ impl Tracker {
         let scratch_mask = Mask::new(camera.width(), camera.height());
         let rhythm = Rhythm::new(config.activity.motion.fps);
         let laterality = Laterality::for_fps(config.activity.motion.fps);
-        let turning = Turning::new(config.activity.motion.fps);
+        let root_motion = RootMotion::new(
+            config.activity.motion.fps,
+            primitives
+                .first()
+                .map_or(crate::math::Axis::Y, |p| p.provenance().up),
+        );
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -341,7 +346,7 @@ impl Tracker {
             rhythm_height: 0.0,
             grid: Vec::new(),
             laterality,
-            turning,
+            root_motion,
             right_sign,
         })
     }
@@ -438,7 +443,7 @@ impl Tracker {
             self.placement = None;
             self.rhythm.reset();
             self.laterality.reset();
-            self.turning.reset();
+            self.root_motion.reset();
             self.history.push(None);
             let activity = self.recognizer.update(None)?.clone();
             return Ok(TrackFrame {
@@ -459,7 +464,7 @@ impl Tracker {
         if reacquire {
             self.rhythm.reset();
             self.laterality.reset();
-            self.turning.reset();
+            self.root_motion.reset();
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
         }
         rhythm::grid(mask, self.rhythm_height, &mut self.grid);
@@ -536,11 +541,14 @@ impl Tracker {
             let mut unplaced_pose = Pose::default();
             forward_kinematics_into(&self.skeleton, &unplaced, &mut unplaced_pose);
             balance = Some(laterality * self.right_sign).filter(|b| b.is_finite());
+            let (heading, at) = m.root(&pose);
+            let root = self.root_motion.push(heading, at);
             let cues = Cues {
                 fit,
                 rhythm,
                 laterality,
-                turn: self.turning.push(m.heading(&pose)),
+                turn: root.turn,
+                travel: root.travel,
             };
             m.features(&unplaced_pose, cues, &mut features);
         }

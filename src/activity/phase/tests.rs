@@ -490,3 +490,60 @@ fn set_unknown_gives_the_model_built_with_it() {
     }
     assert!(changed.set_unknown(Some(-1.0), None).is_err());
 }
+
+#[test]
+fn travel_costs_each_trajectory_its_velocity_miss_beyond_the_tolerance() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let mut model = model_of(&set, PhaseConfig::default());
+    let h = model.height;
+    // The parametric takes stand in place.
+    for c in &model.chains {
+        assert_eq!(c.travel_rates.len(), c.bounds.len() - 1);
+        for v in &c.travel_rates {
+            assert!(v[0].hypot(v[1]) < 0.05 * h, "{v:?}");
+        }
+    }
+    // The wave's trajectories walk forward at 0.8 heights a second.
+    let n = model.chains[0].travel_rates.len();
+    model.chains[0].travel_rates = vec![[0.8 * h, 0.0]; n];
+    let still = model.chains[1].travel_rates.clone();
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    let with = |v: [f64; 2]| {
+        let mut y = x.clone();
+        y[model.dim + 4] = v[0];
+        y[model.dim + 5] = v[1];
+        let mut obs = Vec::new();
+        model.observe(&y, &mut obs);
+        obs
+    };
+    let none = with([f64::NAN; 2]);
+    let w = model.config.travel_weight;
+    let cost = |v: [f64; 2], r: [f64; 2]| {
+        let off = (v[0] - r[0]).hypot(v[1] - r[1]) - TRAVEL_SHARE * r[0].hypot(r[1]);
+        let miss = (off / h - TRAVEL_TOLERANCE).max(0.0);
+        w * miss * miss
+    };
+    for v in [
+        [0.0, 0.0],
+        [0.8 * h, 0.1 * h],
+        [-0.8 * h, 0.0],
+        [0.0, 0.5 * h],
+    ] {
+        let seen = with(v);
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        let scale = moved(model.chains[1].bounds[0]) + cost(v, still[0]);
+        let mut best = f64::INFINITY;
+        for (k, c) in model.chains.iter().enumerate() {
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let r = if k == 0 { [0.8 * h, 0.0] } else { still[t] };
+                best = best.min(cost(v, r));
+                for s in [win[0], win[1] - 1] {
+                    let m = moved(s) - scale;
+                    assert!((m + cost(v, r)).abs() < 1e-8, "v {v:?}, state {s}: {m}");
+                }
+            }
+        }
+        assert!((moved(model.states) - scale + best).abs() < 1e-8, "v {v:?}");
+    }
+}

@@ -428,6 +428,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
                     rhythm: 0.6,
                     laterality: 0.3,
                     turn: 0.4,
+                    travel: [60.0, 10.0],
                 },
                 &mut x,
             );
