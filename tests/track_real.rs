@@ -426,3 +426,75 @@ fn the_camera_is_estimated_within_5_degrees_on_held_out_takes() {
         assert!(error.abs() <= 5.0, "{:?}", est.tried);
     }
 }
+
+#[test]
+fn a_walker_who_leaves_the_image_and_comes_back_is_picked_up_again() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let set = common::learn_bandai(&dir, &["walk"], 1..=7);
+    let b = bvh::read(common::bandai_take(&dir, "walk", 8)).unwrap();
+    let sk = &b.skeleton;
+    let body = BodyModel::new(sk);
+    // Across a side camera's view and out of it, back the same way, and
+    // standing where the take started for two seconds.
+    let mut frames: Vec<Vec<f64>> = b.motion.frames().map(|f| f.to_vec()).collect();
+    let back: Vec<Vec<f64>> = frames.iter().rev().cloned().collect();
+    frames.extend(back);
+    frames.extend(std::iter::repeat_n(frames[0].clone(), 2 * SECOND));
+    let p0 = forward_kinematics(sk, &frames[0]);
+    let subject = primtrack::camera::subject_of(sk, &body, &p0).unwrap();
+    let camera = Camera::preset(Preset::Side, &subject, 320, 240).unwrap();
+    let hips = sk.joints.iter().position(|j| j.name == "Hips").unwrap();
+    let mut renderer = Renderer::new();
+    let mut tracker =
+        Tracker::new(set.clone(), body.clone(), camera, TrackerConfig::default()).unwrap();
+    let (mut gone, mut seen_again, mut near) = (0, 0, 0);
+    let mut was_gone = false;
+    let mut back_in_view = 0;
+    for (i, f) in frames.iter().enumerate() {
+        let truth = forward_kinematics(sk, f);
+        let mask = renderer.render(&body, &truth, &camera).unwrap();
+        let out = tracker.process(Some(&mask)).unwrap();
+        let whole = mask.count() > 500
+            && (0..mask.height).all(|y| mask.get(0, y) == 0 && mask.get(mask.width - 1, y) == 0);
+        if mask.count() == 0 {
+            gone += 1;
+            was_gone = true;
+            assert!(
+                out.estimate.is_none(),
+                "frame {i}: a person tracked in an empty image"
+            );
+            continue;
+        }
+        back_in_view = if was_gone && whole {
+            back_in_view + 1
+        } else {
+            0
+        };
+        // Scored once the walker has been wholly back in view for a second.
+        if back_in_view > SECOND {
+            let e = out.estimate.as_ref().expect("a tracked person");
+            let at = |p: DVec3| camera.project(p).unwrap();
+            let off = (at(e.joints[hips]) - at(truth.positions[hips])).length();
+            let rows: Vec<usize> = (0..mask.height)
+                .filter(|&y| (0..mask.width).any(|x| mask.get(x, y) != 0))
+                .collect();
+            let tall = rows.last().unwrap() - rows[0] + 1;
+            seen_again += 1;
+            near += (off < 0.1 * tall as f64) as usize;
+        }
+    }
+    println!(
+        "walker out of the image for {gone} frames; back: hips within 10% on {near} of {seen_again}"
+    );
+    assert!(gone >= SECOND, "the walker left for {gone} frames only");
+    assert!(
+        seen_again >= SECOND,
+        "back in view on {seen_again} frames only"
+    );
+    assert!(
+        near * 10 >= seen_again * 9,
+        "hips within 10% of the figure's height on {near} of {seen_again} frames"
+    );
+}
