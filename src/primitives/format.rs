@@ -472,44 +472,42 @@ impl PrimitiveSet {
             };
             let p =
                 Primitive::from_parts(parts).map_err(|e| Error::format(&path, e.to_string()))?;
-            let secs = &p.provenance().trajectory_seconds;
-            if !secs.is_empty()
-                && (secs.len() != m.trajectories
-                    || secs.iter().any(|s| !(s.is_finite() && *s > 0.0)))
-            {
-                return Err(Error::format(
-                    &path,
-                    format!(
-                        "primitive {}: trajectory_seconds must hold one positive duration per trajectory ({})",
-                        m.activity, m.trajectories
-                    ),
-                ));
-            }
-            let turns = &p.provenance().trajectory_turns;
-            if !turns.is_empty()
-                && (turns.len() != m.trajectories || turns.iter().any(|t| !t.is_finite()))
-            {
-                return Err(Error::format(
-                    &path,
-                    format!(
-                        "primitive {}: trajectory_turns must hold one finite angle per trajectory ({})",
-                        m.activity, m.trajectories
-                    ),
-                ));
-            }
-            let travel = &p.provenance().trajectory_travel;
-            if !travel.is_empty()
-                && (travel.len() != m.trajectories
-                    || travel.iter().flatten().any(|t| !t.is_finite()))
-            {
-                return Err(Error::format(
-                    &path,
-                    format!(
-                        "primitive {}: trajectory_travel must hold one finite pair per trajectory ({})",
-                        m.activity, m.trajectories
-                    ),
-                ));
-            }
+            let prov = p.provenance();
+            let per_trajectory = |name: &str, what: &str, len: usize, valid: bool| {
+                if len != 0 && (len != m.trajectories || !valid) {
+                    return Err(Error::format(
+                        &path,
+                        format!(
+                            "primitive {}: {name} must hold one {what} per trajectory ({})",
+                            m.activity, m.trajectories
+                        ),
+                    ));
+                }
+                Ok(())
+            };
+            per_trajectory(
+                "trajectory_seconds",
+                "positive duration",
+                prov.trajectory_seconds.len(),
+                prov.trajectory_seconds
+                    .iter()
+                    .all(|s| s.is_finite() && *s > 0.0),
+            )?;
+            per_trajectory(
+                "trajectory_turns",
+                "finite angle",
+                prov.trajectory_turns.len(),
+                prov.trajectory_turns.iter().all(|t| t.is_finite()),
+            )?;
+            per_trajectory(
+                "trajectory_travel",
+                "finite pair",
+                prov.trajectory_travel.len(),
+                prov.trajectory_travel
+                    .iter()
+                    .flatten()
+                    .all(|t| t.is_finite()),
+            )?;
             let takes = &p.provenance().trajectory_takes;
             if !takes.is_empty()
                 && (takes.len() != m.trajectories

@@ -516,3 +516,54 @@ fn own_reconstruction_matches_the_residual_of_the_data() {
         "{brute}"
     );
 }
+
+#[test]
+fn per_trajectory_records_of_the_wrong_length_or_value_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("set");
+    learned().save(&dir).unwrap();
+    let meta_path = dir.join(SET_FILE);
+    let text = std::fs::read_to_string(&meta_path).unwrap();
+    let meta: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let with = |field: &str, value: serde_json::Value| {
+        let mut m = meta.clone();
+        m["primitives"][0]["provenance"][field] = value;
+        std::fs::write(&meta_path, m.to_string()).unwrap();
+        let r = PrimitiveSet::load(&dir)
+            .map(|_| ())
+            .map_err(|e| e.to_string());
+        std::fs::write(&meta_path, &text).unwrap();
+        r
+    };
+    let n = meta["primitives"][0]["trajectories"].as_u64().unwrap() as usize;
+    for (field, good, bad_value) in [
+        (
+            "trajectory_seconds",
+            serde_json::json!(1.0),
+            serde_json::json!(-1.0),
+        ),
+        (
+            "trajectory_turns",
+            serde_json::json!(0.5),
+            serde_json::json!("nan"),
+        ),
+        (
+            "trajectory_travel",
+            serde_json::json!([10.0, 0.0]),
+            serde_json::json!([1.0]),
+        ),
+    ] {
+        assert_eq!(
+            with(field, serde_json::json!(vec![good.clone(); n])),
+            Ok(()),
+            "{field}"
+        );
+        // Absent (an older set) is fine too.
+        assert_eq!(with(field, serde_json::json!([])), Ok(()), "{field}");
+        let short = with(field, serde_json::json!(vec![good.clone(); n + 1])).unwrap_err();
+        assert!(short.contains(SET_FILE) && short.contains(field), "{short}");
+        let mut values = vec![good.clone(); n];
+        values[0] = bad_value;
+        assert!(with(field, serde_json::json!(values)).is_err(), "{field}");
+    }
+}
