@@ -730,11 +730,6 @@ impl PhaseModel {
         }
     }
 
-    /// The primitives' up axis.
-    pub fn up(&self) -> crate::math::Axis {
-        self.up
-    }
-
     /// Whether primitive `k` is cyclic (its takes were cut into cycles).
     pub fn is_cyclic(&self, k: usize) -> bool {
         self.chains.get(k).is_some_and(|c| c.cyclic)

@@ -217,11 +217,15 @@ pub fn render(
     } else {
         tracker_camera
     };
-    let subject = {
+    // Only the tracker's camera estimate needs the first frame's figure.
+    let estimate_from = if condition.estimate_camera {
         let mut pose = Pose::default();
         forward_kinematics_into(sk, &seq.frames[0], &mut pose);
-        crate::camera::subject_of(sk, &body, &pose)
-            .map_err(|e| Error::format(path, e.to_string()))?
+        let subject = crate::camera::subject_of(sk, &body, &pose)
+            .map_err(|e| Error::format(path, e.to_string()))?;
+        Some((preset, subject))
+    } else {
+        None
     };
     let n = seq.frames.len().min(max_frames);
     let noise = if condition.noise {
@@ -239,7 +243,7 @@ pub fn render(
         activities: seq.activities[..n].to_vec(),
         camera,
         tracker_camera,
-        estimate_from: condition.estimate_camera.then_some((preset, subject)),
+        estimate_from,
         fps: 1.0 / (bvh.motion.frame_time * condition.every as f64),
     };
     let mut frames = FrameRenderer::new(sk, &body, &out.camera, noise);

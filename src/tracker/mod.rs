@@ -318,12 +318,7 @@ impl Tracker {
         let scratch_mask = Mask::new(camera.width(), camera.height());
         let rhythm = Rhythm::new(config.activity.motion.fps);
         let laterality = Laterality::for_fps(config.activity.motion.fps);
-        let root_motion = RootMotion::new(
-            config.activity.motion.fps,
-            primitives
-                .first()
-                .map_or(crate::math::Axis::Y, |p| p.provenance().up),
-        );
+        let root_motion = RootMotion::new(config.activity.motion.fps, up);
         Ok(Tracker {
             primitives,
             heading_offsets,
