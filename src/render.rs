@@ -214,6 +214,22 @@ impl Renderer {
     /// silhouette's row spans. Allocates only when the image size or the
     /// number of capsules grows.
     pub fn rasterize(&mut self, body: &BodyModel, pose: &Pose, camera: &Camera) -> Result<()> {
+        self.rasterize_rows(body, pose, camera, 1)
+    }
+
+    /// [`Renderer::rasterize`] on every `step`-th row only (rows 0, `step`,
+    /// `2 step`, ...); the other rows are left without spans. A likelihood
+    /// that scans a tall figure every few rows renders only those.
+    pub fn rasterize_rows(
+        &mut self,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<()> {
+        if step == 0 {
+            return Err(Error::invalid("the renderer's row step must be at least 1"));
+        }
         body.capsules_into(pose, &mut self.capsules)?;
         if let Some(i) = self
             .capsules
@@ -279,7 +295,7 @@ impl Renderer {
                 x0: 0,
                 x1: w as u32,
             };
-            for y in 0..h {
+            for y in (0..h).step_by(step) {
                 self.spans[y * self.stride] = full;
                 self.counts[y] = 1;
             }
@@ -301,7 +317,7 @@ impl Renderer {
             let jb0 = (band0 - 0.5).ceil();
             let jb1 = (band1 - 0.5).floor();
             let (e0, e1) = (shape.edges[0], shape.edges[1]);
-            for j in j0..=j1 {
+            for j in (j0.next_multiple_of(step)..=j1).step_by(step) {
                 let y = j as f64 + 0.5;
                 let jf = j as f64;
                 let span = if jf >= jb0 && jf <= jb1 {
@@ -418,7 +434,8 @@ impl Renderer {
         &self.spans[y * self.stride..y * self.stride + n]
     }
 
-    /// Number of silhouette pixels of the last rasterization.
+    /// Number of silhouette pixels of the last rasterization (on the rows
+    /// it rasterized).
     pub fn area(&self) -> usize {
         (self.row_lo..self.row_hi)
             .flat_map(|j| self.row_spans(j))

@@ -243,6 +243,12 @@ fn camera_inside_the_body_sees_a_full_mask() {
     assert!(r.is_full());
     assert_eq!(m.count(), 40 * 30);
     assert_eq!(reference_render(&body, &pose, &cam).count(), 40 * 30);
+    // Scanning every 4th row fills those rows only.
+    r.rasterize_rows(&body, &pose, &cam, 4).unwrap();
+    assert!(r.is_full());
+    for y in 0..30 {
+        assert_eq!(r.row_spans(y).len(), (y % 4 == 0) as usize, "row {y}");
+    }
 }
 
 #[test]
@@ -432,4 +438,37 @@ fn spans_are_the_runs_of_the_shapes_intervals() {
             );
         }
     }
+}
+
+#[test]
+fn every_kth_row_holds_the_full_rasterization_of_that_row_and_no_other_row_does() {
+    let fig = standard_figure().unwrap();
+    let body = BodyModel::new(&fig.skeleton);
+    let mut stepped = Renderer::new();
+    for seed in 0..12 {
+        let pose = random_pose(&fig, seed, 0.6);
+        let cam = random_camera(seed, 320, 240);
+        let mut full = Renderer::new();
+        full.rasterize(&body, &pose, &cam).unwrap();
+        // The same renderer goes from one step to the next, so rows drawn
+        // at one step must not linger at the next.
+        for step in [3, 1, 2, 5] {
+            stepped.rasterize_rows(&body, &pose, &cam, step).unwrap();
+            for y in 0..240 {
+                let want: &[Span] = if y % step == 0 {
+                    full.row_spans(y)
+                } else {
+                    &[]
+                };
+                assert_eq!(
+                    stepped.row_spans(y),
+                    want,
+                    "seed {seed}, step {step}, row {y}"
+                );
+            }
+        }
+    }
+    let pose = random_pose(&fig, 0, 0.6);
+    let cam = random_camera(0, 320, 240);
+    assert!(stepped.rasterize_rows(&body, &pose, &cam, 0).is_err());
 }
