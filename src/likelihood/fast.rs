@@ -8,6 +8,11 @@
 //!   per frame (Euclidean, [`crate::imgproc::distance`]) and stored as
 //!   per-row prefix sums, so the sum over S is one subtraction per span of
 //!   the renderer's row spans ([`Renderer::row_spans`]).
+//! - A tall figure is scanned every k-th row only, for the largest k that
+//!   leaves [`FastConfig::min_rows`] of its rows: the renderer draws only
+//!   those rows, each counting for k, and the samples below lie on them.
+//!   Beyond about a hundred rows a figure's outline holds no more about its
+//!   pose than the image noise blurs, while rendering costs by the row.
 //! - **dot(I, DT(S))** is estimated from a fixed, evenly spread sample of at
 //!   most [`FastConfig::max_samples`] observed foreground pixels, each paying
 //!   its analytic image-space distance to the nearest projected capsule
@@ -33,6 +38,12 @@ pub struct FastConfig {
     pub max_samples: usize,
     /// Added to the cost (pixels), as in the exact likelihood. Default [`DEFAULT_EPS`].
     pub eps: f64,
+    /// Fewest rows of the observed figure that are scanned: every k-th row
+    /// for the largest k that leaves at least this many (every row for a
+    /// figure under twice as tall). Default 80, so a figure filling a
+    /// 240-row image is scanned every other row; `usize::MAX` scans every
+    /// row.
+    pub min_rows: usize,
 }
 
 impl Default for FastConfig {
@@ -40,9 +51,13 @@ impl Default for FastConfig {
         FastConfig {
             max_samples: 64,
             eps: DEFAULT_EPS,
+            min_rows: DEFAULT_MIN_ROWS,
         }
     }
 }
+
+/// Default [`FastConfig::min_rows`].
+pub const DEFAULT_MIN_ROWS: usize = 80;
 
 /// Pixel centres lie half a pixel inside; the nearest rendered pixel centre of an
 /// outside point is on average about this much farther than the outline.
@@ -61,6 +76,8 @@ pub struct FastObservation {
     samples_y: Vec<f32>,
     /// Foreground pixels represented by each sample.
     weight: f64,
+    /// Rows scanned: every `row_step`-th.
+    row_step: usize,
     foreground: usize,
     eps: f64,
 }
@@ -82,6 +99,9 @@ impl FastObservation {
         if config.max_samples == 0 {
             return Err(Error::invalid("fast likelihood needs max_samples >= 1"));
         }
+        if config.min_rows == 0 {
+            return Err(Error::invalid("fast likelihood needs min_rows >= 1"));
+        }
         let (w, h) = (observed.width, observed.height);
         let dt = distance_transform(observed, Metric::Euclidean)?;
         let mut prefix = Vec::with_capacity((w + 1) * h);
@@ -94,13 +114,22 @@ impl FastObservation {
             }
         }
         let foreground = observed.count();
-        // Every k-th foreground pixel in raster order, k chosen for at most
-        // max_samples samples: an even spread over the figure, no randomness.
-        let step = foreground.div_ceil(config.max_samples).max(1);
+        let rows = figure_rows(observed);
+        let row_step = (rows / config.min_rows).max(1);
+        // Every k-th foreground pixel of the scanned rows in raster order, k
+        // chosen for at most max_samples samples: an even spread over the
+        // figure, no randomness.
+        let scanned = observed
+            .data
+            .chunks(w.max(1))
+            .step_by(row_step)
+            .map(|r| r.iter().filter(|&&v| v != 0).count())
+            .sum::<usize>();
+        let step = scanned.div_ceil(config.max_samples).max(1);
         let (mut sx, mut sy) = (Vec::new(), Vec::new());
         let mut seen = 0usize;
         for (i, &v) in observed.data.iter().enumerate() {
-            if v != 0 {
+            if v != 0 && (i / w).is_multiple_of(row_step) {
                 if seen % step == step / 2 {
                     sx.push((i % w) as f32 + 0.5);
                     sy.push((i / w) as f32 + 0.5);
@@ -120,6 +149,7 @@ impl FastObservation {
             samples_x: sx,
             samples_y: sy,
             weight,
+            row_step,
             foreground,
             eps: config.eps,
         })
@@ -133,6 +163,11 @@ impl FastObservation {
     /// Image height (pixels).
     pub fn height(&self) -> usize {
         self.height
+    }
+
+    /// Rows scanned: every `row_step()`-th (1: all).
+    pub fn row_step(&self) -> usize {
+        self.row_step
     }
 
     /// Number of sampled observed pixels.
@@ -149,7 +184,7 @@ impl FastObservation {
 
     /// The approximate chamfer cost (pixels) of the silhouette last rasterized
     /// by `renderer`, using `scratch` for the capsule table.
-    fn cost(&self, renderer: &Renderer, scratch: &mut CapsuleTable) -> f64 {
+    fn cost(&self, renderer: &Renderer, step: usize, scratch: &mut CapsuleTable) -> f64 {
         let (lo, hi) = renderer.row_range();
         let mut dt_i_on_s = 0.0;
         let mut area = 0usize;
@@ -159,6 +194,7 @@ impl FastObservation {
                 area += (s.x1 - s.x0) as usize;
             }
         }
+        dt_i_on_s *= step as f64;
         if renderer.is_full() || self.foreground == 0 {
             return dt_i_on_s;
         }
@@ -181,6 +217,19 @@ impl FastObservation {
             sum += scratch.distance(x, y).max(0.0) + OUTSIDE_OFFSET;
         }
         dt_i_on_s + self.weight * f64::from(sum)
+    }
+}
+
+/// Rows from the observed figure's top to its bottom (0 when empty).
+fn figure_rows(mask: &Mask) -> usize {
+    let filled = |r: &[u8]| r.iter().any(|&v| v != 0);
+    let rows: Vec<&[u8]> = mask.data.chunks(mask.width.max(1)).collect();
+    match (
+        rows.iter().position(|r| filled(r)),
+        rows.iter().rposition(|r| filled(r)),
+    ) {
+        (Some(top), Some(bottom)) => bottom - top + 1,
+        _ => 0,
     }
 }
 
@@ -323,6 +372,20 @@ impl FastScorer {
         pose: &Pose,
         camera: &Camera,
     ) -> Result<Score> {
+        self.score_rows(obs, body, pose, camera, obs.row_step)
+    }
+
+    /// [`FastScorer::score`] scanning every `step`-th row instead of the
+    /// observation's own step (1: every row, for comparing hypotheses
+    /// that differ by a pixel or less).
+    pub fn score_rows(
+        &mut self,
+        obs: &FastObservation,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<Score> {
         if camera.width() != obs.width || camera.height() != obs.height {
             return Err(Error::invalid(format!(
                 "camera image is {}x{} but the observation is {}x{}",
@@ -332,8 +395,8 @@ impl FastScorer {
                 obs.height
             )));
         }
-        self.renderer.rasterize(body, pose, camera)?;
-        let cost = obs.cost(&self.renderer, &mut self.table);
+        self.renderer.rasterize_rows(body, pose, camera, step)?;
+        let cost = obs.cost(&self.renderer, step, &mut self.table);
         let total = cost + obs.eps;
         Ok(Score {
             cost,
@@ -391,7 +454,8 @@ mod tests {
         assert!((spearman(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
     }
 
-    /// Scores `n` perturbations of a true pose with both likelihoods.
+    /// Scores `n` perturbations of a true pose with both likelihoods, the
+    /// fast one at the default settings.
     pub(crate) fn fast_and_exact(
         n: usize,
         seed: u64,
@@ -399,13 +463,28 @@ mod tests {
         h: usize,
         max_angle: f64,
     ) -> (Vec<f64>, Vec<f64>) {
+        let (fast, exact, _) =
+            fast_and_exact_with(n, seed, w, h, max_angle, &FastConfig::default());
+        (fast, exact)
+    }
+
+    /// [`fast_and_exact`] with the fast likelihood's `config`; also
+    /// returns the row step it scanned at.
+    fn fast_and_exact_with(
+        n: usize,
+        seed: u64,
+        w: usize,
+        h: usize,
+        max_angle: f64,
+        config: &FastConfig,
+    ) -> (Vec<f64>, Vec<f64>, usize) {
         let fig = standard_figure().unwrap();
         let body = BodyModel::new(&fig.skeleton);
         let truth = random_pose(&fig, seed, 0.6);
         let cam = random_camera(seed, w, h);
         let mut renderer = Renderer::new();
         let observed = renderer.render(&body, &truth, &cam).unwrap();
-        let fast_obs = FastObservation::new(&observed).unwrap();
+        let fast_obs = FastObservation::with_config(&observed, config).unwrap();
         let exact_obs = Observation::new(&observed, Metric::Euclidean).unwrap();
         let mut ws = Workspace::new();
         let mut scorer = FastScorer::new();
@@ -417,7 +496,7 @@ mod tests {
             fast.push(s.likelihood);
             exact.push(exact_obs.likelihood(&m, &mut ws).unwrap());
         }
-        (fast, exact)
+        (fast, exact, fast_obs.row_step())
     }
 
     /// A hypothesis near `truth`: each joint's world position moved with its
@@ -484,18 +563,78 @@ mod tests {
         assert!(rho >= 0.97, "Spearman rho {rho} for small perturbations");
     }
 
+    #[test]
+    fn a_tall_figure_scanned_every_few_rows_ranks_and_costs_as_every_row() {
+        let every_row = FastConfig {
+            min_rows: usize::MAX,
+            ..FastConfig::default()
+        };
+        let default = FastConfig::default();
+        // Measured: rho 0.999 and 0.982 (every row: 0.998 and 0.984); costs
+        // 2.1% and 1.4% high on average, half of them within 6.5% and 18%.
+        for (seed, max_angle, bound, spread) in [(11, 0.5, 0.98, 0.1), (12, 0.1, 0.97, 0.25)] {
+            let (fast, exact, step) =
+                fast_and_exact_with(1000, seed, 640, 480, max_angle, &default);
+            assert!(step >= 2, "truth {seed}: scanned every {step} rows");
+            let rho = spearman(&fast, &exact);
+            assert!(
+                rho >= bound,
+                "truth {seed}: Spearman rho {rho} every {step} rows"
+            );
+            let (all, _, one) = fast_and_exact_with(1000, seed, 640, 480, max_angle, &every_row);
+            assert_eq!(one, 1);
+            // The cost of one row in k, each counted k times, against every
+            // row's: an estimate, unbiased within a few percent, farther off
+            // near the truth, where the cost is a few pixels' worth.
+            let eps = default.eps;
+            let mut off: Vec<f64> = fast
+                .iter()
+                .zip(&all)
+                .map(|(a, b)| {
+                    let (ca, cb) = (1.0 / a - eps, 1.0 / b - eps);
+                    (ca - cb) / cb.max(1.0)
+                })
+                .collect();
+            let bias = off.iter().sum::<f64>() / off.len() as f64;
+            off.iter_mut().for_each(|x| *x = x.abs());
+            off.sort_by(f64::total_cmp);
+            let median = off[off.len() / 2];
+            assert!(
+                bias.abs() < 0.05,
+                "truth {seed}: costs {bias:.4} off on average"
+            );
+            assert!(
+                median < spread,
+                "truth {seed}: costs {median:.4} apart (median)"
+            );
+        }
+        let bad = FastConfig {
+            min_rows: 0,
+            ..FastConfig::default()
+        };
+        assert!(FastObservation::with_config(&Mask::new(4, 4), &bad).is_err());
+    }
+
     /// Prints rho per truth pose and image size:
     /// `cargo test --release --lib print_spearman -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn print_spearman() {
+        let every_row = FastConfig {
+            min_rows: usize::MAX,
+            ..FastConfig::default()
+        };
         for max_angle in [0.5, 0.1] {
-            for (w, h) in [(160, 120), (320, 240)] {
+            for (w, h) in [(160, 120), (320, 240), (640, 480)] {
                 for seed in 11..16 {
-                    let (fast, exact) = fast_and_exact(1000, seed, w, h, max_angle);
+                    let (fast, exact, step) =
+                        fast_and_exact_with(1000, seed, w, h, max_angle, &FastConfig::default());
+                    let (all, _, _) = fast_and_exact_with(1000, seed, w, h, max_angle, &every_row);
                     eprintln!(
-                        "{w}x{h} truth {seed}, joint rotations up to {max_angle} rad: rho = {:.4}",
-                        spearman(&fast, &exact)
+                        "{w}x{h} truth {seed}, joint rotations up to {max_angle} rad: rho = {:.4} every {step} rows, {:.4} every row, {:.4} between them",
+                        spearman(&fast, &exact),
+                        spearman(&all, &exact),
+                        spearman(&fast, &all),
                     );
                 }
             }

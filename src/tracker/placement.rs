@@ -165,11 +165,18 @@ pub struct Positioner<'a> {
 }
 
 impl Positioner<'_> {
-    /// Log-likelihood of `unplaced` at `placement` (-inf if it cannot be scored).
+    /// Log-likelihood of `unplaced` at `placement` (-inf if it cannot be
+    /// scored), on every row of the image: placements are compared by
+    /// shifts of a pixel or less, which rows skipped would blur.
     pub fn score(&mut self, unplaced: &[f64], placement: &Placement) -> f64 {
+        self.score_rows(unplaced, placement, 1)
+    }
+
+    /// [`Positioner::score`] on every `step`-th row.
+    fn score_rows(&mut self, unplaced: &[f64], placement: &Placement, step: usize) -> f64 {
         let h = &mut self.hypotheses[0];
         h.place_frame(self.skeleton, self.root, unplaced, placement);
-        h.score(self.observation, self.body, self.camera)
+        h.score_rows(self.observation, self.body, self.camera, step)
     }
 
     /// The log-likelihoods of `unplaced` at each of `placements`, in their
@@ -178,7 +185,7 @@ impl Positioner<'_> {
     /// depends on its candidate alone, so the result is the same for any
     /// split.
     pub fn score_all(&mut self, unplaced: &[f64], placements: &[Placement], out: &mut Vec<f64>) {
-        self.score_each(unplaced, None, placements, out);
+        self.score_each(unplaced, None, placements, out, 1);
     }
 
     /// [`Positioner::score_all`] for placements with `centre`'s heading:
@@ -190,10 +197,21 @@ impl Positioner<'_> {
         placements: &[Placement],
         out: &mut Vec<f64>,
     ) {
+        self.score_moves_rows(unplaced, centre, placements, out, 1);
+    }
+
+    fn score_moves_rows(
+        &mut self,
+        unplaced: &[f64],
+        centre: &Placement,
+        placements: &[Placement],
+        out: &mut Vec<f64>,
+        step: usize,
+    ) {
         let h = &mut self.hypotheses[0];
         h.place_frame(self.skeleton, self.root, unplaced, centre);
         let base = h.pose().clone();
-        self.score_each(unplaced, Some((centre, &base)), placements, out);
+        self.score_each(unplaced, Some((centre, &base)), placements, out, step);
     }
 
     fn score_each(
@@ -202,6 +220,7 @@ impl Positioner<'_> {
         base: Option<(&Placement, &Pose)>,
         placements: &[Placement],
         out: &mut Vec<f64>,
+        step: usize,
     ) {
         out.clear();
         out.resize(placements.len(), f64::NEG_INFINITY);
@@ -226,7 +245,7 @@ impl Positioner<'_> {
                         h.place_frame(skeleton, root, unplaced, c);
                     }
                 }
-                *s = h.score(observation, body, camera);
+                *s = h.score_rows(observation, body, camera, step);
             }
         };
         #[cfg(feature = "rayon")]
@@ -246,15 +265,20 @@ impl Positioner<'_> {
 
     /// Coarse-to-fine search over image translation and scale around
     /// `start`: translation moves the root parallel to the image plane,
-    /// scale moves it along the viewing ray (nearer = larger).
+    /// scale moves it along the viewing ray (nearer = larger). A round whose
+    /// shifts are at least the observation's row step long scans at that
+    /// step; the finer rounds, and so the score returned, scan every row.
     pub fn search(
         &mut self,
         unplaced: &[f64],
         start: Placement,
         cfg: &PositioningConfig,
     ) -> (Placement, f64) {
+        let coarse = self.observation.row_step();
+        let rows_for = |step_px: f64| if step_px >= coarse as f64 { coarse } else { 1 };
+        let mut rows = rows_for(cfg.step_px);
         let mut best = start;
-        let mut best_score = self.score(unplaced, &best);
+        let mut best_score = self.score_rows(unplaced, &best, rows);
         let mut cands = Vec::with_capacity(NEIGHBOURS.len());
         let mut scores = Vec::with_capacity(NEIGHBOURS.len());
         let right = self.camera.to_world(DVec3::X) - self.camera.to_world(DVec3::ZERO);
@@ -264,6 +288,11 @@ impl Positioner<'_> {
         let (mut step_px, mut step_s) = (cfg.step_px, cfg.step_scale);
         let mut step_h = cfg.refine_heading_deg.max(0.0).to_radians();
         for _ in 0..cfg.rounds {
+            if rows_for(step_px) != rows {
+                // Scores at two row steps do not compare.
+                rows = rows_for(step_px);
+                best_score = self.score_rows(unplaced, &best, rows);
+            }
             let mut improved = true;
             let mut guard = 0;
             while improved && guard < 8 {
@@ -289,7 +318,7 @@ impl Positioner<'_> {
                         heading: centre.heading,
                     });
                 }
-                self.score_moves(unplaced, &centre, &cands, &mut scores);
+                self.score_moves_rows(unplaced, &centre, &cands, &mut scores, rows);
                 for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
@@ -307,7 +336,7 @@ impl Positioner<'_> {
                     heading: centre.heading + sign * step_h,
                     ..centre
                 }));
-                self.score_all(unplaced, &cands, &mut scores);
+                self.score_each(unplaced, None, &cands, &mut scores, rows);
                 for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
@@ -321,6 +350,9 @@ impl Positioner<'_> {
             step_px /= 2.0;
             step_s /= 2.0;
             step_h /= 2.0;
+        }
+        if rows != 1 {
+            best_score = self.score(unplaced, &best);
         }
         (best, best_score)
     }
@@ -553,6 +585,24 @@ impl Hypothesis {
             Err(_) => f64::NEG_INFINITY,
         }
     }
+
+    /// [`Hypothesis::score`] on every `step`-th row of the image instead of
+    /// the observation's own step.
+    pub fn score_rows(
+        &mut self,
+        observation: &FastObservation,
+        body: &BodyModel,
+        camera: &Camera,
+        step: usize,
+    ) -> f64 {
+        match self
+            .scorer
+            .score_rows(observation, body, &self.pose, camera, step)
+        {
+            Ok(s) => s.log_likelihood,
+            Err(_) => f64::NEG_INFINITY,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -613,6 +663,64 @@ mod tests {
                 }
             }
             assert_eq!(want.rotations, got.rotations);
+        }
+    }
+
+    #[test]
+    fn a_search_at_coarse_rows_finds_the_placement_and_scores_it_on_every_row() {
+        let fig = crate::body::standard_figure().unwrap();
+        let sk = &fig.skeleton;
+        let body = BodyModel::new(sk);
+        let root = RootChannels::new(sk, Axis::Y).unwrap();
+        let frame = fig.motion.frame(0).to_vec();
+        let subject = crate::camera::Subject {
+            centre: DVec3::new(0.0, 88.0, 0.0),
+            height: 175.0,
+            forward: DVec3::Z,
+            up: DVec3::Y,
+        };
+        let camera = Camera::preset(crate::camera::Preset::Front, &subject, 320, 240).unwrap();
+        let truth = Placement {
+            position: root.position(&frame),
+            heading: 0.0,
+        };
+        let mut h = Hypothesis::new();
+        h.place_frame(sk, &root, &frame, &truth);
+        let observed = crate::render::Renderer::new()
+            .render(&body, h.pose(), &camera)
+            .unwrap();
+        let observation = FastObservation::new(&observed).unwrap();
+        assert_eq!(observation.row_step(), 2);
+        // 6 px right and 5 px down, and 3% farther.
+        let depth = camera.to_camera(truth.position).z;
+        let px = depth / camera.focal().y;
+        let right = camera.to_world(DVec3::X) - camera.to_world(DVec3::ZERO);
+        let down = camera.to_world(DVec3::Y) - camera.to_world(DVec3::ZERO);
+        let shifted = truth.position + right * (6.0 * px) + down * (5.0 * px);
+        let start = Placement {
+            position: camera.position() + (shifted - camera.position()) * 1.03,
+            heading: 0.0,
+        };
+        let mut hypotheses = vec![Hypothesis::new(), Hypothesis::new()];
+        for rounds in [1, 3] {
+            let mut p = Positioner {
+                skeleton: sk,
+                root: &root,
+                body: &body,
+                camera: &camera,
+                observation: &observation,
+                hypotheses: &mut hypotheses,
+            };
+            let cfg = PositioningConfig {
+                rounds,
+                ..PositioningConfig::default()
+            };
+            let (found, score) = p.search(&frame, start, &cfg);
+            assert_eq!(score, p.score(&frame, &found), "{rounds} rounds");
+            if rounds == 3 {
+                let off = (found.position - truth.position).length() / px;
+                assert!(off < 1.0, "found {off:.2} px from the truth");
+            }
         }
     }
 
