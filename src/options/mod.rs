@@ -50,6 +50,10 @@ pub struct TrackerArgs {
     /// Do not search the placement again after each frame's pose estimate.
     #[arg(long)]
     pub no_alternate: bool,
+    /// Likelihood: fewest rows of the observed figure scanned, every k-th
+    /// row for the largest k that leaves this many (0: every row).
+    #[arg(long, value_parser = values::rows_or_every, default_value_t = crate::likelihood::fast::DEFAULT_MIN_ROWS)]
+    pub likelihood_rows: usize,
     /// Frames with fewer foreground pixels count as empty.
     #[arg(long, value_parser = values::frames_or_none, default_value_t = 20)]
     pub min_pixels: usize,
@@ -305,6 +309,10 @@ impl TrackerArgs {
         c.activity.likelihood.time_constant = self.time_constant;
         c.alternate = !self.no_alternate;
         c.min_person_pixels = self.min_pixels;
+        c.likelihood.min_rows = match self.likelihood_rows {
+            0 => usize::MAX,
+            n => n,
+        };
         c.seed = self.seed;
         if !(self.refine_heading >= 0.0 && self.refine_heading.is_finite()) {
             return Err(Error::invalid(

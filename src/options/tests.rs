@@ -23,6 +23,7 @@ fn no_pairs_give_the_library_defaults() {
     assert_eq!(c.activity.motion.unknown_fit, d.activity.motion.unknown_fit);
     assert_eq!(c.activity.motion, d.activity.motion);
     assert_eq!(c.alternate, d.alternate);
+    assert_eq!(c.likelihood, d.likelihood);
     let e: ExtractArgs = parse(&[]).unwrap();
     assert_eq!(e.options().unwrap(), ExtractOptions::default());
     let l: LearnSettings = parse(&[]).unwrap();
@@ -90,4 +91,13 @@ fn sizes_parse_and_bad_ones_are_refused() {
     for bad in ["320", "ax240", "320xb", "0x10"] {
         assert!(parse_size(bad).is_err(), "{bad}");
     }
+}
+
+#[test]
+fn likelihood_rows_zero_scans_every_row() {
+    let every: TrackerArgs = parse(&pairs(&[("likelihood_rows", text("0"))])).unwrap();
+    assert_eq!(every.config().unwrap().likelihood.min_rows, usize::MAX);
+    let some: TrackerArgs = parse(&pairs(&[("likelihood-rows", text("120"))])).unwrap();
+    assert_eq!(some.config().unwrap().likelihood.min_rows, 120);
+    assert!(parse::<TrackerArgs>(&pairs(&[("likelihood_rows", text("-1"))])).is_err());
 }

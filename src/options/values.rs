@@ -126,6 +126,11 @@ pub fn pixels(s: &str) -> Result<usize, String> {
     count(s, 0, 999)
 }
 
+/// Rows of an image, 0 for every row.
+pub fn rows_or_every(s: &str) -> Result<usize, String> {
+    count(s, 0, 100_000)
+}
+
 /// An angle from the horizontal: finite degrees, under 90 either way.
 pub fn tilt(s: &str) -> Result<f64, String> {
     within(s, |v| v.abs() < 90.0, "under 90 degrees either way")
