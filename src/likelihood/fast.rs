@@ -11,8 +11,9 @@
 //! - A tall figure is scanned every k-th row only, for the largest k that
 //!   leaves [`FastConfig::min_rows`] of its rows: the renderer draws only
 //!   those rows, each counting for k, and the samples below lie on them.
-//!   Beyond about a hundred rows a figure's outline holds no more about its
-//!   pose than the image noise blurs, while rendering costs by the row.
+//!   Rendering costs by the row, and ranking hypotheses of a figure filling
+//!   a 240-row image needs only half of its rows (the ranks against the
+//!   exact likelihood do not fall, see the tests).
 //! - **dot(I, DT(S))** is estimated from a fixed, evenly spread sample of at
 //!   most [`FastConfig::max_samples`] observed foreground pixels, each paying
 //!   its analytic image-space distance to the nearest projected capsule
@@ -223,11 +224,8 @@ impl FastObservation {
 /// Rows from the observed figure's top to its bottom (0 when empty).
 fn figure_rows(mask: &Mask) -> usize {
     let filled = |r: &[u8]| r.iter().any(|&v| v != 0);
-    let rows: Vec<&[u8]> = mask.data.chunks(mask.width.max(1)).collect();
-    match (
-        rows.iter().position(|r| filled(r)),
-        rows.iter().rposition(|r| filled(r)),
-    ) {
+    let rows = || mask.data.chunks(mask.width.max(1));
+    match (rows().position(filled), rows().rposition(filled)) {
         (Some(top), Some(bottom)) => bottom - top + 1,
         _ => 0,
     }
@@ -561,6 +559,17 @@ mod tests {
         let (fast, exact) = fast_and_exact(1000, 12, 320, 240, 0.1);
         let rho = spearman(&fast, &exact);
         assert!(rho >= 0.97, "Spearman rho {rho} for small perturbations");
+    }
+
+    #[test]
+    fn a_figure_spans_its_top_row_to_its_bottom_row() {
+        let mut m = Mask::new(5, 9);
+        assert_eq!(figure_rows(&m), 0);
+        m.set(2, 4, 1);
+        assert_eq!(figure_rows(&m), 1);
+        m.set(0, 1, 255);
+        m.set(4, 7, 1);
+        assert_eq!(figure_rows(&m), 7);
     }
 
     #[test]
