@@ -180,27 +180,23 @@ impl Positioner<'_> {
     }
 
     /// The log-likelihoods of `unplaced` at each of `placements`, in their
-    /// order: the candidates are split between the scratch hypotheses,
-    /// which score their shares in parallel (feature `rayon`). Each score
-    /// depends on its candidate alone, so the result is the same for any
-    /// split.
-    pub fn score_all(&mut self, unplaced: &[f64], placements: &[Placement], out: &mut Vec<f64>) {
-        self.score_each(unplaced, None, placements, out, 1);
+    /// order, scanning every `step`-th row: the candidates are split between
+    /// the scratch hypotheses, which score their shares in parallel (feature
+    /// `rayon`). Each score depends on its candidate alone, so the result is
+    /// the same for any split.
+    pub fn score_all(
+        &mut self,
+        unplaced: &[f64],
+        placements: &[Placement],
+        out: &mut Vec<f64>,
+        step: usize,
+    ) {
+        self.score_each(unplaced, None, placements, out, step);
     }
 
     /// [`Positioner::score_all`] for placements with `centre`'s heading:
     /// the pose at `centre` is computed once and moved to each of them.
     pub fn score_moves(
-        &mut self,
-        unplaced: &[f64],
-        centre: &Placement,
-        placements: &[Placement],
-        out: &mut Vec<f64>,
-    ) {
-        self.score_moves_rows(unplaced, centre, placements, out, 1);
-    }
-
-    fn score_moves_rows(
         &mut self,
         unplaced: &[f64],
         centre: &Placement,
@@ -318,7 +314,7 @@ impl Positioner<'_> {
                         heading: centre.heading,
                     });
                 }
-                self.score_moves_rows(unplaced, &centre, &cands, &mut scores, rows);
+                self.score_moves(unplaced, &centre, &cands, &mut scores, rows);
                 for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
@@ -336,7 +332,7 @@ impl Positioner<'_> {
                     heading: centre.heading + sign * step_h,
                     ..centre
                 }));
-                self.score_each(unplaced, None, &cands, &mut scores, rows);
+                self.score_all(unplaced, &cands, &mut scores, rows);
                 for (cand, &sc) in cands.iter().zip(&scores) {
                     if sc > best_score {
                         best_score = sc;
@@ -580,10 +576,7 @@ impl Hypothesis {
         body: &BodyModel,
         camera: &Camera,
     ) -> f64 {
-        match self.scorer.score(observation, body, &self.pose, camera) {
-            Ok(s) => s.log_likelihood,
-            Err(_) => f64::NEG_INFINITY,
-        }
+        self.score_rows(observation, body, camera, observation.row_step())
     }
 
     /// [`Hypothesis::score`] on every `step`-th row of the image instead of
