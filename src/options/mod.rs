@@ -61,6 +61,11 @@ pub struct TrackerArgs {
     /// heading found when the person appears).
     #[arg(long, value_parser = values::degrees, default_value_t = 8.0)]
     pub refine_heading: f64,
+    /// Placement search: the moves tried around the best placement, every
+    /// combination of a step on the three axes (cube, 26) or one axis at
+    /// a time (axes, 6).
+    #[arg(long, default_value = "cube", value_parser = ["cube", "axes"])]
+    pub placement_moves: String,
     /// Motion model: spread of the pose observation, as a share of the
     /// figure's height.
     #[arg(long, value_parser = values::positive, default_value_t = 0.05)]
@@ -320,6 +325,10 @@ impl TrackerArgs {
             ));
         }
         c.positioning.refine_heading_deg = self.refine_heading;
+        c.positioning.neighbourhood = match self.placement_moves.as_str() {
+            "axes" => crate::tracker::placement::Neighbourhood::Axes,
+            _ => crate::tracker::placement::Neighbourhood::Cube,
+        };
         let m = &mut c.activity.motion;
         m.pose_sd = self.pose_sd;
         m.unknown_distance = (self.unknown_distance != 0.0).then_some(self.unknown_distance);

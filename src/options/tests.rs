@@ -24,6 +24,12 @@ fn no_pairs_give_the_library_defaults() {
     assert_eq!(c.activity.motion, d.activity.motion);
     assert_eq!(c.alternate, d.alternate);
     assert_eq!(c.likelihood, d.likelihood);
+    assert_eq!(c.positioning, d.positioning);
+    let axes: TrackerArgs = parse(&pairs(&[("placement_moves", text("axes"))])).unwrap();
+    assert_eq!(
+        axes.config().unwrap().positioning.neighbourhood,
+        crate::tracker::placement::Neighbourhood::Axes
+    );
     let e: ExtractArgs = parse(&[]).unwrap();
     assert_eq!(e.options().unwrap(), ExtractOptions::default());
     let l: LearnSettings = parse(&[]).unwrap();

@@ -133,6 +133,29 @@ pub struct PositioningConfig {
     /// acquisition). Default 8, about half the acquisition's step, so the
     /// first round spans its quantization.
     pub refine_heading_deg: f64,
+    /// The moves tried around the best placement at each step.
+    pub neighbourhood: Neighbourhood,
+}
+
+/// The moves the placement search tries around its best placement, in
+/// steps of image translation (x, y) and scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Neighbourhood {
+    /// Every combination of -1, 0 and 1 step on the three axes: 26 moves.
+    #[default]
+    Cube,
+    /// One step along one axis: 6 moves. A diagonal move takes two steps.
+    Axes,
+}
+
+impl Neighbourhood {
+    /// The moves, as steps (x, y, scale).
+    pub fn moves(self) -> &'static [(i32, i32, i32)] {
+        match self {
+            Neighbourhood::Cube => &CUBE,
+            Neighbourhood::Axes => &AXES,
+        }
+    }
 }
 
 impl Default for PositioningConfig {
@@ -144,6 +167,7 @@ impl Default for PositioningConfig {
             heading_range_deg: 45.0,
             heading_step_deg: 15.0,
             refine_heading_deg: 8.0,
+            neighbourhood: Neighbourhood::Cube,
         }
     }
 }
@@ -275,8 +299,9 @@ impl Positioner<'_> {
         let mut rows = rows_for(cfg.step_px);
         let mut best = start;
         let mut best_score = self.score_rows(unplaced, &best, rows);
-        let mut cands = Vec::with_capacity(NEIGHBOURS.len());
-        let mut scores = Vec::with_capacity(NEIGHBOURS.len());
+        let moves = cfg.neighbourhood.moves();
+        let mut cands = Vec::with_capacity(moves.len());
+        let mut scores = Vec::with_capacity(moves.len());
         let right = self.camera.to_world(DVec3::X) - self.camera.to_world(DVec3::ZERO);
         let down = self.camera.to_world(DVec3::Y) - self.camera.to_world(DVec3::ZERO);
         let eye = self.camera.position();
@@ -298,10 +323,7 @@ impl Positioner<'_> {
                 let world_step = step_px * depth / f;
                 let centre = best;
                 cands.clear();
-                for (dx, dy, ds) in NEIGHBOURS {
-                    if dx == 0 && dy == 0 && ds == 0 {
-                        continue;
-                    }
+                for &(dx, dy, ds) in moves {
                     let mut p = centre.position
                         + right * (dx as f64 * world_step)
                         + down * (dy as f64 * world_step);
@@ -354,20 +376,29 @@ impl Positioner<'_> {
     }
 }
 
-/// 3x3x3 neighbourhood offsets (x, y, scale).
-const NEIGHBOURS: [(i32, i32, i32); 27] = {
-    let mut n = [(0, 0, 0); 27];
-    let mut i = 0;
+/// The 3x3x3 neighbourhood's moves (x, y, scale), the centre left out.
+const CUBE: [(i32, i32, i32); 26] = {
+    let mut n = [(0, 0, 0); 26];
+    let (mut i, mut k) = (0i32, 0usize);
     while i < 27 {
-        n[i] = (
-            (i % 3) as i32 - 1,
-            ((i / 3) % 3) as i32 - 1,
-            (i / 9) as i32 - 1,
-        );
+        if i != 13 {
+            n[k] = (i % 3 - 1, (i / 3) % 3 - 1, i / 9 - 1);
+            k += 1;
+        }
         i += 1;
     }
     n
 };
+
+/// The moves along one axis.
+const AXES: [(i32, i32, i32); 6] = [
+    (-1, 0, 0),
+    (1, 0, 0),
+    (0, -1, 0),
+    (0, 1, 0),
+    (0, 0, -1),
+    (0, 0, 1),
+];
 
 /// Centre of mass (pixels) and vertical extent of a mask's foreground.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -695,7 +726,10 @@ mod tests {
             heading: 0.0,
         };
         let mut hypotheses = vec![Hypothesis::new(), Hypothesis::new()];
-        for rounds in [1, 3] {
+        let settings = [1, 3]
+            .into_iter()
+            .flat_map(|rounds| [Neighbourhood::Cube, Neighbourhood::Axes].map(|n| (rounds, n)));
+        for (rounds, neighbourhood) in settings {
             let mut p = Positioner {
                 skeleton: sk,
                 root: &root,
@@ -706,15 +740,40 @@ mod tests {
             };
             let cfg = PositioningConfig {
                 rounds,
+                neighbourhood,
                 ..PositioningConfig::default()
             };
             let (found, score) = p.search(&frame, start, &cfg);
-            assert_eq!(score, p.score(&frame, &found), "{rounds} rounds");
+            let what = format!("{rounds} rounds, {neighbourhood:?}");
+            assert_eq!(score, p.score(&frame, &found), "{what}");
             if rounds == 3 {
                 let off = (found.position - truth.position).length() / px;
-                assert!(off < 1.0, "found {off:.2} px from the truth");
+                assert!(off < 1.0, "{what}: found {off:.2} px from the truth");
             }
         }
+    }
+
+    #[test]
+    fn the_cube_holds_every_move_of_a_step_and_the_axes_one_axis_each() {
+        let mut all = Vec::new();
+        for x in -1..=1 {
+            for y in -1..=1 {
+                for s in -1..=1 {
+                    all.push((x, y, s));
+                }
+            }
+        }
+        let mut cube = Neighbourhood::Cube.moves().to_vec();
+        cube.sort();
+        all.retain(|&m| m != (0, 0, 0));
+        assert_eq!(cube, all);
+        let mut axes = Neighbourhood::Axes.moves().to_vec();
+        axes.sort();
+        let one_axis: Vec<_> = all
+            .into_iter()
+            .filter(|&(x, y, s)| x.abs() + y.abs() + s.abs() == 1)
+            .collect();
+        assert_eq!(axes, one_axis);
     }
 
     #[test]
