@@ -21,6 +21,20 @@ pub fn par_map<T: Sync, R: Send>(
     all.into_iter().collect()
 }
 
+/// `a` and `b`, at the same time where the `rayon` feature is on and the
+/// pool has several threads: for two pieces of work that share nothing, so
+/// their results do not depend on it.
+pub fn join<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(feature = "rayon")]
+    if threads() > 1 {
+        return rayon::join(a, b);
+    }
+    (a(), b())
+}
+
 /// The threads work may spread over: the current rayon pool's (feature
 /// `rayon`), else one.
 pub fn threads() -> usize {

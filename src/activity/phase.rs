@@ -1092,23 +1092,30 @@ impl Default for PhaseFilter {
     }
 }
 
-/// States per piece of [`par_chunks`]'s work: enough that a piece costs
-/// far more than handing it to another thread.
-const STATES_PER_TASK: usize = 4096;
+/// Fewest states in a piece of [`par_chunks`]'s work: enough that a piece
+/// costs far more than handing it to another thread.
+const MIN_STATES_PER_TASK: usize = 1024;
 
-/// Runs `f` over `out` in pieces of [`STATES_PER_TASK`] values, each with
-/// the `per_state` values of `data` per value of its piece (`per_state` 0:
-/// none), in parallel where the rayon pool has several threads. Each
-/// value depends on its own state alone, so the result is the same
-/// however the pieces are run.
+/// Runs `f` over `out` in pieces, two per thread of the rayon pool (at
+/// least [`MIN_STATES_PER_TASK`] values each, so that the threads get
+/// even shares), each with the `per_state` values of `data` per value of
+/// its piece (`per_state` 0: none), in parallel where the pool has several
+/// threads. Each value depends on its own state alone, so the result is
+/// the same however the pieces are cut and run.
 fn par_chunks<F>(out: &mut [f64], data: &[f64], per_state: usize, f: F)
 where
     F: Fn((&mut [f64], &[f64])) + Sync + Send,
 {
+    let threads = crate::parallel::threads();
+    let piece = out
+        .len()
+        .div_ceil(2 * threads)
+        .max(MIN_STATES_PER_TASK)
+        .max(1);
     #[cfg(feature = "rayon")]
-    let parallel = out.len() > STATES_PER_TASK && crate::parallel::threads() > 1;
-    let pieces = out.chunks_mut(STATES_PER_TASK).enumerate().map(|(i, o)| {
-        let start = (i * STATES_PER_TASK * per_state).min(data.len());
+    let parallel = out.len() > piece && threads > 1;
+    let pieces = out.chunks_mut(piece).enumerate().map(|(i, o)| {
+        let start = (i * piece * per_state).min(data.len());
         let end = (start + o.len() * per_state).min(data.len());
         (o, &data[start..end])
     });

@@ -448,26 +448,34 @@ impl Tracker {
                 log_likelihoods: vec![f64::NEG_INFINITY; self.primitives.len()],
             });
         };
-        let obs = FastObservation::with_config(mask, &self.config.likelihood)?;
-
-        // 1. Positioning with the previous best pose (or a reference pose).
         let reacquire = self.placement.is_none();
-        let reference = match (&self.previous, reacquire) {
-            (Some(p), false) => p.clone(),
-            _ => self.reference_pose(),
-        };
         if reacquire {
             self.rhythm.reset();
             self.laterality.reset();
             self.root_motion.reset();
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
         }
-        rhythm::grid(mask, self.rhythm_height, &mut self.grid);
-        let rhythm = self.rhythm.push(&self.grid);
-        let change = if self.config.activity.motion.laterality_weight > 0.0 {
-            self.laterality.push(mask, self.rhythm_height)
-        } else {
-            None
+        // The likelihood's distance transform and the silhouette's own
+        // motion read the mask alone: one thread each.
+        let (obs, (rhythm, change)) = crate::parallel::join(
+            || FastObservation::with_config(mask, &self.config.likelihood),
+            || {
+                rhythm::grid(mask, self.rhythm_height, &mut self.grid);
+                let rhythm = self.rhythm.push(&self.grid);
+                let change = if self.config.activity.motion.laterality_weight > 0.0 {
+                    self.laterality.push(mask, self.rhythm_height)
+                } else {
+                    None
+                };
+                (rhythm, change)
+            },
+        );
+        let obs = obs?;
+
+        // 1. Positioning with the previous best pose (or a reference pose).
+        let reference = match (&self.previous, reacquire) {
+            (Some(p), false) => p.clone(),
+            _ => self.reference_pose(),
         };
         let placement = if reacquire {
             share_particles(&mut self.bank, self.config.budget, None)?;

@@ -547,3 +547,27 @@ fn travel_costs_each_trajectory_its_velocity_miss_beyond_the_tolerance() {
         assert!((moved(model.states) - scale + best).abs() < 1e-8, "v {v:?}");
     }
 }
+
+#[cfg(feature = "rayon")]
+#[test]
+fn pieces_of_work_give_each_state_its_own_data_whatever_the_threads() {
+    // 5000 states of 3 values each: cut into pieces of 1024 or more.
+    let n = 5000;
+    let data: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.37).sin()).collect();
+    let want: Vec<f64> = data.chunks(3).map(|d| d[0] - 2.0 * d[1] + d[2]).collect();
+    for threads in [1, 2, 3, 8] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut out = vec![f64::NAN; n];
+        pool.install(|| {
+            par_chunks(&mut out, &data, 3, |(o, d)| {
+                for (v, d) in o.iter_mut().zip(d.chunks(3)) {
+                    *v = d[0] - 2.0 * d[1] + d[2];
+                }
+            })
+        });
+        assert_eq!(out, want, "{threads} threads");
+    }
+}
