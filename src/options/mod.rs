@@ -21,13 +21,14 @@ pub struct TrackerArgs {
     /// Particles per primitive.
     #[arg(long, value_parser = values::particles, default_value_t = 100)]
     pub particles: usize,
-    /// One particle budget for all primitives together, shared out each
-    /// frame by the recognizer's posterior (0: every primitive gets
-    /// --particles).
-    #[arg(long, value_parser = values::particles_or_none, default_value_t = 0)]
+    /// The most particles all primitives hold together: when the
+    /// primitives times --particles are more, this many are shared out
+    /// each frame by the recognizer's posterior (0: every primitive gets
+    /// --particles whatever their number).
+    #[arg(long, value_parser = values::particles_or_none, default_value_t = crate::tracker::DEFAULT_BANK_PARTICLES)]
     pub bank_particles: usize,
     /// With --bank-particles: the fewest particles a primitive gets.
-    #[arg(long, value_parser = values::particles, default_value_t = 20)]
+    #[arg(long, value_parser = values::particles, default_value_t = crate::tracker::DEFAULT_PARTICLE_FLOOR)]
     pub particle_floor: usize,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]

@@ -90,9 +90,13 @@ pub const FIT_ALLOWANCE_PX: f64 = 0.5;
 pub struct TrackerConfig {
     /// Particle filters (particles per primitive, resampling, motion model).
     pub filter: FilterConfig,
-    /// One particle budget for the whole bank, shared out by the
-    /// recognizer's posterior each frame; `None` gives every primitive
-    /// `filter.particles`. Default `None`.
+    /// The most particles the whole bank holds: when the primitives times
+    /// `filter.particles` are more, this many are shared out by the
+    /// recognizer's posterior each frame; `None` (or a budget no smaller
+    /// than that product) gives every primitive `filter.particles`. Default
+    /// [`DEFAULT_BANK_PARTICLES`] with a floor of [`DEFAULT_PARTICLE_FLOOR`],
+    /// so that up to 8 primitives keep 100 particles each and a larger
+    /// vocabulary costs about as much as 8.
     pub budget: Option<ParticleBudget>,
     /// Activity recognition (both methods).
     pub activity: ActivityConfig,
@@ -108,6 +112,12 @@ pub struct TrackerConfig {
     /// Seed of every random draw. Default 0.
     pub seed: u64,
 }
+
+/// Default [`ParticleBudget::total`].
+pub const DEFAULT_BANK_PARTICLES: usize = 800;
+
+/// Default [`ParticleBudget::floor`].
+pub const DEFAULT_PARTICLE_FLOOR: usize = 20;
 
 /// A particle budget for the whole bank ([`crate::particle::bank::shares`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,7 +156,10 @@ impl Default for TrackerConfig {
     fn default() -> Self {
         TrackerConfig {
             filter: FilterConfig::default(),
-            budget: None,
+            budget: Some(ParticleBudget {
+                total: DEFAULT_BANK_PARTICLES,
+                floor: DEFAULT_PARTICLE_FLOOR,
+            }),
             activity: ActivityConfig::default(),
             positioning: PositioningConfig::default(),
             likelihood: FastConfig::default(),
@@ -239,6 +252,8 @@ pub struct Tracker {
     body: BodyModel,
     camera: Camera,
     config: TrackerConfig,
+    /// The budget shared out, when the bank would otherwise hold more.
+    budget: Option<ParticleBudget>,
     bank: FilterBank<Arc<Primitive>>,
     recognizer: ActivityRecognizer,
     /// The motion model's features of every frame's pose (`None`: nobody),
@@ -309,8 +324,11 @@ impl Tracker {
         if let Some(b) = config.budget {
             b.validate()?;
         }
+        let budget = config
+            .budget
+            .filter(|b| b.total < primitives.len().saturating_mul(config.filter.particles));
         let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
-        share_particles(&mut bank, config.budget, None)?;
+        share_particles(&mut bank, budget, None)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?
             .with_motion_model(Arc::new(motion))?;
@@ -328,6 +346,7 @@ impl Tracker {
             body,
             camera,
             config,
+            budget,
             bank,
             recognizer,
             history: Vec::new(),
@@ -478,7 +497,7 @@ impl Tracker {
             _ => self.reference_pose(),
         };
         let placement = if reacquire {
-            share_particles(&mut self.bank, self.config.budget, None)?;
+            share_particles(&mut self.bank, self.budget, None)?;
             self.bank.init_uniform();
             self.acquire(&obs, &moments, &reference)?
         } else {
@@ -565,11 +584,7 @@ impl Tracker {
                 pose_features: (!features.is_empty()).then_some(features.as_slice()),
             }))?
             .clone();
-        share_particles(
-            &mut self.bank,
-            self.config.budget,
-            Some(&activity.probabilities),
-        )?;
+        share_particles(&mut self.bank, self.budget, Some(&activity.probabilities))?;
         self.history
             .push((!features.is_empty()).then_some(features));
         Ok(TrackFrame {

@@ -63,6 +63,17 @@ fn scenario(gap: bool) -> Scenario {
     }
 }
 
+impl Scenario {
+    /// The first `n` frames only.
+    fn first(self, n: usize) -> Scenario {
+        Scenario {
+            masks: self.masks[..n].to_vec(),
+            truth: self.truth[..n].to_vec(),
+            ..self
+        }
+    }
+}
+
 fn config() -> TrackerConfig {
     let mut c = TrackerConfig::default();
     c.filter.particles = 40;
@@ -147,12 +158,7 @@ fn recognizes_activities_and_follows_the_pose() {
 
 #[test]
 fn same_seed_same_output_whatever_the_threads() {
-    let s = scenario(false);
-    let s = Scenario {
-        masks: s.masks[..40].to_vec(),
-        truth: s.truth[..40].to_vec(),
-        ..s
-    };
+    let s = scenario(false).first(40);
     // Primitives are learned once: tracking is what must not depend on the
     // thread count.
     let set = primitives();
@@ -237,4 +243,38 @@ fn each_primitive_shows_its_side_through_the_camera() {
     for (x, y) in own.iter().flatten().zip(b.iter().flatten()) {
         assert!(x * y >= 0.0 || x.abs() < 0.15, "{own:?} against {b:?}");
     }
+}
+
+#[test]
+fn a_budget_shares_out_only_a_bank_larger_than_it() {
+    let s = scenario(false).first(20);
+    let set = primitives();
+    let with = |budget| TrackerConfig { budget, ..config() };
+    // Three primitives of 40 particles: a budget of 120 or more is never
+    // reached, so the output is that of no budget at all.
+    let unbudgeted = run_with(&s, with(None), set.clone());
+    for total in [120, 800] {
+        let b = Some(ParticleBudget { total, floor: 20 });
+        assert_eq!(
+            run_with(&s, with(b), set.clone()),
+            unbudgeted,
+            "budget {total}"
+        );
+    }
+    // A smaller budget holds the bank to it, every filter keeping its floor.
+    let b = ParticleBudget {
+        total: 90,
+        floor: 20,
+    };
+    let mut t = Tracker::new(set, s.body.clone(), s.camera, with(Some(b))).unwrap();
+    for m in &s.masks {
+        t.process(m.as_ref()).unwrap();
+        assert_eq!(t.bank().total_len(), 90);
+        assert!(t.bank().filters().iter().all(|f| f.len() >= 20));
+    }
+    let lens: Vec<usize> = t.bank().filters().iter().map(|f| f.len()).collect();
+    assert!(
+        lens.iter().any(|&n| n != 30),
+        "shared by the posterior: {lens:?}"
+    );
 }
