@@ -1107,11 +1107,7 @@ where
     F: Fn((&mut [f64], &[f64])) + Sync + Send,
 {
     let threads = crate::parallel::threads();
-    let piece = out
-        .len()
-        .div_ceil(2 * threads)
-        .max(MIN_STATES_PER_TASK)
-        .max(1);
+    let piece = out.len().div_ceil(2 * threads).max(MIN_STATES_PER_TASK);
     #[cfg(feature = "rayon")]
     let parallel = out.len() > piece && threads > 1;
     let pieces = out.chunks_mut(piece).enumerate().map(|(i, o)| {

@@ -133,16 +133,16 @@ pub struct PositioningConfig {
     /// acquisition). Default 8, about half the acquisition's step, so the
     /// first round spans its quantization.
     pub refine_heading_deg: f64,
-    /// The moves tried around the best placement at each step.
+    /// The moves tried around the best placement at each step. Default
+    /// [`Neighbourhood::Cube`].
     pub neighbourhood: Neighbourhood,
 }
 
 /// The moves the placement search tries around its best placement, in
 /// steps of image translation (x, y) and scale.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Neighbourhood {
     /// Every combination of -1, 0 and 1 step on the three axes: 26 moves.
-    #[default]
     Cube,
     /// One step along one axis: 6 moves. A diagonal move takes two steps.
     Axes,
