@@ -207,6 +207,15 @@ impl FastObservation {
         let mut sum = 0.0f32;
         for (&x, &y) in self.samples_x.iter().zip(&self.samples_y) {
             let row = y as usize;
+            if !row.is_multiple_of(step) {
+                // A row the renderer skipped has no spans to be inside of:
+                // the outline's own distance tells.
+                let d = scratch.distance(x, y);
+                if d > 0.0 {
+                    sum += d + OUTSIDE_OFFSET;
+                }
+                continue;
+            }
             let xi = x as u32;
             if renderer
                 .row_spans(row)
@@ -650,14 +659,42 @@ mod tests {
         }
     }
 
-    #[test]
-    fn exact_match_scores_best_and_sizes_are_checked() {
+    /// A random pose of the standard figure at 160x120, its silhouette
+    /// observed.
+    fn observed_truth() -> (crate::bvh::Bvh, BodyModel, Pose, Camera, FastObservation) {
         let fig = standard_figure().unwrap();
         let body = BodyModel::new(&fig.skeleton);
         let pose = random_pose(&fig, 5, 0.5);
         let cam = random_camera(5, 160, 120);
         let observed = Renderer::new().render(&body, &pose, &cam).unwrap();
         let obs = FastObservation::new(&observed).unwrap();
+        (fig, body, pose, cam, obs)
+    }
+
+    #[test]
+    fn samples_on_rows_left_out_are_inside_by_the_outline() {
+        // The true pose scanned every other row of a figure the observation
+        // scans in full: the samples on the rows left out lie inside the
+        // outline and cost nothing, as the others do.
+        let (fig, body, pose, cam, obs) = observed_truth();
+        assert_eq!(obs.row_step(), 1);
+        let mut sc = FastScorer::new();
+        let half = sc.score_rows(&obs, &body, &pose, &cam, 2).unwrap();
+        // Half the samples at OUTSIDE_OFFSET each would cost this much.
+        let skipped = obs.weight * obs.num_samples() as f64 / 2.0 * f64::from(OUTSIDE_OFFSET);
+        assert!(
+            half.cost < 0.05 * skipped,
+            "{} against {skipped}",
+            half.cost
+        );
+        let other = random_pose(&fig, 6, 0.5);
+        let off = sc.score_rows(&obs, &body, &other, &cam, 2).unwrap();
+        assert!(off.cost > 10.0 * skipped.max(half.cost), "{}", off.cost);
+    }
+
+    #[test]
+    fn exact_match_scores_best_and_sizes_are_checked() {
+        let (fig, body, pose, cam, obs) = observed_truth();
         let mut sc = FastScorer::new();
         let s = sc.score(&obs, &body, &pose, &cam).unwrap();
         assert_eq!(s.cost, 0.0);
