@@ -179,6 +179,8 @@ fn bench_prints_its_keys_as_json() {
         "track_cpu_ms_per_frame_default_6",
         "track_cpu_ms_per_frame_default_20",
         "exhaustive_s_per_frame",
+        "exhaustive_exact_s_per_frame",
+        "exhaustive_scored_per_frame",
         "silhouette_fps_320x240",
         "learn_s",
         "threads",
@@ -202,6 +204,9 @@ fn bench_prints_its_keys_as_json() {
     assert_eq!(v["track_primitives"], 6, "{v}");
     assert_eq!(v["track_primitives_20"], 20, "{v}");
     assert_eq!(v["exhaustive_points"].as_u64(), Some(points), "{v}");
+    // The coarse-to-fine search scores fewer of them and finds the same best.
+    assert!(v["exhaustive_scored_per_frame"].as_f64().unwrap() < points as f64);
+    assert_eq!(v["exhaustive_same_best"], v["exhaustive_frames"], "{v}");
     let src = v["data_source"].as_str().unwrap();
     assert!(src == "bandai" || src == "parametric", "{src}");
     assert_eq!(v["quick"], true);

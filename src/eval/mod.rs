@@ -6,12 +6,13 @@
 //!
 //! Why the split: [`condition`] renders a take the way a condition says,
 //! [`metrics`] holds the error measures and tallies, [`oracle`] the
-//! exhaustive search, [`run`] tracks and scores one sequence, [`report`]
-//! gathers and formats the figures, [`plots`] draws them and [`weizmann`]
-//! reads the real clips.
+//! oracle, [`exhaustive`] the search over stored points it runs, [`run`]
+//! tracks and scores one sequence, [`report`] gathers and formats the
+//! figures, [`plots`] draws them and [`weizmann`] reads the real clips.
 
 pub mod condition;
 pub mod cv;
+pub mod exhaustive;
 pub mod metrics;
 pub mod oracle;
 #[cfg(feature = "plot")]
@@ -363,7 +364,7 @@ pub fn evaluate(
                 .iter()
                 .map(|p| oracle::true_placement(p, &seq.rendered.frames[i]))
                 .collect::<Result<_>>()?;
-            let best = oracle::exhaustive(set, &body, &seq.rendered.camera, &obs, &placements)?;
+            let best = exhaustive::exhaustive(set, &body, &seq.rendered.camera, &obs, &placements)?;
             timed += 1;
             all_right += (names[best.primitive] == seq.activity) as usize;
             let pose = oracle::placed_pose(

@@ -1,10 +1,11 @@
 //! The oracle: with the true placement (hips position and heading), every
 //! stored point of a primitive is rendered and scored, and the best is the
 //! pose the likelihood prefers when nothing has to be tracked. It bounds
-//! what the particle filters can reach with that primitive. [`exhaustive`]
-//! is the search itself, over every primitive of a set; [`OracleTest`]
-//! gathers the oracle's frames of one take.
+//! what the particle filters can reach with that primitive; the search is
+//! [`super::exhaustive`]. [`OracleTest`] gathers the oracle's frames of one
+//! take.
 
+use super::exhaustive::exhaustive;
 use super::metrics::JointSet;
 use crate::body::{BodyModel, facing};
 use crate::camera::Camera;
@@ -50,85 +51,6 @@ pub fn placed_pose(p: &Primitive, point: usize, placement: &Placement) -> Result
     let mut h = Hypothesis::new();
     h.place_latent(p, &root, p.point(point), placement);
     Ok(h.into_pose())
-}
-
-/// Best stored point of an exhaustive search.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExhaustiveBest {
-    /// Primitive index.
-    pub primitive: usize,
-    /// Stored point index within it.
-    pub point: usize,
-    /// Its log-likelihood.
-    pub log_likelihood: f64,
-    /// Points scored in all.
-    pub scored: usize,
-}
-
-/// Scores every stored point of every primitive of `set` against
-/// `observation`: each point's decoded pose, placed by `placements[k]`
-/// (one per primitive), rendered and scored. Points spread over the rayon
-/// pool (feature `rayon`); ties go to the lowest (primitive, point), so the
-/// result does not depend on the thread count.
-pub fn exhaustive(
-    set: &PrimitiveSet,
-    body: &BodyModel,
-    camera: &Camera,
-    observation: &FastObservation,
-    placements: &[Placement],
-) -> Result<ExhaustiveBest> {
-    if placements.len() != set.primitives.len() {
-        return Err(Error::invalid(format!(
-            "{} placements for {} primitives",
-            placements.len(),
-            set.primitives.len()
-        )));
-    }
-    let roots = set
-        .primitives
-        .iter()
-        .map(|p| RootChannels::new(p.skeleton(), p.provenance().up))
-        .collect::<Result<Vec<_>>>()?;
-    let jobs: Vec<(usize, usize)> = set
-        .primitives
-        .iter()
-        .enumerate()
-        .flat_map(|(k, p)| (0..p.num_points()).map(move |i| (k, i)))
-        .collect();
-    let score_one = |h: &mut Hypothesis, &(k, i): &(usize, usize)| {
-        let p = &set.primitives[k];
-        h.place_latent(p, &roots[k], p.point(i), &placements[k]);
-        (k, i, h.score(observation, body, camera))
-    };
-    let better = |a: (usize, usize, f64), b: (usize, usize, f64)| {
-        if b.2 > a.2 || (b.2 == a.2 && (b.0, b.1) < (a.0, a.1)) {
-            b
-        } else {
-            a
-        }
-    };
-    let none = (usize::MAX, usize::MAX, f64::NEG_INFINITY);
-    #[cfg(feature = "rayon")]
-    let best = {
-        use rayon::prelude::*;
-        jobs.par_iter()
-            .map_init(Hypothesis::new, score_one)
-            .reduce(|| none, better)
-    };
-    #[cfg(not(feature = "rayon"))]
-    let best = {
-        let mut h = Hypothesis::new();
-        jobs.iter().map(|j| score_one(&mut h, j)).fold(none, better)
-    };
-    if best.0 == usize::MAX {
-        return Err(Error::invalid("no points to search"));
-    }
-    Ok(ExhaustiveBest {
-        primitive: best.0,
-        point: best.1,
-        log_likelihood: best.2,
-        scored: jobs.len(),
-    })
 }
 
 /// The oracle's answer on one frame.

@@ -3,7 +3,7 @@
 use crate::args::BenchArgs;
 use anyhow::Context;
 use primtrack::datasets::BANDAI_ACTIVITIES;
-use primtrack::eval::oracle::exhaustive;
+use primtrack::eval::exhaustive::{CoarseToFine, CoarseToFineConfig, exhaustive};
 use primtrack::fixtures::scene::Scene;
 use primtrack::fixtures::scene::track::{
     Source, TAKES_PER_ACTIVITY, TRACK_ACTIVITIES, TrackScene, VOCABULARY_ACTIVITIES, read_takes,
@@ -33,8 +33,27 @@ const PARTICLES: [usize; 4] = [10, 30, 100, 300];
 const SILHOUETTE_FRAMES: usize = 300;
 /// The same with `--quick`.
 const QUICK_SILHOUETTE_FRAMES: usize = 20;
+/// Frames of the held-out take the exhaustive searches are timed on.
+const EXHAUSTIVE_FRAMES: usize = 6;
 /// Hypotheses cycled through while measuring.
 const HYPOTHESES: usize = 1000;
+
+/// The exhaustive searches' figures, summed over the frames timed.
+#[derive(Default)]
+struct Exhaustive {
+    /// Coarse to fine.
+    s: f64,
+    /// Every point.
+    exact_s: f64,
+    /// Frames where both found the same point.
+    same: usize,
+    /// Stored points.
+    points: usize,
+    /// Points the coarse-to-fine search scored.
+    scored: usize,
+    /// The coarse-to-fine answer's activity on the middle frame.
+    activity: String,
+}
 
 /// Evaluations per second of `batch` run repeatedly for about `measure`.
 fn rate(
@@ -190,19 +209,36 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         .install(|| motion_model_cost(&ts))?;
     walls.push(("motion_model", t.elapsed().as_secs_f64()));
 
-    // Exhaustive search over every stored point, one frame, true placement.
+    // Exhaustive search at the true placements of a few frames: every
+    // stored point, and coarse to fine over the cover built once.
     let t = Instant::now();
-    let frame = ts.frames.len() / 2;
-    let obs = FastObservation::new(&ts.masks[frame])?;
-    let placements = (0..ts.primitives.primitives.len())
-        .map(|k| ts.true_placement(k, frame))
-        .collect::<primtrack::Result<Vec<_>>>()?;
-    let t_ex = Instant::now();
-    let ex = exhaustive(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
-    let exhaustive_s = t_ex.elapsed().as_secs_f64();
-    let ex_activity = ts.primitives.primitives[ex.primitive]
-        .activity()
-        .to_string();
+    let t_cover = Instant::now();
+    let cover = CoarseToFine::new(&ts.primitives, &CoarseToFineConfig::default())?;
+    let cover_s = t_cover.elapsed().as_secs_f64();
+    let mut ex = Exhaustive::default();
+    for f in 1..=EXHAUSTIVE_FRAMES {
+        let frame = f * ts.frames.len() / (EXHAUSTIVE_FRAMES + 1);
+        let obs = FastObservation::new(&ts.masks[frame])?;
+        let placements = (0..ts.primitives.primitives.len())
+            .map(|k| ts.true_placement(k, frame))
+            .collect::<primtrack::Result<Vec<_>>>()?;
+        let t_all = Instant::now();
+        let all = exhaustive(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
+        ex.exact_s += t_all.elapsed().as_secs_f64();
+        let t_fine = Instant::now();
+        let got = cover.search(&ts.primitives, &ts.body, &ts.camera, &obs, &placements)?;
+        ex.s += t_fine.elapsed().as_secs_f64();
+        ex.same += usize::from((got.primitive, got.point) == (all.primitive, all.point));
+        ex.points = all.scored;
+        ex.scored += got.scored;
+        if f == EXHAUSTIVE_FRAMES.div_ceil(2) {
+            ex.activity = ts.primitives.primitives[got.primitive]
+                .activity()
+                .to_string();
+        }
+    }
+    let n = EXHAUSTIVE_FRAMES as f64;
+    let (exhaustive_s, exhaustive_exact_s) = (ex.s / n, ex.exact_s / n);
     walls.push(("exhaustive", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
@@ -276,8 +312,14 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "track_primitives": ts.primitives.primitives.len(),
             "track_points_per_primitive": points,
             "exhaustive_s_per_frame": exhaustive_s,
-            "exhaustive_points": ex.scored,
-            "exhaustive_best_activity": ex_activity,
+            "exhaustive_points": ex.points,
+            "exhaustive_scored_per_frame": ex.scored as f64 / n,
+            "exhaustive_best_activity": ex.activity,
+            "exhaustive_exact_s_per_frame": exhaustive_exact_s,
+            "exhaustive_frames": EXHAUSTIVE_FRAMES,
+            "exhaustive_same_best": ex.same,
+            "exhaustive_cover_s": cover_s,
+            "exhaustive_cover_groups": cover.num_groups(),
             "silhouette_fps_320x240": silhouette_fps.round(),
             "learn_s": learn_s,
             "learn_takes": learn_takes,
@@ -365,8 +407,20 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             }
         }
         row(
-            &format!("exhaustive search s/frame ({} points)", ex.scored),
+            &format!(
+                "exhaustive search s/frame, coarse to fine ({:.0} of {} points scored)",
+                ex.scored as f64 / n,
+                ex.points
+            ),
             format!("{exhaustive_s:.3}"),
+        );
+        row(
+            "exhaustive search s/frame, every point",
+            format!("{exhaustive_exact_s:.3}"),
+        );
+        row(
+            &format!("frames with the same best point (of {EXHAUSTIVE_FRAMES})"),
+            ex.same.to_string(),
         );
         row(
             "silhouette extraction frames/s",
