@@ -265,12 +265,16 @@ impl Renderer {
         for cap in &self.capsules {
             let a = camera.to_camera(cap.a);
             let b = camera.to_camera(cap.b);
-            let inside = Capsule {
-                a,
-                b,
-                radius: cap.radius,
-            }
-            .contains(DVec3::ZERO);
+            // Every point of the axis lies at least its nearer end's depth
+            // from the camera, so a capsule deeper than its radius cannot
+            // hold the camera.
+            let inside = a.z.min(b.z) <= cap.radius
+                && Capsule {
+                    a,
+                    b,
+                    radius: cap.radius,
+                }
+                .contains(DVec3::ZERO);
             if inside {
                 self.full = true;
                 break;
