@@ -23,6 +23,51 @@ fn setup() -> tempfile::TempDir {
 }
 
 #[test]
+fn learn_augment_adds_variants_and_primitives_shows_them() {
+    let tmp = setup();
+    let d = tmp.path();
+    let o = primtrack(
+        d,
+        &[
+            "learn",
+            "--out",
+            "set",
+            "--segment",
+            "window:6",
+            "--augment",
+            "0.6:1.6",
+            "lift=other.bvh",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("each take also at 0.6:1.6"),
+        "{}",
+        stderr(&o)
+    );
+    let o = primtrack(d, &["primitives", "set", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // Two windows of the take, and the same two as a variant.
+    assert_eq!(v["primitives"][0]["trajectories"], 4, "{v}");
+    assert_eq!(v["primitives"][0]["augment"], "0.6:1.6", "{v}");
+    let o = primtrack(
+        d,
+        &[
+            "learn",
+            "--out",
+            "bad",
+            "--augment",
+            "0.6",
+            "lift=other.bvh",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--augment \"0.6\""), "{}", stderr(&o));
+    assert!(!d.join("bad").exists());
+}
+
+#[test]
 fn learn_then_describe_plot_and_project() {
     let tmp = setup();
     let d = tmp.path();

@@ -220,6 +220,12 @@ pub struct LearnSettings {
     /// Vertical world axis of the takes: x, y or z.
     #[arg(long, default_value = "y")]
     pub up: String,
+    /// Variants of every take learned beside it, `AMPLITUDE:SLOWDOWN[,...]`:
+    /// each limb angle's excursion from the take's first frame scaled by
+    /// AMPLITUDE, its time by SLOWDOWN (e.g. `0.6:1.6`: smaller, slower
+    /// performances); empty for none.
+    #[arg(long, default_value = "")]
+    pub augment: String,
     /// The set's skeleton, from this BVH file; default the first take's.
     #[arg(long)]
     pub skeleton: Option<PathBuf>,
@@ -448,6 +454,8 @@ impl LearnSettings {
             points_per_trajectory: self.points,
             up: crate::math::Axis::from_name(&self.up)
                 .ok_or_else(|| Error::invalid(format!("--up {:?}: expected x, y or z", self.up)))?,
+            augment: crate::primitives::Augment::parse_list(&self.augment)
+                .map_err(|e| Error::invalid(format!("--{e}")))?,
         })
     }
 }

@@ -78,6 +78,8 @@ struct PrimMeta {
 struct ProvMeta {
     files: Vec<String>,
     segmentation: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    augment: String,
     variance_target: f64,
     dims_requested: Option<usize>,
     #[serde(default = "default_min_dims")]
@@ -370,6 +372,7 @@ impl PrimitiveSet {
                 provenance: ProvMeta {
                     files: pr.files.clone(),
                     segmentation: pr.segmentation.to_string(),
+                    augment: super::Augment::list_to_string(&pr.augment),
                     variance_target: pr.variance_target,
                     dims_requested: pr.dims_requested,
                     min_dims: pr.min_dims,
@@ -443,6 +446,8 @@ impl PrimitiveSet {
                 segmentation: pv
                     .segmentation
                     .parse::<Segmentation>()
+                    .map_err(|e| Error::format(&path, e.to_string()))?,
+                augment: super::Augment::parse_list(&pv.augment)
                     .map_err(|e| Error::format(&path, e.to_string()))?,
                 variance_target: pv.variance_target,
                 dims_requested: pv.dims_requested,

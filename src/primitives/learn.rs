@@ -39,6 +39,59 @@ pub struct LearnConfig {
     pub points_per_trajectory: usize,
     /// Vertical world axis. Default: y.
     pub up: Axis,
+    /// Variants of every take learned beside it, so that a primitive also
+    /// covers smaller and slower performances of its motion than its takes
+    /// show. Default: none.
+    pub augment: Vec<Augment>,
+}
+
+/// A variant of a take: each limb angle's excursion from the take's first
+/// frame scaled by `amplitude` (the root's chain left as it is), the time
+/// it takes by `slowdown`. `0.6:1.6` is a wave low in front of the face,
+/// swung slowly, from a take with the hand high above the head.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Augment {
+    /// Share of each limb angle's excursion kept, > 0.
+    pub amplitude: f64,
+    /// Factor on the time each trajectory lasts, > 0.
+    pub slowdown: f64,
+}
+
+impl Augment {
+    /// Parses a comma-separated list of `AMPLITUDE:SLOWDOWN` (empty: none).
+    pub fn parse_list(s: &str) -> Result<Vec<Augment>> {
+        let bad = |what: &str| {
+            Error::invalid(format!(
+                "augment {s:?}: {what}; expected AMPLITUDE:SLOWDOWN[,...], e.g. 0.6:1.6"
+            ))
+        };
+        s.split(',')
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
+            .map(|v| {
+                let (a, t) = v.split_once(':').ok_or_else(|| bad("no ':'"))?;
+                let num = |x: &str| {
+                    x.trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite() && *x > 0.0)
+                        .ok_or_else(|| bad(&format!("{x:?} is not a number > 0")))
+                };
+                Ok(Augment {
+                    amplitude: num(a)?,
+                    slowdown: num(t)?,
+                })
+            })
+            .collect()
+    }
+
+    /// The list's text, as [`Augment::parse_list`] reads it.
+    pub fn list_to_string(list: &[Augment]) -> String {
+        list.iter()
+            .map(|a| format!("{}:{}", a.amplitude, a.slowdown))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
 }
 
 impl Default for LearnConfig {
@@ -50,6 +103,7 @@ impl Default for LearnConfig {
             min_dims: DEFAULT_MIN_DIMS,
             points_per_trajectory: 100,
             up: Axis::Y,
+            augment: Vec::new(),
         }
     }
 }
@@ -64,6 +118,17 @@ pub const MAX_DIMS: usize = 1_000;
 
 impl LearnConfig {
     fn check(&self) -> Result<()> {
+        if let Some(a) = self.augment.iter().find(|a| {
+            !(a.amplitude.is_finite()
+                && a.amplitude > 0.0
+                && a.slowdown.is_finite()
+                && a.slowdown > 0.0)
+        }) {
+            return Err(Error::invalid(format!(
+                "augment {}:{}: amplitude and slowdown must be finite and > 0",
+                a.amplitude, a.slowdown
+            )));
+        }
         if !(self.variance > 0.0 && self.variance <= 1.0) {
             return Err(Error::invalid(format!(
                 "variance {} must be in (0, 1]",
@@ -269,28 +334,64 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         return Err(Error::invalid(format!("{activity}: no trajectories")));
     }
     let start_heading = ex.choose_start_heading(skeleton, &parts);
+    // Each take's trajectories, then each variant of them (amplitude and
+    // slowdown; 1 and 1 for the take itself): a take's trajectories stay
+    // consecutive.
+    let mut order: Vec<(usize, Augment)> = Vec::new();
+    let original = Augment {
+        amplitude: 1.0,
+        slowdown: 1.0,
+    };
+    let mut i = 0;
+    while i < parts.len() {
+        let take = trajectory_takes[i];
+        let end = (i..parts.len())
+            .find(|&j| trajectory_takes[j] != take)
+            .unwrap_or(parts.len());
+        for a in std::iter::once(&original).chain(&config.augment) {
+            order.extend((i..end).map(|j| (j, *a)));
+        }
+        i = end;
+    }
 
     // Resample and stack.
     let np = config.points_per_trajectory;
-    let n = parts.len() * np;
+    let n = order.len() * np;
     let mut data = Vec::with_capacity(n * d);
     let mut trajectory = Vec::with_capacity(n);
     let mut index = Vec::with_capacity(n);
     // The first trajectory's start fixes the Euler representation (which of
     // the two solutions, which multiple of 2*pi) for all the others.
     let mut reference: Option<Vec<f64>> = None;
-    let trajectory_seconds: Vec<f64> = parts
+    let trajectory_seconds: Vec<f64> = order
         .iter()
-        .map(|(m, (s, e))| (e - s) as f64 * m.frame_time)
+        .map(|&(j, a)| {
+            let (m, (s, e)) = &parts[j];
+            (e - s) as f64 * m.frame_time * a.slowdown
+        })
         .collect();
-    let (trajectory_turns, trajectory_travel): (Vec<f64>, Vec<[f64; 2]>) = parts
+    let (trajectory_turns, trajectory_travel): (Vec<f64>, Vec<[f64; 2]>) = order
         .iter()
-        .map(|(m, (s, e))| ex.root_motion(skeleton, m, *s, *e))
+        .map(|&(j, _)| {
+            let (m, (s, e)) = &parts[j];
+            ex.root_motion(skeleton, m, *s, *e)
+        })
         .unzip();
-    for (ti, (m, (s, e))) in parts.iter().enumerate() {
-        let v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
+    let trajectory_takes: Vec<u32> = order.iter().map(|&(j, _)| trajectory_takes[j]).collect();
+    for (ti, &(j, a)) in order.iter().enumerate() {
+        let (m, (s, e)) = &parts[j];
+        let mut v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
         if reference.is_none() {
             reference = Some(v[..d].to_vec());
+        }
+        if a.amplitude != 1.0 {
+            // About the take's first frame, in the same Euler branch.
+            let first = ex.vectors(skeleton, m, 0, 0, start_heading, reference.as_deref());
+            for row in v.chunks_exact_mut(d) {
+                for &c in &limbs {
+                    row[c] = first[c] + a.amplitude * (row[c] - first[c]);
+                }
+            }
         }
         data.extend(resample(&v, d, np));
         trajectory.extend(std::iter::repeat_n(ti as u32, np));
@@ -343,6 +444,7 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         provenance: Provenance {
             files: takes.iter().map(|t| t.source.clone()).collect(),
             segmentation: config.segmentation,
+            augment: config.augment.clone(),
             variance_target: config.variance,
             dims_requested: config.dims,
             min_dims: config.min_dims,

@@ -29,8 +29,8 @@ mod trajectory;
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
 pub use learn::{
-    DEFAULT_MIN_DIMS, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY, Take, learn_primitive,
-    learn_set, learn_set_on, set_skeleton,
+    Augment, DEFAULT_MIN_DIMS, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY, Take,
+    learn_primitive, learn_set, learn_set_on, set_skeleton,
 };
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;
@@ -53,6 +53,9 @@ pub struct Provenance {
     pub files: Vec<String>,
     /// How takes were cut into trajectories.
     pub segmentation: Segmentation,
+    /// The variants of every take learned beside it (after the take's own
+    /// trajectories, in this order); empty for none.
+    pub augment: Vec<Augment>,
     /// Share of variance the dimension was chosen to keep (when not fixed).
     pub variance_target: f64,
     /// Dimension requested explicitly, if any (overrides the variance target).

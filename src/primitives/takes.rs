@@ -77,8 +77,8 @@ pub fn onto_rig(
 }
 
 /// One row per primitive: its activity, latent dimensions, variance kept,
-/// trajectories, points, reconstruction RMS (degrees), segmentation and
-/// number of files.
+/// trajectories, points, reconstruction RMS (degrees), segmentation, the
+/// take variants learned beside the takes and number of files.
 pub fn describe(set: &PrimitiveSet) -> Vec<serde_json::Value> {
     set.primitives
         .iter()
@@ -91,6 +91,7 @@ pub fn describe(set: &PrimitiveSet) -> Vec<serde_json::Value> {
                 "points": p.num_points(),
                 "reconstruction_rms_deg": own_reconstruction(p),
                 "segmentation": p.provenance().segmentation.to_string(),
+                "augment": super::Augment::list_to_string(&p.provenance().augment),
                 "files": p.provenance().files.len(),
             })
         })

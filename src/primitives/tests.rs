@@ -567,3 +567,100 @@ fn per_trajectory_records_of_the_wrong_length_or_value_are_refused() {
         assert!(with(field, serde_json::json!(values)).is_err(), "{field}");
     }
 }
+
+#[test]
+fn augmented_takes_add_smaller_slower_copies_of_each_take() {
+    // Every latent dimension kept, so decoded points are the stored angles.
+    let plain = LearnConfig {
+        segmentation: Segmentation::Whole,
+        variance: 1.0,
+        ..Default::default()
+    };
+    let augmented = LearnConfig {
+        augment: Augment::parse_list("0.5:2").unwrap(),
+        ..plain.clone()
+    };
+    let a = &learn_set(&takes(), &plain).unwrap().primitives[0];
+    let b = &learn_set(&takes(), &augmented).unwrap().primitives[0];
+    assert_eq!(b.num_trajectories(), 2 * a.num_trajectories());
+    let pb = b.provenance();
+    assert_eq!(pb.augment, augmented.augment);
+    // Each take's own trajectory, then its variant, the take's index kept.
+    assert_eq!(pb.trajectory_takes, vec![0, 0, 1, 1, 2, 2]);
+    let d = a.angle_dim();
+    let np = a.trajectory_len(0);
+    let (mut o, mut v, mut o0) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
+    let mut scaled = 0;
+    for t in 0..a.num_trajectories() {
+        assert!(
+            (pb.trajectory_seconds[2 * t + 1] - 2.0 * a.provenance().trajectory_seconds[t]).abs()
+                < 1e-12
+        );
+        let (first_a, first_own, first_var) = (t * np, 2 * t * np, (2 * t + 1) * np);
+        a.decode_into(a.point(first_a), &mut o0);
+        for i in 0..np {
+            a.decode_into(a.point(first_a + i), &mut o);
+            b.decode_into(b.point(first_own + i), &mut v);
+            // The take itself is learned as before.
+            assert!(o.iter().zip(&v).all(|(x, y)| (x - y).abs() < 1e-6));
+            b.decode_into(b.point(first_var + i), &mut v);
+            for c in 0..d {
+                let half = o0[c] + 0.5 * (o[c] - o0[c]);
+                // A limb's angle halves its excursion from the take's first
+                // frame; the root's chain moves as in the take.
+                assert!(
+                    (v[c] - half).abs() < 1e-6 || (v[c] - o[c]).abs() < 1e-6,
+                    "trajectory {t}, point {i}, angle {c}: {} against {half} or {}",
+                    v[c],
+                    o[c]
+                );
+                if (o[c] - o0[c]).abs() > 0.05 && (v[c] - half).abs() < 1e-6 {
+                    scaled += 1;
+                }
+            }
+        }
+    }
+    assert!(scaled > 100, "{scaled} angles scaled");
+
+    // Written and read back with the variants recorded.
+    let dir = tempfile::tempdir().unwrap();
+    let set = learn_set(&takes(), &augmented).unwrap();
+    set.save(&dir.path().join("set")).unwrap();
+    let back = PrimitiveSet::load(&dir.path().join("set")).unwrap();
+    assert_eq!(back.primitives[0].provenance().augment, augmented.augment);
+}
+
+#[test]
+fn augment_lists_parse_and_bad_ones_are_named() {
+    assert!(Augment::parse_list("").unwrap().is_empty());
+    let two = Augment::parse_list("0.6:1.6, 0.8:1.2").unwrap();
+    assert_eq!(
+        two,
+        vec![
+            Augment {
+                amplitude: 0.6,
+                slowdown: 1.6
+            },
+            Augment {
+                amplitude: 0.8,
+                slowdown: 1.2
+            }
+        ]
+    );
+    assert_eq!(
+        Augment::parse_list(&Augment::list_to_string(&two)).unwrap(),
+        two
+    );
+    for bad in ["0.6", "0:1", "a:1", "1:-2", "1:inf"] {
+        let e = Augment::parse_list(bad).unwrap_err().to_string();
+        assert!(e.contains(bad), "{bad}: {e}");
+    }
+    let config = LearnConfig {
+        augment: vec![Augment {
+            amplitude: f64::NAN,
+            slowdown: 1.0,
+        }],
+        ..Default::default()
+    };
+    assert!(learn_set(&takes(), &config).is_err());
+}

@@ -322,6 +322,10 @@ pub struct EvalArgs {
     /// and in a last split learned from every style.
     #[arg(long, num_args = 1.., requires = "cv")]
     pub held_out: Vec<PathBuf>,
+    /// With --cv: variants of every take learned beside it, as `learn
+    /// --augment` takes them (e.g. `0.6:1.6`).
+    #[arg(long, default_value = "", requires = "cv")]
+    pub augment: String,
     /// Held-out BVH takes, rendered and tracked under every condition.
     #[arg(long, num_args = 1..)]
     pub test: Vec<PathBuf>,

@@ -40,7 +40,11 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
         let cv = primtrack::eval::cv::CvConfig {
             takes: a.test.clone(),
             held_out: a.held_out.clone(),
-            learn: Default::default(),
+            learn: primtrack::primitives::LearnConfig {
+                augment: primtrack::primitives::Augment::parse_list(&a.augment)
+                    .map_err(|e| anyhow::anyhow!("--{e}"))?,
+                ..Default::default()
+            },
         };
         let cfg = config(a, None)?;
         let report = primtrack::eval::cv::evaluate_cv(&cv, &cfg, &log)?;

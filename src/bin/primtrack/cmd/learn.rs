@@ -52,8 +52,16 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
             primitives::own_reconstruction(p)
         );
     }
+    let variants = if config.augment.is_empty() {
+        String::new()
+    } else {
+        format!(
+            ", each take also at {}",
+            primtrack::primitives::Augment::list_to_string(&config.augment)
+        )
+    };
     eprintln!(
-        "wrote {} primitives ({} segmentation) to {}",
+        "wrote {} primitives ({} segmentation{variants}) to {}",
         set.primitives.len(),
         config.segmentation,
         a.out.display()
