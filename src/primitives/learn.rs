@@ -334,25 +334,23 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         return Err(Error::invalid(format!("{activity}: no trajectories")));
     }
     let start_heading = ex.choose_start_heading(skeleton, &parts);
-    // Each take's trajectories, then each variant of them (amplitude and
-    // slowdown; 1 and 1 for the take itself): a take's trajectories stay
-    // consecutive.
-    let mut order: Vec<(usize, Augment)> = Vec::new();
+    // Every take's trajectories, then every take's again for each variant
+    // (amplitude and slowdown; 1 and 1 for the takes themselves), each
+    // variant of a take a take of its own: the motion model chains a take's
+    // trajectories (lead-in, cycles, lead-out), and a variant is another
+    // performance, not a continuation.
     let original = Augment {
         amplitude: 1.0,
         slowdown: 1.0,
     };
-    let mut i = 0;
-    while i < parts.len() {
-        let take = trajectory_takes[i];
-        let end = (i..parts.len())
-            .find(|&j| trajectory_takes[j] != take)
-            .unwrap_or(parts.len());
-        for a in std::iter::once(&original).chain(&config.augment) {
-            order.extend((i..end).map(|j| (j, *a)));
-        }
-        i = end;
-    }
+    let order: Vec<(usize, Augment, u32)> = std::iter::once(&original)
+        .chain(&config.augment)
+        .enumerate()
+        .flat_map(|(v, a)| {
+            let shift = (v * takes.len()) as u32;
+            (0..parts.len()).map(move |j| (j, *a, shift))
+        })
+        .collect();
 
     // Resample and stack.
     let np = config.points_per_trajectory;
@@ -365,20 +363,23 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
     let mut reference: Option<Vec<f64>> = None;
     let trajectory_seconds: Vec<f64> = order
         .iter()
-        .map(|&(j, a)| {
+        .map(|&(j, a, _)| {
             let (m, (s, e)) = &parts[j];
             (e - s) as f64 * m.frame_time * a.slowdown
         })
         .collect();
     let (trajectory_turns, trajectory_travel): (Vec<f64>, Vec<[f64; 2]>) = order
         .iter()
-        .map(|&(j, _)| {
+        .map(|&(j, _, _)| {
             let (m, (s, e)) = &parts[j];
             ex.root_motion(skeleton, m, *s, *e)
         })
         .unzip();
-    let trajectory_takes: Vec<u32> = order.iter().map(|&(j, _)| trajectory_takes[j]).collect();
-    for (ti, &(j, a)) in order.iter().enumerate() {
+    let trajectory_takes: Vec<u32> = order
+        .iter()
+        .map(|&(j, _, shift)| trajectory_takes[j] + shift)
+        .collect();
+    for (ti, &(j, a, _)) in order.iter().enumerate() {
         let (m, (s, e)) = &parts[j];
         let mut v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
         if reference.is_none() {
@@ -442,7 +443,10 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         index,
         directions,
         provenance: Provenance {
-            files: takes.iter().map(|t| t.source.clone()).collect(),
+            // A variant's trajectories name its take again.
+            files: (0..=config.augment.len())
+                .flat_map(|_| takes.iter().map(|t| t.source.clone()))
+                .collect(),
             segmentation: config.segmentation,
             augment: config.augment.clone(),
             variance_target: config.variance,

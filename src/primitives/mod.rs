@@ -53,8 +53,9 @@ pub struct Provenance {
     pub files: Vec<String>,
     /// How takes were cut into trajectories.
     pub segmentation: Segmentation,
-    /// The variants of every take learned beside it (after the take's own
-    /// trajectories, in this order); empty for none.
+    /// The variants of every take learned beside it; empty for none. The
+    /// takes' trajectories come first, then every take's again for each
+    /// variant in this order, `files` repeating the takes once per variant.
     pub augment: Vec<Augment>,
     /// Share of variance the dimension was chosen to keep (when not fixed).
     pub variance_target: f64,

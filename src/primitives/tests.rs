@@ -585,18 +585,20 @@ fn augmented_takes_add_smaller_slower_copies_of_each_take() {
     assert_eq!(b.num_trajectories(), 2 * a.num_trajectories());
     let pb = b.provenance();
     assert_eq!(pb.augment, augmented.augment);
-    // Each take's own trajectory, then its variant, the take's index kept.
-    assert_eq!(pb.trajectory_takes, vec![0, 0, 1, 1, 2, 2]);
+    // The takes' trajectories, then their variants, each a take of its own
+    // naming its file again.
+    assert_eq!(pb.trajectory_takes, vec![0, 1, 2, 3, 4, 5]);
+    assert_eq!(pb.files[3..], a.provenance().files[..]);
     let d = a.angle_dim();
     let np = a.trajectory_len(0);
     let (mut o, mut v, mut o0) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
     let mut scaled = 0;
     for t in 0..a.num_trajectories() {
         assert!(
-            (pb.trajectory_seconds[2 * t + 1] - 2.0 * a.provenance().trajectory_seconds[t]).abs()
+            (pb.trajectory_seconds[t + 3] - 2.0 * a.provenance().trajectory_seconds[t]).abs()
                 < 1e-12
         );
-        let (first_a, first_own, first_var) = (t * np, 2 * t * np, (2 * t + 1) * np);
+        let (first_a, first_own, first_var) = (t * np, t * np, (t + 3) * np);
         a.decode_into(a.point(first_a), &mut o0);
         for i in 0..np {
             a.decode_into(a.point(first_a + i), &mut o);
