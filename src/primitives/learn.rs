@@ -73,16 +73,28 @@ impl Augment {
                 let num = |x: &str| {
                     x.trim()
                         .parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite() && *x > 0.0)
-                        .ok_or_else(|| bad(&format!("{x:?} is not a number > 0")))
+                        .map_err(|_| bad(&format!("{x:?} is not a number")))
                 };
-                Ok(Augment {
+                let augment = Augment {
                     amplitude: num(a)?,
                     slowdown: num(t)?,
-                })
+                };
+                augment.check()?;
+                Ok(augment)
             })
             .collect()
+    }
+
+    /// Errors unless both factors are finite and > 0.
+    fn check(&self) -> Result<()> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if ok(self.amplitude) && ok(self.slowdown) {
+            return Ok(());
+        }
+        Err(Error::invalid(format!(
+            "augment {}:{}: amplitude and slowdown must be finite and > 0",
+            self.amplitude, self.slowdown
+        )))
     }
 
     /// The list's text, as [`Augment::parse_list`] reads it.
@@ -118,16 +130,8 @@ pub const MAX_DIMS: usize = 1_000;
 
 impl LearnConfig {
     fn check(&self) -> Result<()> {
-        if let Some(a) = self.augment.iter().find(|a| {
-            !(a.amplitude.is_finite()
-                && a.amplitude > 0.0
-                && a.slowdown.is_finite()
-                && a.slowdown > 0.0)
-        }) {
-            return Err(Error::invalid(format!(
-                "augment {}:{}: amplitude and slowdown must be finite and > 0",
-                a.amplitude, a.slowdown
-            )));
+        for a in &self.augment {
+            a.check()?;
         }
         if !(self.variance > 0.0 && self.variance <= 1.0) {
             return Err(Error::invalid(format!(
