@@ -266,6 +266,34 @@ fn track_min_pixels_decides_who_is_there_and_fps_sets_the_frame_time() {
     );
 }
 
+#[test]
+fn track_follows_the_largest_component_unless_told_otherwise() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    track_setup(d);
+    let clean = track(d, "clean", &[]);
+    // A speck in every frame's corner, far from the figure.
+    for e in std::fs::read_dir(d.join("seq/silhouettes")).unwrap() {
+        let path = e.unwrap().path();
+        let mut m = Mask::read(&path).unwrap();
+        assert_eq!(m.get(1, 1), 0);
+        m.data[m.width + 1] = 1;
+        m.write_png(&path).unwrap();
+    }
+    assert_eq!(track(d, "specks", &[]), clean);
+    let whole = track(d, "whole", &["--whole-silhouette"]);
+    let differ = whole
+        .iter()
+        .zip(&clean)
+        .filter(|(a, b)| a["outline_distance"] != b["outline_distance"])
+        .count();
+    assert!(
+        differ > clean.len() / 2,
+        "{differ} of {} frames changed",
+        clean.len()
+    );
+}
+
 /// Mean over the frames after the first second of the answer's largest
 /// primitive probability: how certain the motion model is.
 fn certainty(frames: &[Value]) -> f64 {

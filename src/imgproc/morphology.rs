@@ -10,8 +10,12 @@ use crate::error::Result;
 pub struct Morphology {
     counter: BoxCounter,
     tmp: Mask,
-    labels: Vec<u32>,
     stack: Vec<usize>,
+    /// Foreground runs of the last labelling, in raster order: (row, first
+    /// column, one past the last).
+    runs: Vec<(u32, u32, u32)>,
+    /// Union-find parent of each run; a root is its component's first run.
+    parent: Vec<u32>,
 }
 
 impl Default for Morphology {
@@ -19,8 +23,9 @@ impl Default for Morphology {
         Morphology {
             counter: BoxCounter::new(),
             tmp: Mask::new(0, 0),
-            labels: Vec::new(),
             stack: Vec::new(),
+            runs: Vec::new(),
+            parent: Vec::new(),
         }
     }
 }
@@ -120,44 +125,96 @@ impl Morphology {
     /// Keeps only the largest 8-connected foreground component (ties: the
     /// first in row-major order). Returns its size in pixels.
     pub fn keep_largest_component(&mut self, mask: &mut Mask) -> Result<usize> {
-        let (w, h) = (mask.width, mask.height);
-        self.labels.clear();
-        self.labels.resize(w * h, 0);
-        let (mut best, mut best_size) = (0u32, 0usize);
-        let mut next = 0u32;
-        for start in 0..w * h {
-            if mask.data[start] == 0 || self.labels[start] != 0 {
-                continue;
+        let Some((root, size)) = self.largest(mask) else {
+            return Ok(0);
+        };
+        let w = mask.width;
+        mask.data.fill(0);
+        for i in 0..self.runs.len() {
+            if self.find(i as u32) == root {
+                let (y, x0, x1) = self.runs[i];
+                let row = y as usize * w;
+                mask.data[row + x0 as usize..row + x1 as usize].fill(1);
             }
-            next += 1;
-            let mut size = 0usize;
-            self.stack.clear();
-            self.stack.push(start);
-            self.labels[start] = next;
-            while let Some(i) = self.stack.pop() {
-                size += 1;
-                let (x, y) = (i % w, i / w);
-                let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
-                let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
-                for yy in y0..=y1 {
-                    for xx in x0..=x1 {
-                        let j = yy * w + xx;
-                        if mask.data[j] != 0 && self.labels[j] == 0 {
-                            self.labels[j] = next;
-                            self.stack.push(j);
-                        }
+        }
+        Ok(size)
+    }
+
+    /// The size in pixels of the largest 8-connected foreground component
+    /// (0 for an empty mask) and of the whole foreground, leaving `mask` as
+    /// it is.
+    pub fn largest_component(&mut self, mask: &Mask) -> (usize, usize) {
+        let largest = self.largest(mask).map_or(0, |(_, size)| size);
+        let all = self
+            .runs
+            .iter()
+            .map(|&(_, x0, x1)| (x1 - x0) as usize)
+            .sum();
+        (largest, all)
+    }
+
+    /// Labels the components by their runs: each row's runs join the
+    /// previous row's that they touch, diagonals included. Returns the
+    /// largest component's root run and size.
+    fn largest(&mut self, mask: &Mask) -> Option<(u32, usize)> {
+        let w = mask.width;
+        self.runs.clear();
+        self.parent.clear();
+        let mut prev = 0..0;
+        for (y, row) in mask.data.chunks_exact(w.max(1)).enumerate() {
+            let start = self.runs.len();
+            let mut x = 0;
+            while let Some(a) = row[x..].iter().position(|&v| v != 0) {
+                let x0 = x + a;
+                let x1 = row[x0..].iter().position(|&v| v == 0).map_or(w, |b| x0 + b);
+                let r = self.runs.len() as u32;
+                self.runs.push((y as u32, x0 as u32, x1 as u32));
+                self.parent.push(r);
+                // Runs of the row above that overlap [x0 - 1, x1 + 1).
+                for p in prev.clone() {
+                    let (_, a0, a1) = self.runs[p];
+                    if (a0 as usize) <= x1 && (a1 as usize) >= x0 {
+                        self.union(p as u32, r);
                     }
                 }
+                x = x1;
+                if x >= w {
+                    break;
+                }
             }
-            if size > best_size {
-                best_size = size;
-                best = next;
-            }
+            prev = start..self.runs.len();
         }
-        for (m, &l) in mask.data.iter_mut().zip(&self.labels) {
-            *m = u8::from(l == best && l != 0);
+        let mut size = vec![0usize; self.runs.len()];
+        for i in 0..self.runs.len() {
+            let (_, x0, x1) = self.runs[i];
+            let root = self.find(i as u32);
+            size[root as usize] += (x1 - x0) as usize;
         }
-        Ok(best_size)
+        // Roots are their components' first runs, so the first largest in
+        // index order is the first in row-major order.
+        size.iter()
+            .enumerate()
+            .fold(None, |best: Option<(u32, usize)>, (i, &s)| {
+                (s > best.map_or(0, |b| b.1))
+                    .then_some((i as u32, s))
+                    .or(best)
+            })
+    }
+
+    fn find(&mut self, mut i: u32) -> u32 {
+        while self.parent[i as usize] != i {
+            let up = self.parent[self.parent[i as usize] as usize];
+            self.parent[i as usize] = up;
+            i = up;
+        }
+        i
+    }
+
+    /// Joins two runs' components under the earlier root.
+    fn union(&mut self, a: u32, b: u32) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        let (lo, hi) = (ra.min(rb), ra.max(rb));
+        self.parent[hi as usize] = lo;
     }
 }
 
@@ -326,8 +383,13 @@ mod tests {
                     want.data[i] = 1;
                 }
             }
+            let mut morph = Morphology::new();
+            prop_assert_eq!(
+                morph.largest_component(&m),
+                (best.map_or(0, |b| b.len()), m.count())
+            );
             let mut got = m.clone();
-            let n = Morphology::new().keep_largest_component(&mut got).unwrap();
+            let n = morph.keep_largest_component(&mut got).unwrap();
             prop_assert_eq!(n, best.map_or(0, |b| b.len()));
             prop_assert_eq!(got, want);
         }

@@ -55,9 +55,14 @@ pub struct TrackerArgs {
     /// row for the largest k that leaves this many (0: every row).
     #[arg(long, value_parser = values::rows_or_every, default_value_t = crate::likelihood::fast::DEFAULT_MIN_ROWS)]
     pub likelihood_rows: usize,
-    /// Frames with fewer foreground pixels count as empty.
+    /// Frames whose silhouette's largest component (with
+    /// --whole-silhouette: whose silhouette) has fewer pixels count as empty.
     #[arg(long, value_parser = values::frames_or_none, default_value_t = 20)]
     pub min_pixels: usize,
+    /// Track every foreground pixel, not only the silhouette's largest
+    /// connected component.
+    #[arg(long)]
+    pub whole_silhouette: bool,
     /// First step of the per-frame heading refinement (degrees; 0: keep the
     /// heading found when the person appears).
     #[arg(long, value_parser = values::degrees, default_value_t = 8.0)]
@@ -321,6 +326,7 @@ impl TrackerArgs {
         c.activity.likelihood.time_constant = self.time_constant;
         c.alternate = !self.no_alternate;
         c.min_person_pixels = self.min_pixels;
+        c.largest_component = !self.whole_silhouette;
         c.likelihood.min_rows = match self.likelihood_rows {
             0 => usize::MAX,
             n => n,

@@ -45,6 +45,7 @@ use crate::bvh::Skeleton;
 use crate::camera::{Camera, Preset};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
+use crate::imgproc::morphology::Morphology;
 use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::likelihood::fast::{FastConfig, FastObservation};
 use crate::particle::motion::Manifold;
@@ -107,8 +108,13 @@ pub struct TrackerConfig {
     /// Search the placement again after the pose estimate of each frame.
     /// Default true.
     pub alternate: bool,
-    /// A frame with fewer foreground pixels counts as "no person". Default 20.
+    /// A frame with fewer foreground pixels (of its largest component, with
+    /// `largest_component`) counts as "no person". Default 20.
     pub min_person_pixels: usize,
+    /// Track the silhouette's largest connected component only, as the
+    /// video's extraction keeps by default ([`Tracker::process`]). Default
+    /// true; false tracks every foreground pixel.
+    pub largest_component: bool,
     /// Seed of every random draw. Default 0.
     pub seed: u64,
 }
@@ -165,6 +171,7 @@ impl Default for TrackerConfig {
             likelihood: FastConfig::default(),
             alternate: true,
             min_person_pixels: 20,
+            largest_component: true,
             seed: 0,
         }
     }
@@ -266,6 +273,8 @@ pub struct Tracker {
     previous: Option<Vec<f64>>,
     renderer: Renderer,
     scratch_mask: Mask,
+    /// Labels the silhouette's components ([`TrackerConfig::largest_component`]).
+    morphology: Morphology,
     frames_seen: usize,
     /// The silhouette's rhythm since the person appeared, measured at
     /// their height then (pixels).
@@ -355,6 +364,7 @@ impl Tracker {
             previous: None,
             renderer: Renderer::new(),
             scratch_mask,
+            morphology: Morphology::new(),
             frames_seen: 0,
             rhythm,
             rhythm_height: 0.0,
@@ -435,7 +445,9 @@ impl Tracker {
         &self.bank
     }
 
-    /// Tracks one silhouette (`None` or an almost empty mask: no person).
+    /// Tracks one silhouette (`None` or an almost empty mask: no person):
+    /// its largest connected component, unless
+    /// [`TrackerConfig::largest_component`] is off.
     pub fn process(&mut self, mask: Option<&Mask>) -> Result<TrackFrame> {
         let index = self.frames_seen;
         self.frames_seen += 1;
@@ -450,6 +462,25 @@ impl Tracker {
                 self.camera.height()
             )));
         }
+        // The tracker follows one person. Pixels apart from the largest
+        // component (clutter, the specks and blobs of a poor background
+        // model) are not that person: no pose explains them, and a few
+        // hundred of them far from the figure would drag the placement and
+        // make every pose look unsupported, every motion unknown.
+        let isolated = match mask {
+            Some(m) if self.config.largest_component => {
+                let (largest, all) = self.morphology.largest_component(m);
+                if largest > 0 && largest < all {
+                    let mut person = m.clone();
+                    self.morphology.keep_largest_component(&mut person)?;
+                    Some(person)
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
+        let mask = isolated.as_ref().or(mask);
         let observed = mask.and_then(|m| self.config.person(m));
         let (Some(mask), Some(moments)) = (mask, observed) else {
             // No person: forget the placement, so tracking starts afresh
@@ -536,6 +567,10 @@ impl Tracker {
         self.placement = Some(placement);
         self.previous = Some(unplaced.clone());
 
+        let mut pose = Pose::default();
+        let mut channels = unplaced.clone();
+        self.root.apply(&placement, &mut channels);
+        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let cost = ((-log_l).exp() - self.config.likelihood.eps).max(0.0);
         let height = (moments.rows.1 - moments.rows.0).max(1) as f64;
         let mean_distance = cost / (2.0 * moments.area.max(1) as f64);
@@ -543,10 +578,6 @@ impl Tracker {
         let outline_distance = mean_distance / height;
 
         // 4. Activity, with the motion model seeing the unplaced pose.
-        let mut pose = Pose::default();
-        let mut channels = unplaced.clone();
-        self.root.apply(&placement, &mut channels);
-        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let mut features = Vec::new();
         let mut balance = None;
         if let Some(m) = self.recognizer.motion_model() {

@@ -278,3 +278,71 @@ fn a_budget_shares_out_only_a_bank_larger_than_it() {
         "shared by the posterior: {lens:?}"
     );
 }
+
+#[test]
+fn specks_apart_from_the_person_change_nothing() {
+    let s = scenario(false).first(90);
+    // Isolated foreground pixels on a grid, each at least three pixels from
+    // the figure: what a poor background model leaves behind.
+    let speckle = |m: &Mask| {
+        let mut out = m.clone();
+        let (w, h) = (m.width as i64, m.height as i64);
+        for y in (1..h - 1).step_by(6) {
+            for x in (1..w - 1).step_by(6) {
+                let near = (-3..=3).any(|dy: i64| {
+                    (-3..=3).any(|dx: i64| {
+                        let (xx, yy) = (x + dx, y + dy);
+                        xx >= 0
+                            && yy >= 0
+                            && xx < w
+                            && yy < h
+                            && m.get(xx as usize, yy as usize) != 0
+                    })
+                });
+                if !near {
+                    out.data[(y * w + x) as usize] = 1;
+                }
+            }
+        }
+        out
+    };
+    let clean = run(&s, config());
+    let noisy = Scenario {
+        masks: s.masks.iter().map(|m| m.as_ref().map(speckle)).collect(),
+        ..s
+    };
+    // The person is exactly the clean figure, so nothing changes.
+    let out = run(&noisy, config());
+    for (a, b) in out.iter().zip(&clean) {
+        let (ea, eb) = (a.estimate.as_ref().unwrap(), b.estimate.as_ref().unwrap());
+        assert_eq!(ea.joints, eb.joints, "frame {}", a.frame);
+        assert_eq!(ea.fit, eb.fit, "frame {}", a.frame);
+        assert_eq!(
+            a.activity.probabilities, b.activity.probabilities,
+            "frame {}",
+            a.frame
+        );
+    }
+    // Tracking every pixel, the specks cost the fit and the answer.
+    let whole = run(
+        &noisy,
+        TrackerConfig {
+            largest_component: false,
+            ..config()
+        },
+    );
+    let default_fit = crate::activity::phase::PhaseConfig::default()
+        .unknown_fit
+        .unwrap();
+    let poor = whole
+        .iter()
+        .filter(|o| o.estimate.as_ref().unwrap().fit > default_fit)
+        .count();
+    let unknown: f64 = whole.iter().map(|o| o.activity.unknown).sum::<f64>() / whole.len() as f64;
+    assert!(
+        poor > whole.len() / 2,
+        "the fit is poor on {poor} of {} frames",
+        whole.len()
+    );
+    assert!(unknown > 0.5, "mean unknown {unknown}");
+}
