@@ -128,29 +128,38 @@ impl Morphology {
         let Some((root, size)) = self.largest(mask) else {
             return Ok(0);
         };
-        let w = mask.width;
         mask.data.fill(0);
-        for i in 0..self.runs.len() {
-            if self.find(i as u32) == root {
-                let (y, x0, x1) = self.runs[i];
-                let row = y as usize * w;
-                mask.data[row + x0 as usize..row + x1 as usize].fill(1);
-            }
-        }
+        self.paint(root, mask);
         Ok(size)
     }
 
-    /// The size in pixels of the largest 8-connected foreground component
-    /// (0 for an empty mask) and of the whole foreground, leaving `mask` as
-    /// it is.
-    pub fn largest_component(&mut self, mask: &Mask) -> (usize, usize) {
-        let largest = self.largest(mask).map_or(0, |(_, size)| size);
-        let all = self
+    /// The largest 8-connected foreground component (ties: the first in
+    /// row-major order) as a mask of its own, when some foreground lies
+    /// apart from it; `None` when `mask` is one component or empty.
+    pub fn largest_apart(&mut self, mask: &Mask) -> Option<Mask> {
+        let (root, size) = self.largest(mask)?;
+        let all: usize = self
             .runs
             .iter()
             .map(|&(_, x0, x1)| (x1 - x0) as usize)
             .sum();
-        (largest, all)
+        (size < all).then(|| {
+            let mut out = Mask::new(mask.width, mask.height);
+            self.paint(root, &mut out);
+            out
+        })
+    }
+
+    /// Sets the pixels of the last labelling's component `root` in `out`.
+    fn paint(&mut self, root: u32, out: &mut Mask) {
+        let w = out.width;
+        for i in 0..self.runs.len() {
+            if self.find(i as u32) == root {
+                let (y, x0, x1) = self.runs[i];
+                let row = y as usize * w;
+                out.data[row + x0 as usize..row + x1 as usize].fill(1);
+            }
+        }
     }
 
     /// Labels the components by their runs: each row's runs join the
@@ -384,14 +393,12 @@ mod tests {
                 }
             }
             let mut morph = Morphology::new();
-            prop_assert_eq!(
-                morph.largest_component(&m),
-                (best.map_or(0, |b| b.len()), m.count())
-            );
+            let apart = morph.largest_apart(&m);
             let mut got = m.clone();
             let n = morph.keep_largest_component(&mut got).unwrap();
             prop_assert_eq!(n, best.map_or(0, |b| b.len()));
-            prop_assert_eq!(got, want);
+            prop_assert_eq!(&got, &want);
+            prop_assert_eq!(apart, (comps.len() > 1).then_some(want));
         }
 
         #[test]

@@ -467,19 +467,9 @@ impl Tracker {
         // model) are not that person: no pose explains them, and a few
         // hundred of them far from the figure would drag the placement and
         // make every pose look unsupported, every motion unknown.
-        let isolated = match mask {
-            Some(m) if self.config.largest_component => {
-                let (largest, all) = self.morphology.largest_component(m);
-                if largest > 0 && largest < all {
-                    let mut person = m.clone();
-                    self.morphology.keep_largest_component(&mut person)?;
-                    Some(person)
-                } else {
-                    None
-                }
-            }
-            _ => None,
-        };
+        let isolated = mask
+            .filter(|_| self.config.largest_component)
+            .and_then(|m| self.morphology.largest_apart(m));
         let mask = isolated.as_ref().or(mask);
         let observed = mask.and_then(|m| self.config.person(m));
         let (Some(mask), Some(moments)) = (mask, observed) else {
