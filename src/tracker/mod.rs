@@ -557,10 +557,6 @@ impl Tracker {
         self.placement = Some(placement);
         self.previous = Some(unplaced.clone());
 
-        let mut pose = Pose::default();
-        let mut channels = unplaced.clone();
-        self.root.apply(&placement, &mut channels);
-        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let cost = ((-log_l).exp() - self.config.likelihood.eps).max(0.0);
         let height = (moments.rows.1 - moments.rows.0).max(1) as f64;
         let mean_distance = cost / (2.0 * moments.area.max(1) as f64);
@@ -568,6 +564,10 @@ impl Tracker {
         let outline_distance = mean_distance / height;
 
         // 4. Activity, with the motion model seeing the unplaced pose.
+        let mut pose = Pose::default();
+        let mut channels = unplaced.clone();
+        self.root.apply(&placement, &mut channels);
+        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let mut features = Vec::new();
         let mut balance = None;
         if let Some(m) = self.recognizer.motion_model() {
