@@ -383,22 +383,38 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         .iter()
         .map(|&(j, _, shift)| trajectory_takes[j] + shift)
         .collect();
-    for (ti, &(j, a, _)) in order.iter().enumerate() {
-        let (m, (s, e)) = &parts[j];
-        let mut v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
+    // Each part's vectors, and its take's first frame where a variant
+    // scales about it, once: the variants only rescale them.
+    let mut base = Vec::with_capacity(parts.len());
+    for (m, (s, e)) in &parts {
+        let v = ex.vectors(skeleton, m, *s, *e, start_heading, reference.as_deref());
         if reference.is_none() {
             reference = Some(v[..d].to_vec());
         }
+        base.push(v);
+    }
+    let firsts: Vec<Vec<f64>> = if config.augment.iter().any(|a| a.amplitude != 1.0) {
+        parts
+            .iter()
+            .map(|(m, _)| ex.vectors(skeleton, m, 0, 0, start_heading, reference.as_deref()))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for (ti, &(j, a, _)) in order.iter().enumerate() {
         if a.amplitude != 1.0 {
             // About the take's first frame, in the same Euler branch.
-            let first = ex.vectors(skeleton, m, 0, 0, start_heading, reference.as_deref());
+            let first = &firsts[j];
+            let mut v = base[j].clone();
             for row in v.chunks_exact_mut(d) {
                 for &c in &limbs {
                     row[c] = first[c] + a.amplitude * (row[c] - first[c]);
                 }
             }
+            data.extend(resample(&v, d, np));
+        } else {
+            data.extend(resample(&base[j], d, np));
         }
-        data.extend(resample(&v, d, np));
         trajectory.extend(std::iter::repeat_n(ti as u32, np));
         index.extend(0..np as u32);
     }
