@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::imgproc::distance::{Metric, distance_transform, empty_distance};
 use crate::kinematics::Pose;
-use crate::render::{Renderer, Span};
+use crate::render::{Capsule2, Renderer, Span};
 
 /// Settings of the fast likelihood.
 #[derive(Debug, Clone, PartialEq)]
@@ -203,7 +203,7 @@ impl FastObservation {
             // The exact transform of an empty mask is this constant everywhere.
             return self.foreground as f64 * f64::from(empty_distance(self.width, self.height));
         }
-        scratch.load(renderer);
+        scratch.load(renderer.projected());
         let mut sum = 0.0f32;
         for (&x, &y) in self.samples_x.iter().zip(&self.samples_y) {
             let row = y as usize;
@@ -243,51 +243,56 @@ fn figure_rows(mask: &Mask) -> usize {
 /// Position of the padding capsules (pixels): farther than any real distance.
 const FAR: f32 = 1e9;
 
-/// Projected capsules as arrays of f32, laid out for a vectorizable loop.
+/// Projected capsules as groups of [`LANES`] in f32, each field of a group
+/// one vector, so that [`CapsuleTable::distance`] loads whole vectors.
 #[derive(Debug, Clone, Default)]
 struct CapsuleTable {
-    x0: Vec<f32>,
-    y0: Vec<f32>,
-    dx: Vec<f32>,
-    dy: Vec<f32>,
-    inv_len2: Vec<f32>,
-    r0: Vec<f32>,
-    dr: Vec<f32>,
+    groups: Vec<CapsuleLanes>,
+}
+
+/// [`LANES`] projected capsules, field by field.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(16))]
+struct CapsuleLanes {
+    x0: [f32; LANES],
+    y0: [f32; LANES],
+    dx: [f32; LANES],
+    dy: [f32; LANES],
+    inv_len2: [f32; LANES],
+    r0: [f32; LANES],
+    dr: [f32; LANES],
+}
+
+impl CapsuleLanes {
+    /// Lanes of capsules farther than any real distance, for padding.
+    const FAR: CapsuleLanes = CapsuleLanes {
+        x0: [FAR; LANES],
+        y0: [FAR; LANES],
+        dx: [0.0; LANES],
+        dy: [0.0; LANES],
+        inv_len2: [0.0; LANES],
+        r0: [0.0; LANES],
+        dr: [0.0; LANES],
+    };
 }
 
 impl CapsuleTable {
-    fn load(&mut self, renderer: &Renderer) {
-        for v in [
-            &mut self.x0,
-            &mut self.y0,
-            &mut self.dx,
-            &mut self.dy,
-            &mut self.inv_len2,
-            &mut self.r0,
-            &mut self.dr,
-        ] {
-            v.clear();
-        }
-        for c in renderer.projected() {
-            let d = c.c1 - c.c0;
-            let l2 = d.length_squared();
-            self.x0.push(c.c0.x as f32);
-            self.y0.push(c.c0.y as f32);
-            self.dx.push(d.x as f32);
-            self.dy.push(d.y as f32);
-            self.inv_len2
-                .push(if l2 > 1e-12 { (1.0 / l2) as f32 } else { 0.0 });
-            self.r0.push(c.r0 as f32);
-            self.dr.push((c.r1 - c.r0) as f32);
-        }
-        while !self.x0.len().is_multiple_of(LANES) {
-            self.x0.push(FAR);
-            self.y0.push(FAR);
-            self.dx.push(0.0);
-            self.dy.push(0.0);
-            self.inv_len2.push(0.0);
-            self.r0.push(0.0);
-            self.dr.push(0.0);
+    fn load(&mut self, capsules: &[Capsule2]) {
+        self.groups.clear();
+        for chunk in capsules.chunks(LANES) {
+            let mut g = CapsuleLanes::FAR;
+            for (l, c) in chunk.iter().enumerate() {
+                let d = c.c1 - c.c0;
+                let l2 = d.length_squared();
+                g.x0[l] = c.c0.x as f32;
+                g.y0[l] = c.c0.y as f32;
+                g.dx[l] = d.x as f32;
+                g.dy[l] = d.y as f32;
+                g.inv_len2[l] = if l2 > 1e-12 { (1.0 / l2) as f32 } else { 0.0 };
+                g.r0[l] = c.r0 as f32;
+                g.dr[l] = (c.r1 - c.r0) as f32;
+            }
+            self.groups.push(g);
         }
     }
 
@@ -296,22 +301,18 @@ impl CapsuleTable {
     /// axis point (exact for equal end radii; the perspective taper is small).
     #[inline]
     fn distance(&self, x: f32, y: f32) -> f32 {
-        // Lanes of LANES capsules so the compiler keeps LANES minima in one
-        // vector register; the table is padded with far-away capsules.
+        // LANES minima in one vector register; the last group is padded
+        // with far-away capsules.
         let mut best = [f32::INFINITY; LANES];
-        for c in 0..self.x0.len() / LANES {
-            let r = c * LANES..(c + 1) * LANES;
-            let (x0, y0) = (&self.x0[r.clone()], &self.y0[r.clone()]);
-            let (dx, dy) = (&self.dx[r.clone()], &self.dy[r.clone()]);
-            let (il, r0, dr) = (&self.inv_len2[r.clone()], &self.r0[r.clone()], &self.dr[r]);
-            for l in 0..LANES {
-                let qx = x - x0[l];
-                let qy = y - y0[l];
-                let t = ((qx * dx[l] + qy * dy[l]) * il[l]).clamp(0.0, 1.0);
-                let ex = qx - t * dx[l];
-                let ey = qy - t * dy[l];
-                let d = (ex * ex + ey * ey).sqrt() - (r0[l] + t * dr[l]);
-                best[l] = if d < best[l] { d } else { best[l] };
+        for g in &self.groups {
+            for (l, b) in best.iter_mut().enumerate() {
+                let qx = x - g.x0[l];
+                let qy = y - g.y0[l];
+                let t = ((qx * g.dx[l] + qy * g.dy[l]) * g.inv_len2[l]).clamp(0.0, 1.0);
+                let ex = qx - t * g.dx[l];
+                let ey = qy - t * g.dy[l];
+                let d = (ex * ex + ey * ey).sqrt() - (g.r0[l] + t * g.dr[l]);
+                *b = if d < *b { d } else { *b };
             }
         }
         best.iter().fold(f32::INFINITY, |a, &b| a.min(b))
@@ -568,6 +569,59 @@ mod tests {
         let (fast, exact) = fast_and_exact(1000, 12, 320, 240, 0.1);
         let rho = spearman(&fast, &exact);
         assert!(rho >= 0.97, "Spearman rho {rho} for small perturbations");
+    }
+
+    /// Signed distance from `p` to the union of `capsules`, capsule by
+    /// capsule in f64: the axis distance less the radius at the nearest
+    /// axis point, as [`CapsuleTable::distance`] defines it.
+    fn capsule_distance_reference(capsules: &[Capsule2], p: glam::DVec2) -> f64 {
+        capsules
+            .iter()
+            .map(|c| {
+                let d = c.c1 - c.c0;
+                let l2 = d.length_squared();
+                let t = if l2 > 1e-12 {
+                    ((p - c.c0).dot(d) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (p - (c.c0 + d * t)).length() - (c.r0 + t * (c.r1 - c.r0))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn capsule_table_distance_is_the_nearest_capsule_in_every_group() {
+        let fig = standard_figure().unwrap();
+        let body = BodyModel::new(&fig.skeleton);
+        let mut renderer = Renderer::new();
+        let mut table = CapsuleTable::default();
+        for seed in 0..6 {
+            let camera = random_camera(seed, 160, 120);
+            renderer
+                .rasterize(&body, &random_pose(&fig, seed, 0.6), &camera)
+                .unwrap();
+            // Keep 1 to all capsules so that the last group is padded in
+            // every way.
+            let all = renderer.projected().to_vec();
+            assert!(all.len() > LANES, "{} capsules", all.len());
+            for n in [1, 2, 3, all.len() - 1, all.len()] {
+                let some = &all[..n];
+                table.load(some);
+                assert_eq!(table.groups.len(), n.div_ceil(LANES));
+                for y in (0..120).step_by(7) {
+                    for x in (0..160).step_by(9) {
+                        let p = glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                        let want = capsule_distance_reference(some, p);
+                        let got = f64::from(table.distance(p.x as f32, p.y as f32));
+                        assert!(
+                            (got - want).abs() <= 1e-3 * want.abs().max(1.0),
+                            "seed {seed}, {n} capsules, ({x}, {y}): {got} against {want}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
