@@ -162,6 +162,50 @@ fn bad_input_fails_cleanly_and_leaves_no_folder() {
 }
 
 #[test]
+fn bench_measures_a_peer_in_the_same_run() {
+    let d = tempfile::tempdir().unwrap();
+    // A stand-in for `../shared/peers/cv2_likelihood.py`: its output line,
+    // with the arguments it was given.
+    std::fs::write(
+        d.path().join("peer.py"),
+        "import sys\nprint(f\"peer {sys.argv[1]}x{sys.argv[2]} n={sys.argv[3]}: 1250 likelihood evals/s (1 thread)\")\n",
+    )
+    .unwrap();
+    let o = primtrack(
+        d.path(),
+        &["bench", "--json", "--quick", "--peer", "peer.py"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        v["peer_likelihood_evals_per_s_1thread"].as_f64(),
+        Some(1250.0)
+    );
+    let one = v["likelihood_evals_per_s_1thread"].as_f64().unwrap();
+    let ratio = v["likelihood_1thread_over_peer"].as_f64().unwrap();
+    // The rate in the JSON is rounded to a whole evaluation.
+    assert!(
+        (ratio - one / 1250.0).abs() <= 0.5 / 1250.0 + 1e-9,
+        "{ratio} against {one} / 1250"
+    );
+
+    // A peer that cannot run (OpenCV missing) is an error naming it and
+    // carrying its message.
+    std::fs::write(
+        d.path().join("broken.py"),
+        "import sys\nsys.stderr.write(\"No module named cv2\\n\")\nsys.exit(1)\n",
+    )
+    .unwrap();
+    let o = primtrack(d.path(), &["bench", "--quick", "--peer", "broken.py"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("broken.py") && e.contains("No module named cv2"),
+        "{e}"
+    );
+}
+
+#[test]
 fn bench_prints_its_keys_as_json() {
     let d = tempfile::tempdir().unwrap();
     let o = primtrack(d.path(), &["bench", "--json", "--quick"]);

@@ -156,6 +156,17 @@ pub struct BenchArgs {
     /// The figures are real but noisier; `learn_takes` says what was learned.
     #[arg(long)]
     pub quick: bool,
+    /// A peer program to measure in the same run, such as
+    /// `../shared/peers/cv2_likelihood.py` (the likelihood written with
+    /// OpenCV-Python): run as `PYTHON PEER 320 240 N` right after the
+    /// likelihood is timed; it prints `<rate> likelihood evals/s`. Adds
+    /// `peer_likelihood_evals_per_s_1thread` and the ratio
+    /// `likelihood_1thread_over_peer`.
+    #[arg(long)]
+    pub peer: Option<PathBuf>,
+    /// The interpreter `--peer` runs under.
+    #[arg(long, default_value = "python3")]
+    pub python: PathBuf,
 }
 
 /// `primtrack silhouette`.

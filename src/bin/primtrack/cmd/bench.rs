@@ -13,6 +13,7 @@ use primtrack::likelihood::fast::{FastObservation, FastScorer};
 use primtrack::primitives::{LearnConfig, learn_set};
 use primtrack::tracker::{Tracker, TrackerConfig};
 use serde_json::json;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// How long each likelihood figure is measured.
@@ -147,6 +148,14 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     }
     let by_size_wall = t_lik.elapsed().as_secs_f64() - walls[0].1;
     walls.push(("likelihood_by_size", by_size_wall));
+    let t_peer = Instant::now();
+    let peer = match &a.peer {
+        Some(p) => Some(peer_rate(&a.python, p, if a.quick { 200 } else { 2000 })?),
+        None => None,
+    };
+    if peer.is_some() {
+        walls.push(("peer", t_peer.elapsed().as_secs_f64()));
+    }
 
     // Tracking workload: six primitives, a held-out take's silhouettes.
     let t = Instant::now();
@@ -348,6 +357,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             v[format!("track_frames_6x{n}")] = json!(frames);
             v[format!("track_cpu_ms_per_frame_6x{n}")] = json!(cpu.map(|c| c * 1e3));
         }
+        if let Some(r) = peer {
+            v["peer_likelihood_evals_per_s_1thread"] = json!(r);
+            v["likelihood_1thread_over_peer"] = json!(one / r);
+            v["peer"] = json!(a.peer.as_ref().map(|p| p.display().to_string()));
+        }
         v["wall_s"] = walls
             .iter()
             .map(|(k, s)| (k.to_string(), json!(s)))
@@ -377,6 +391,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         }
         for (k, r) in &by_size {
             row(k, format!("{r:.0}"));
+        }
+        if let Some(r) = peer {
+            row("peer likelihood evaluations/s, 1 thread", format!("{r:.0}"));
+            row("  1 thread, times the peer", format!("{:.1}", one / r));
         }
         let timed = track
             .iter()
@@ -435,6 +453,42 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         println!("wall s: {} (total {total_s:.1})", w.join(", "));
     }
     Ok(())
+}
+
+/// Likelihood evaluations per second of the peer program `peer` run under
+/// `python` at 320x240 over `n` evaluations: the number before
+/// `likelihood evals/s` in what it prints.
+fn peer_rate(python: &Path, peer: &Path, n: usize) -> anyhow::Result<f64> {
+    let out = std::process::Command::new(python)
+        .arg(peer)
+        .args(["320", "240", &n.to_string()])
+        .output()
+        .with_context(|| format!("running {} {}", python.display(), peer.display()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let lines: Vec<&str> = stderr.lines().collect();
+        anyhow::bail!(
+            "peer {} failed ({}): {}",
+            peer.display(),
+            out.status,
+            lines[lines.len().saturating_sub(3)..].join(" / ")
+        );
+    }
+    parse_peer_rate(&stdout).with_context(|| {
+        format!(
+            "peer {} printed no `<rate> likelihood evals/s`: {}",
+            peer.display(),
+            stdout.trim()
+        )
+    })
+}
+
+/// The number just before `likelihood evals/s` in `text`.
+fn parse_peer_rate(text: &str) -> Option<f64> {
+    let before = &text[..text.find("likelihood evals/s")?];
+    let rate: f64 = before.split_whitespace().last()?.parse().ok()?;
+    (rate.is_finite() && rate > 0.0).then_some(rate)
 }
 
 /// The activities of a workload's primitives, comma-separated.
