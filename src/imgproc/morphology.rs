@@ -16,6 +16,8 @@ pub struct Morphology {
     runs: Vec<(u32, u32, u32)>,
     /// Union-find parent of each run; a root is its component's first run.
     parent: Vec<u32>,
+    /// Pixels of the component each root run leads.
+    sizes: Vec<usize>,
 }
 
 impl Default for Morphology {
@@ -26,6 +28,7 @@ impl Default for Morphology {
             stack: Vec::new(),
             runs: Vec::new(),
             parent: Vec::new(),
+            sizes: Vec::new(),
         }
     }
 }
@@ -193,15 +196,17 @@ impl Morphology {
             }
             prev = start..self.runs.len();
         }
-        let mut size = vec![0usize; self.runs.len()];
+        self.sizes.clear();
+        self.sizes.resize(self.runs.len(), 0);
         for i in 0..self.runs.len() {
             let (_, x0, x1) = self.runs[i];
             let root = self.find(i as u32);
-            size[root as usize] += (x1 - x0) as usize;
+            self.sizes[root as usize] += (x1 - x0) as usize;
         }
         // Roots are their components' first runs, so the first largest in
         // index order is the first in row-major order.
-        size.iter()
+        self.sizes
+            .iter()
             .enumerate()
             .fold(None, |best: Option<(u32, usize)>, (i, &s)| {
                 (s > best.map_or(0, |b| b.1))
