@@ -30,6 +30,14 @@ pub struct CameraSearch {
     /// Step of the first, coarse grid (degrees); it is halved twice around
     /// the best candidate. Default 10.
     pub step_deg: f64,
+    /// The candidates' trackers spread particles across the trajectories
+    /// by this much ([`crate::particle::motion::BendingConeConfig::cross_scale`])
+    /// instead of the tracker's own. Default 0.5, the original's narrow
+    /// spread: a camera is judged by how well the learned poses explain
+    /// the silhouettes, and poses farther from them make up for a wrong
+    /// camera (with the tracker's default 2.0, a held-out take rendered
+    /// from 25 degrees above was estimated at 17.5).
+    pub cross_scale: f64,
 }
 
 impl Default for CameraSearch {
@@ -38,6 +46,7 @@ impl Default for CameraSearch {
             frames: 60,
             max_elevation_deg: 60.0,
             step_deg: 10.0,
+            cross_scale: 0.5,
         }
     }
 }
@@ -58,6 +67,12 @@ impl CameraSearch {
             return Err(Error::invalid(format!(
                 "the camera search's step must be positive degrees, got {}",
                 self.step_deg
+            )));
+        }
+        if !(self.cross_scale.is_finite() && self.cross_scale >= 0.0) {
+            return Err(Error::invalid(format!(
+                "the camera search's cross scale must be finite and >= 0, got {}",
+                self.cross_scale
             )));
         }
         Ok(())
@@ -91,6 +106,9 @@ pub fn estimate_camera(
     search: &CameraSearch,
 ) -> Result<CameraEstimate> {
     search.validate()?;
+    let mut narrow = config.clone();
+    narrow.filter.motion.cross_scale = search.cross_scale;
+    let config = &narrow;
     let frames = masks
         .iter()
         .filter(|m| config.person(m).is_some())
@@ -285,6 +303,10 @@ mod tests {
             },
             CameraSearch {
                 step_deg: 0.0,
+                ..CameraSearch::default()
+            },
+            CameraSearch {
+                cross_scale: f64::NAN,
                 ..CameraSearch::default()
             },
         ] {
