@@ -200,16 +200,19 @@ fn track_motion_options_steer_the_particles() {
             "0",
         ],
     );
-    let (e_base, e_frozen) = (joint_error(d, &base), joint_error(d, &frozen));
+    // Against the original's narrow spread, which follows the motion the
+    // primitives were learned from most closely.
+    let narrow = track(d, "narrow", &["--cross-scale", "0.5"]);
+    let (e_narrow, e_frozen) = (joint_error(d, &narrow), joint_error(d, &frozen));
     // Measured 3.6 cm against 2.1.
     assert!(
-        e_frozen > 1.3 * e_base,
-        "frozen particles {e_frozen} cm, default {e_base} cm"
+        e_frozen > 1.3 * e_narrow,
+        "frozen particles {e_frozen} cm, spread 0.5 {e_narrow} cm"
     );
+    assert_ne!(narrow, base, "--cross-scale changed nothing");
     for (out, extra) in [
         ("var", ["--step-variance", "80"]),
         ("off", ["--step-offset", "6"]),
-        ("cross", ["--cross-scale", "2"]),
     ] {
         assert_ne!(track(d, out, &extra), base, "{extra:?} changed nothing");
     }

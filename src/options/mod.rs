@@ -43,7 +43,7 @@ pub struct TrackerArgs {
     #[arg(long, value_parser = values::finite, default_value_t = 3.0)]
     pub step_offset: f64,
     /// Spread across the trajectory, in mean segment lengths per point of step.
-    #[arg(long, value_parser = values::non_negative, default_value_t = 0.5)]
+    #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
     pub cross_scale: f64,
     /// Time constant of the low-pass filter of method (a), in frames (0: none).
     #[arg(long, value_parser = values::non_negative, default_value_t = 5.0)]

@@ -104,7 +104,10 @@ pub struct BendingConeConfig {
     /// in units of the manifold's mean segment length (dimensionless).
     /// The variance across the segment is
     /// `(cross_scale * mean_segment)^2 * |s|`, proportional to the step as in
-    /// the original. Default 0.5.
+    /// the original. Default 2.0, four times the original's 0.5: a wider
+    /// spread reaches the poses of performers the primitive never saw (a
+    /// lower, smaller wave), which lifts recognition and pose on every
+    /// style left out of the learning; see the README's Results.
     pub cross_scale: f64,
 }
 
@@ -113,7 +116,7 @@ impl Default for BendingConeConfig {
         BendingConeConfig {
             step_variance: 20.0,
             offset: 3.0,
-            cross_scale: 0.5,
+            cross_scale: 2.0,
         }
     }
 }
@@ -664,7 +667,8 @@ mod tests {
         for dims in [3, 5, 8] {
             let m = Curves::helices(dims, 4, 100, 0.4);
             let seg = mean_segment_length(&m);
-            let cone = BendingCone::new(BendingConeConfig::default(), &m).unwrap();
+            let config = BendingConeConfig::default();
+            let cone = BendingCone::new(config, &m).unwrap();
             let mut scratch = vec![0.0; dims];
             let mut total_progress = 0.0;
             let (reps, frames) = (200u64, 5u64);
@@ -677,8 +681,10 @@ mod tests {
                     cone.propagate(&m, &mut z, &mut stream(r, &[f]), &mut scratch);
                     let near = m.nearest(&z);
                     let off = dist(&z, m.point(near));
-                    // About 0.5 seg * sqrt(|s| (D-1)); |s| rarely exceeds 18.
-                    let bound = 0.5 * seg * (18.0 * (dims - 1) as f64).sqrt() * 2.0 + seg;
+                    // About cross_scale seg * sqrt(|s| (D-1)); |s| rarely
+                    // exceeds 18.
+                    let bound =
+                        config.cross_scale * seg * (18.0 * (dims - 1) as f64).sqrt() * 2.0 + seg;
                     assert!(
                         off < bound,
                         "dims {dims}: {off} from the manifold (bound {bound})"
