@@ -69,13 +69,11 @@ impl CameraSearch {
                 self.step_deg
             )));
         }
-        if !(self.cross_scale.is_finite() && self.cross_scale >= 0.0) {
-            return Err(Error::invalid(format!(
-                "the camera search's cross scale must be finite and >= 0, got {}",
-                self.cross_scale
-            )));
+        crate::particle::motion::BendingConeConfig {
+            cross_scale: self.cross_scale,
+            ..Default::default()
         }
-        Ok(())
+        .validate()
     }
 }
 
