@@ -56,9 +56,11 @@ pub fn empty_distance(width: usize, height: usize) -> f32 {
 #[derive(Debug, Clone, Default)]
 pub struct DistanceTransformer {
     metric: Metric,
-    /// Per-row values f(q) of the lower envelope (squared column distances).
+    /// Columns holding foreground: the parabolas that can be nearest.
+    columns: Vec<usize>,
+    /// Per-row values f(q) at those columns (squared column distances).
     f: Vec<f64>,
-    /// Positions of the parabolas in the lower envelope.
+    /// The lower envelope's parabolas, as indices into `columns`.
     v: Vec<usize>,
     /// Boundaries between the envelope's parabolas.
     z: Vec<f64>,
@@ -119,14 +121,27 @@ impl DistanceTransformer {
             Metric::Euclidean => {
                 column_distances(mask, dst);
                 let w = mask.width;
-                self.f.resize(w, 0.0);
-                self.v.resize(w, 0);
-                self.z.resize(w + 1, 0.0);
+                // Only the columns holding foreground enter the rows'
+                // envelopes: one of them is at most (w - 1)² + (h - 1)²
+                // squared pixels away, less than the empty value squared that
+                // a column without foreground holds on every row.
+                let inf = empty_distance(w, mask.height);
+                self.columns.clear();
+                self.columns.extend((0..w).filter(|&x| dst[x] < inf));
+                if self.columns.is_empty() {
+                    // No foreground: every pixel already holds the empty value.
+                    return Ok(());
+                }
+                let n = self.columns.len();
+                self.f.resize(n, 0.0);
+                self.v.resize(n, 0);
+                self.z.resize(n + 1, 0.0);
                 for row in dst.chunks_exact_mut(w) {
-                    for (f, &g) in self.f.iter_mut().zip(row.iter()) {
-                        *f = f64::from(g) * f64::from(g);
+                    for (f, &x) in self.f.iter_mut().zip(&self.columns) {
+                        let g = f64::from(row[x]);
+                        *f = g * g;
                     }
-                    lower_envelope(&self.f, &mut self.v, &mut self.z, row);
+                    lower_envelope(&self.columns, &self.f, &mut self.v, &mut self.z, row);
                 }
             }
         }
@@ -205,23 +220,23 @@ fn vertical_sweeps(dst: &mut [u16], w: usize) {
     }
 }
 
-/// Felzenszwalb-Huttenlocher lower envelope of parabolas (x - q)² + f(q);
-/// writes sqrt of the envelope into `out`. `v` and `z` are scratch of length
-/// n and n + 1. f is finite (the empty value squared at most), so no infinities
-/// enter the intersection formula.
-fn lower_envelope(f: &[f64], v: &mut [usize], z: &mut [f64], out: &mut [f32]) {
-    let n = f.len();
+/// Felzenszwalb-Huttenlocher lower envelope of the parabolas
+/// (x - p[i])² + f[i] over the increasing positions `p`; writes the square
+/// root of the envelope at x = 0, 1, ... into `out`. `v` and `z` are scratch
+/// of length n and n + 1. f is finite (the empty value squared at most), so
+/// no infinities enter the intersection formula.
+fn lower_envelope(p: &[usize], f: &[f64], v: &mut [usize], z: &mut [f64], out: &mut [f32]) {
     let mut k = 0usize;
     v[0] = 0;
     z[0] = f64::NEG_INFINITY;
     z[1] = f64::INFINITY;
-    for q in 1..n {
+    for (i, (&q, &fi)) in p.iter().zip(f).enumerate().skip(1) {
         let qf = q as f64;
-        let fq = f[q] + qf * qf;
+        let fq = fi + qf * qf;
         // z[0] is -inf and s is finite, so the loop stops at k = 0 at the latest.
         let mut s;
         loop {
-            let pf = v[k] as f64;
+            let pf = p[v[k]] as f64;
             s = (fq - (f[v[k]] + pf * pf)) / (2.0 * (qf - pf));
             if s > z[k] {
                 break;
@@ -229,18 +244,28 @@ fn lower_envelope(f: &[f64], v: &mut [usize], z: &mut [f64], out: &mut [f32]) {
             k -= 1;
         }
         k += 1;
-        v[k] = q;
+        v[k] = i;
         z[k] = s;
         z[k + 1] = f64::INFINITY;
     }
-    k = 0;
-    for (x, o) in out.iter_mut().enumerate() {
-        let xf = x as f64;
-        while z[k + 1] < xf {
-            k += 1;
+    // Parabola j is the lowest on the pixels x with z[j] < x <= z[j + 1]:
+    // one run of pixels each, filled by a loop that vectorises.
+    let w = out.len();
+    let mut x0 = 0usize;
+    for j in 0..=k {
+        // Pixels x <= z[j + 1]; z is increasing, the casts saturate.
+        let b = z[j + 1];
+        let end = if b < 0.0 {
+            0
+        } else {
+            (b as usize).saturating_add(1).min(w)
+        };
+        let (pj, fj) = (p[v[j]] as i32, f[v[j]]);
+        for (x, o) in (x0 as i32..).zip(&mut out[x0..end.max(x0)]) {
+            let d = f64::from(x - pj);
+            *o = (d * d + fj).sqrt() as f32;
         }
-        let d = xf - v[k] as f64;
-        *o = (d * d + f[v[k]]).sqrt() as f32;
+        x0 = end.max(x0);
     }
 }
 
@@ -323,8 +348,27 @@ pub(crate) mod tests {
 
         #[test]
         fn euclidean_matches_brute_force(m in arbitrary_mask(23, 17)) {
+            // Exactly: both take the square root of the same integer.
             let got = distance_transform(&m, Metric::Euclidean).unwrap();
-            assert_close(&got, &reference(&m, Metric::Euclidean));
+            prop_assert_eq!(got, reference(&m, Metric::Euclidean));
+        }
+
+        #[test]
+        fn euclidean_of_a_figure_in_a_wide_image_matches_brute_force(
+            m in arbitrary_mask(9, 13),
+            left in 0usize..40,
+            right in 0usize..40,
+        ) {
+            // Most columns hold no foreground, as around a person in a frame.
+            let w = left + m.width + right;
+            let mut wide = Mask::new(w, m.height);
+            for y in 0..m.height {
+                for x in 0..m.width {
+                    wide.set(left + x, y, m.get(x, y));
+                }
+            }
+            let got = distance_transform(&wide, Metric::Euclidean).unwrap();
+            prop_assert_eq!(got, reference(&wide, Metric::Euclidean));
         }
 
         #[test]
