@@ -105,13 +105,12 @@ impl FastObservation {
         }
         let (w, h) = (observed.width, observed.height);
         let dt = distance_transform(observed, Metric::Euclidean)?;
-        let mut prefix = Vec::with_capacity((w + 1) * h);
-        for row in dt.chunks(w.max(1)).take(h) {
+        let mut prefix = vec![0.0; (w + 1) * h];
+        for (sums, row) in prefix.chunks_exact_mut(w + 1).zip(dt.chunks(w.max(1))) {
             let mut acc = 0.0f64;
-            prefix.push(0.0);
-            for &d in row {
+            for (s, &d) in sums[1..].iter_mut().zip(row) {
                 acc += f64::from(d);
-                prefix.push(acc);
+                *s = acc;
             }
         }
         let foreground = observed.count();
@@ -128,12 +127,14 @@ impl FastObservation {
             .sum::<usize>();
         let step = scanned.div_ceil(config.max_samples).max(1);
         let (mut sx, mut sy) = (Vec::new(), Vec::new());
-        let mut seen = 0usize;
-        for (i, &v) in observed.data.iter().enumerate() {
-            if v != 0 && (i / w).is_multiple_of(row_step) {
-                if seen % step == step / 2 {
-                    sx.push((i % w) as f32 + 0.5);
-                    sy.push((i / w) as f32 + 0.5);
+        // Pixels step / 2, step / 2 + step, ... of the scanned foreground.
+        let (mut seen, mut next) = (0usize, step / 2);
+        for (y, row) in observed.data.chunks(w.max(1)).enumerate().step_by(row_step) {
+            for (x, _) in row.iter().enumerate().filter(|&(_, &v)| v != 0) {
+                if seen == next {
+                    sx.push(x as f32 + 0.5);
+                    sy.push(y as f32 + 0.5);
+                    next += step;
                 }
                 seen += 1;
             }
