@@ -91,6 +91,8 @@ struct RowShape {
     has_quad: bool,
     ymin: f64,
     ymax: f64,
+    /// Leftmost x of the shape.
+    xmin: f64,
 }
 
 impl RowShape {
@@ -102,6 +104,7 @@ impl RowShape {
             r1: c.r1,
             ymin: (c.c0.y - c.r0).min(c.c1.y - c.r1),
             ymax: (c.c0.y + c.r0).max(c.c1.y + c.r1),
+            xmin: (c.c0.x - c.r0).min(c.c1.x - c.r1),
             ..Default::default()
         };
         let d = c.c1 - c.c0;
@@ -194,6 +197,8 @@ pub struct Renderer {
     capsules: Vec<Capsule>,
     projected: Vec<Capsule2>,
     shapes: Vec<RowShape>,
+    /// Indices into `shapes`, by their left edges.
+    order: Vec<usize>,
     /// `height * stride` spans, row-major; `counts[y]` of row y in use.
     spans: Vec<Span>,
     counts: Vec<u32>,
@@ -307,8 +312,16 @@ impl Renderer {
             self.row_hi = h;
             return Ok(());
         }
+        // Spans enter each row in the order of their shapes' left edges,
+        // so the row's sort in `merge_rows` finds them nearly in order.
+        self.order.clear();
+        self.order.extend(0..self.shapes.len());
+        let shapes = &self.shapes;
+        self.order
+            .sort_unstable_by(|&a, &b| shapes[a].xmin.total_cmp(&shapes[b].xmin));
         let wf = w as f64;
-        for shape in &self.shapes {
+        for &i in &self.order {
+            let shape = &self.shapes[i];
             // Rows whose centre line y + 0.5 meets the shape.
             let j0 = (shape.ymin - 0.5).ceil().max(0.0);
             let j1 = (shape.ymax - 0.5).floor().min(h as f64 - 1.0);
@@ -316,23 +329,37 @@ impl Renderer {
                 continue;
             }
             let (j0, j1) = (j0 as usize, j1 as usize);
-            // Rows met by both tangents: the span comes from them alone.
+            // Rows met by both tangents, [b0, b1): the span comes from them
+            // alone. The rows above and below them ask the discs as well.
             let (band0, band1) = shape.band();
-            let jb0 = (band0 - 0.5).ceil();
-            let jb1 = (band1 - 0.5).floor();
+            let (jb0, jb1) = ((band0 - 0.5).ceil(), (band1 - 0.5).floor());
+            let (b0, b1) = if jb0 <= jb1 && jb1 >= 0.0 {
+                // Saturating casts: a band from above the image starts at row 0.
+                let end = (jb1 as usize).saturating_add(1);
+                ((jb0 as usize).min(j1 + 1), end.min(j1 + 1))
+            } else {
+                (j1 + 1, j1 + 1)
+            };
             let (e0, e1) = (shape.edges[0], shape.edges[1]);
-            for j in (j0.next_multiple_of(step)..=j1).step_by(step) {
-                let y = j as f64 + 0.5;
-                let jf = j as f64;
-                let span = if jf >= jb0 && jf <= jb1 {
-                    let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
-                    Some((lower(xa, xb), higher(xa, xb)))
-                } else {
-                    shape.interval(y)
-                };
-                if let Some(span) = span {
+            let mut j = first_row(j0, step);
+            while j < b0 {
+                if let Some(span) = shape.interval(j as f64 + 0.5) {
                     push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
                 }
+                j += step;
+            }
+            while j < b1 {
+                let y = j as f64 + 0.5;
+                let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+                let span = (lower(xa, xb), higher(xa, xb));
+                push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
+                j += step;
+            }
+            while j <= j1 {
+                if let Some(span) = shape.interval(j as f64 + 0.5) {
+                    push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
+                }
+                j += step;
             }
             self.row_lo = self.row_lo.min(j0);
             self.row_hi = self.row_hi.max(j1 + 1);
@@ -357,14 +384,21 @@ impl Renderer {
                     k -= 1;
                 }
             }
+            // Without branches (whether spans touch is data): a span that
+            // touches the last merged one widens it, any other starts the
+            // next, written at m + 1 <= i, where nothing is left to read.
             let mut m = 0;
             for i in 1..n {
-                if row[i].x0 <= row[m].x1 {
-                    row[m].x1 = row[m].x1.max(row[i].x1);
-                } else {
-                    m += 1;
-                    row[m] = row[i];
-                }
+                let s = row[i];
+                let last = row[m];
+                let joins = s.x0 <= last.x1;
+                let next = m + usize::from(!joins);
+                let joined = Span {
+                    x0: last.x0,
+                    x1: last.x1.max(s.x1),
+                };
+                row[next] = std::hint::select_unpredictable(joins, joined, s);
+                m = next;
             }
             self.counts[j] = (m + 1) as u32;
         }
@@ -445,6 +479,17 @@ impl Renderer {
             .flat_map(|j| self.row_spans(j))
             .map(|s| (s.x1 - s.x0) as usize)
             .sum()
+    }
+}
+
+/// The first multiple of `step` at or after `j` (a mask for the usual
+/// power-of-two steps rather than a division).
+#[inline]
+fn first_row(j: usize, step: usize) -> usize {
+    if step.is_power_of_two() {
+        (j + step - 1) & !(step - 1)
+    } else {
+        j.next_multiple_of(step)
     }
 }
 
