@@ -322,47 +322,47 @@ impl Renderer {
         let wf = w as f64;
         for &i in &self.order {
             let shape = &self.shapes[i];
-            // Rows whose centre line y + 0.5 meets the shape.
-            let j0 = (shape.ymin - 0.5).ceil().max(0.0);
-            let j1 = (shape.ymax - 0.5).floor().min(h as f64 - 1.0);
-            if j0.is_nan() || j1.is_nan() || j0 > j1 {
+            // Rows whose centre line y + 0.5 meets the shape, [j0, end).
+            if shape.ymin.is_nan() || shape.ymax.is_nan() {
                 continue;
             }
-            let (j0, j1) = (j0 as usize, j1 as usize);
+            let j0 = rows_before(shape.ymin, h);
+            let end = rows_through(shape.ymax, h);
+            if j0 >= end {
+                continue;
+            }
             // Rows met by both tangents, [b0, b1): the span comes from them
             // alone. The rows above and below them ask the discs as well.
             let (band0, band1) = shape.band();
-            let (jb0, jb1) = ((band0 - 0.5).ceil(), (band1 - 0.5).floor());
-            let (b0, b1) = if jb0 <= jb1 && jb1 >= 0.0 {
-                // Saturating casts: a band from above the image starts at row 0.
-                let end = (jb1 as usize).saturating_add(1);
-                ((jb0 as usize).min(j1 + 1), end.min(j1 + 1))
+            let b0 = rows_before(band0, h).clamp(j0, end);
+            let b1 = if band0 <= band1 {
+                rows_through(band1, h).clamp(b0, end)
             } else {
-                (j1 + 1, j1 + 1)
+                b0
             };
             let (e0, e1) = (shape.edges[0], shape.edges[1]);
             let mut j = first_row(j0, step);
             while j < b0 {
-                if let Some(span) = shape.interval(j as f64 + 0.5) {
+                if let Some(span) = shape.interval(row_centre(j)) {
                     push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
                 }
                 j += step;
             }
             while j < b1 {
-                let y = j as f64 + 0.5;
+                let y = row_centre(j);
                 let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
                 let span = (lower(xa, xb), higher(xa, xb));
                 push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
                 j += step;
             }
-            while j <= j1 {
-                if let Some(span) = shape.interval(j as f64 + 0.5) {
+            while j < end {
+                if let Some(span) = shape.interval(row_centre(j)) {
                     push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
                 }
                 j += step;
             }
             self.row_lo = self.row_lo.min(j0);
-            self.row_hi = self.row_hi.max(j1 + 1);
+            self.row_hi = self.row_hi.max(end);
         }
         self.merge_rows();
         Ok(())
@@ -480,6 +480,32 @@ impl Renderer {
             .map(|s| (s.x1 - s.x0) as usize)
             .sum()
     }
+}
+
+/// The centre line of row `j` (rows are fewer than 2^32, and a u32
+/// converts in one instruction where a usize takes several).
+#[inline]
+fn row_centre(j: usize) -> f64 {
+    f64::from(j as u32) + 0.5
+}
+
+/// How many of the rows `0..h` have their centre line above `v`
+/// (`j + 0.5 < v`): ceil(v - 0.5) clamped to `0..=h`, by truncation, as
+/// baseline x86-64 has no rounding instruction and calls libm for `ceil`.
+#[inline]
+fn rows_before(v: f64, h: usize) -> usize {
+    let x = (v - 0.5).clamp(-1.0, h as f64);
+    let t = x as i64;
+    (t + i64::from((t as f64) < x)).clamp(0, h as i64) as usize
+}
+
+/// How many of the rows `0..h` have their centre line at or above `v`
+/// (`j + 0.5 <= v`): floor(v - 0.5) + 1 clamped to `0..=h`.
+#[inline]
+fn rows_through(v: f64, h: usize) -> usize {
+    let x = (v - 0.5).clamp(-1.0, h as f64);
+    let t = x as i64;
+    (t - i64::from((t as f64) > x) + 1).clamp(0, h as i64) as usize
 }
 
 /// The first multiple of `step` at or after `j` (a mask for the usual
