@@ -75,6 +75,8 @@ pub struct FastObservation {
     /// Sampled observed foreground pixel centres (x, y).
     samples_x: Vec<f32>,
     samples_y: Vec<f32>,
+    /// The same samples' pixel (column, row).
+    samples_px: Vec<(u32, u32)>,
     /// Foreground pixels represented by each sample.
     weight: f64,
     /// Rows scanned: every `row_step`-th.
@@ -126,7 +128,7 @@ impl FastObservation {
             .map(|r| r.iter().filter(|&&v| v != 0).count())
             .sum::<usize>();
         let step = scanned.div_ceil(config.max_samples).max(1);
-        let (mut sx, mut sy) = (Vec::new(), Vec::new());
+        let (mut sx, mut sy, mut px) = (Vec::new(), Vec::new(), Vec::new());
         // Pixels step / 2, step / 2 + step, ... of the scanned foreground.
         let (mut seen, mut next) = (0usize, step / 2);
         for (y, row) in observed.data.chunks(w.max(1)).enumerate().step_by(row_step) {
@@ -134,6 +136,7 @@ impl FastObservation {
                 if seen == next {
                     sx.push(x as f32 + 0.5);
                     sy.push(y as f32 + 0.5);
+                    px.push((x as u32, y as u32));
                     next += step;
                 }
                 seen += 1;
@@ -150,6 +153,7 @@ impl FastObservation {
             prefix,
             samples_x: sx,
             samples_y: sy,
+            samples_px: px,
             weight,
             row_step,
             foreground,
@@ -190,7 +194,15 @@ impl FastObservation {
         let (lo, hi) = renderer.row_range();
         let mut dt_i_on_s = 0.0;
         let mut area = 0usize;
-        for y in lo..hi {
+        // Only every step-th row holds spans.
+        let drawn = |row: usize| {
+            if step.is_power_of_two() {
+                row & (step - 1) == 0
+            } else {
+                row.is_multiple_of(step)
+            }
+        };
+        for y in (lo.next_multiple_of(step)..hi).step_by(step) {
             for &s in renderer.row_spans(y) {
                 dt_i_on_s += self.row_sum(y, s);
                 area += (s.x1 - s.x0) as usize;
@@ -206,9 +218,14 @@ impl FastObservation {
         }
         scratch.load(renderer.projected());
         let mut sum = 0.0f32;
-        for (&x, &y) in self.samples_x.iter().zip(&self.samples_y) {
-            let row = y as usize;
-            if !row.is_multiple_of(step) {
+        for ((&x, &y), &(col, row)) in self
+            .samples_x
+            .iter()
+            .zip(&self.samples_y)
+            .zip(&self.samples_px)
+        {
+            let row = row as usize;
+            if !drawn(row) {
                 // A row the renderer skipped has no spans to be inside of:
                 // the outline's own distance tells.
                 let d = scratch.distance(x, y);
@@ -217,11 +234,10 @@ impl FastObservation {
                 }
                 continue;
             }
-            let xi = x as u32;
             if renderer
                 .row_spans(row)
                 .iter()
-                .any(|s| s.x0 <= xi && xi < s.x1)
+                .any(|s| s.x0 <= col && col < s.x1)
             {
                 continue;
             }
