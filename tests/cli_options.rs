@@ -219,6 +219,7 @@ fn track_motion_options_steer_the_particles() {
     for extra in [
         &["--step-variance=-1"][..],
         &["--cross-scale=-1"][..],
+        &["--travelling-cross-scale=-1"][..],
         &["--step-offset", "NaN"][..],
     ] {
         track_refused(d, "bad", extra);

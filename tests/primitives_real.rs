@@ -270,3 +270,26 @@ fn each_trajectory_keeps_how_far_its_take_travelled_in_its_own_frame() {
         }
     }
 }
+
+#[test]
+fn the_walks_and_the_run_travel_and_the_arm_activities_do_not() {
+    let Some((set, _)) = learned() else { return };
+    for p in &set.primitives {
+        let a = p.activity();
+        let speed = p.travel_speed().expect("travel recorded");
+        // Figure heights per second: a walk covers more than half its
+        // height a second, an activity done in place a few percent.
+        let travels = a.starts_with("walk") || a == "run";
+        if travels {
+            assert!(
+                speed >= 2.0 * primtrack::tracker::TRAVEL_SPEED,
+                "{a}: {speed}"
+            );
+        } else {
+            assert!(
+                speed <= 0.25 * primtrack::tracker::TRAVEL_SPEED,
+                "{a}: {speed}"
+            );
+        }
+    }
+}

@@ -45,6 +45,9 @@ pub struct TrackerArgs {
     /// Spread across the trajectory, in mean segment lengths per point of step.
     #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
     pub cross_scale: f64,
+    /// The same for primitives whose figure travels (a walk, a run).
+    #[arg(long, value_parser = values::non_negative, default_value_t = 0.5)]
+    pub travelling_cross_scale: f64,
     /// Time constant of the low-pass filter of method (a), in frames (0: none).
     #[arg(long, value_parser = values::non_negative, default_value_t = 5.0)]
     pub time_constant: f64,
@@ -323,6 +326,7 @@ impl TrackerArgs {
         c.filter.motion.step_variance = self.step_variance;
         c.filter.motion.offset = self.step_offset;
         c.filter.motion.cross_scale = self.cross_scale;
+        c.travelling_cross_scale = self.travelling_cross_scale;
         c.activity.likelihood.time_constant = self.time_constant;
         c.alternate = !self.no_alternate;
         c.min_person_pixels = self.min_pixels;

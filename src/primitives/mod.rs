@@ -418,6 +418,24 @@ impl Primitive {
         }
     }
 
+    /// How fast the figure travels over the primitive's trajectories, in
+    /// its own figure heights per second (the mean pose's height, along
+    /// `up`): about 0.6 for a walk, 1.5 or more for a run, under 0.1 for
+    /// an activity done standing. `None` for sets written before travel
+    /// and durations were recorded.
+    pub fn travel_speed(&self) -> Option<f64> {
+        let pv = &self.parts.provenance;
+        let n = pv.trajectory_travel.len();
+        if n == 0 || pv.trajectory_seconds.len() != n {
+            return None;
+        }
+        let distance: f64 = pv.trajectory_travel.iter().map(|t| t[0].hypot(t[1])).sum();
+        let seconds: f64 = pv.trajectory_seconds.iter().sum();
+        let height =
+            crate::kinematics::figure_height(&self.parts.skeleton, &self.mean_frame(), pv.up);
+        (seconds > 0.0 && height > 0.0).then(|| distance / seconds / height)
+    }
+
     /// The frame of the primitive's mean pose (latent origin), as
     /// [`Primitive::frame_from_latent`] gives it.
     pub fn mean_frame(&self) -> Vec<f64> {

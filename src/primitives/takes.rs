@@ -90,6 +90,7 @@ pub fn describe(set: &PrimitiveSet) -> Vec<serde_json::Value> {
                 "trajectories": p.num_trajectories(),
                 "points": p.num_points(),
                 "reconstruction_rms_deg": own_reconstruction(p),
+                "travel_heights_per_s": p.travel_speed(),
                 "segmentation": p.provenance().segmentation.to_string(),
                 "augment": super::Augment::list_to_string(&p.provenance().augment),
                 "files": p.provenance().files.len(),

@@ -106,6 +106,7 @@ pub fn estimate_camera(
     search.validate()?;
     let mut narrow = config.clone();
     narrow.filter.motion.cross_scale = search.cross_scale;
+    narrow.travelling_cross_scale = search.cross_scale;
     let config = &narrow;
     let frames = masks
         .iter()

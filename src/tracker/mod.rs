@@ -49,7 +49,7 @@ use crate::imgproc::morphology::Morphology;
 use crate::kinematics::{Pose, forward_kinematics_into};
 use crate::likelihood::fast::{FastConfig, FastObservation};
 use crate::particle::motion::Manifold;
-use crate::particle::{FilterBank, FilterConfig, Likelihood};
+use crate::particle::{FilterBank, FilterConfig, Likelihood, ParticleFilter};
 use crate::primitives::{Primitive, PrimitiveSet};
 use crate::render::Renderer;
 use glam::DVec3;
@@ -117,7 +117,21 @@ pub struct TrackerConfig {
     pub largest_component: bool,
     /// Seed of every random draw. Default 0.
     pub seed: u64,
+    /// The bending cone's spread across the trajectories
+    /// ([`crate::particle::motion::BendingConeConfig::cross_scale`]) for the
+    /// primitives whose figure travels ([`Primitive::travel_speed`] at
+    /// least [`TRAVEL_SPEED`]); the others keep `filter.motion`'s. Default
+    /// 0.5, the original's: a walker's placement carries the travel, and a
+    /// wide spread over its poses lets the filters turn the walker round.
+    pub travelling_cross_scale: f64,
 }
+
+/// Figure heights per second from which a primitive travels
+/// ([`TrackerConfig::travelling_cross_scale`]). Over the Bandai takes a
+/// walk (forward, back, sideways, turning) covers 0.56-0.78, a run 1.8, a
+/// dash 2.4 and the one kick, which steps, 0.45; the activities done
+/// standing (waves, raises, bows, punches) stay under 0.06.
+pub const TRAVEL_SPEED: f64 = 0.25;
 
 /// Default [`ParticleBudget::total`].
 pub const DEFAULT_BANK_PARTICLES: usize = 800;
@@ -173,6 +187,7 @@ impl Default for TrackerConfig {
             min_person_pixels: 20,
             largest_component: true,
             seed: 0,
+            travelling_cross_scale: 0.5,
         }
     }
 }
@@ -336,7 +351,18 @@ impl Tracker {
         let budget = config
             .budget
             .filter(|b| b.total < primitives.len().saturating_mul(config.filter.particles));
-        let mut bank = FilterBank::new(primitives.clone(), config.filter, config.seed)?;
+        let mut travelling = config.filter;
+        travelling.motion.cross_scale = config.travelling_cross_scale;
+        let filters = primitives
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let travels = p.travel_speed().is_some_and(|v| v >= TRAVEL_SPEED);
+                let filter = if travels { travelling } else { config.filter };
+                ParticleFilter::new(p.clone(), filter, config.seed, k as u64)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut bank = FilterBank::from_filters(filters)?;
         share_particles(&mut bank, budget, None)?;
         bank.init_uniform();
         let recognizer = ActivityRecognizer::new(primitives.len(), config.activity)?

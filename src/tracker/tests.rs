@@ -346,3 +346,51 @@ fn specks_apart_from_the_person_change_nothing() {
     );
     assert!(unknown > 0.5, "mean unknown {unknown}");
 }
+
+#[test]
+fn primitives_whose_figure_travels_get_the_travelling_spread() {
+    // The parametric takes stand in place; the raises are moved along x at
+    // 80 units a second, as a walker carries a pose across the floor.
+    const SPEED: f64 = 80.0;
+    let mut takes = crate::fixtures::parametric::learning_takes(&ACTS, 4, 5.0, 11).unwrap();
+    let hips = crate::fixtures::parametric::skeleton()
+        .joint_index("Hips")
+        .unwrap();
+    for t in takes.iter_mut().filter(|t| t.activity == "raise-arms") {
+        let x = t.bvh.skeleton.joints[hips].first_channel;
+        let (n, dt) = (t.bvh.motion.num_channels, t.bvh.motion.frame_time);
+        for (f, frame) in t.bvh.motion.values.chunks_exact_mut(n).enumerate() {
+            frame[x] += SPEED * dt * f as f64;
+        }
+    }
+    let set = learn_set(&takes, &LearnConfig::default()).unwrap();
+    let sk = set.skeleton().unwrap().clone();
+    for p in &set.primitives {
+        let up = p.provenance().up;
+        let height = crate::kinematics::figure_height(&sk, &p.mean_frame(), up);
+        let speed = p.travel_speed().unwrap();
+        if p.activity() == "raise-arms" {
+            let want = SPEED / height;
+            assert!(
+                (speed - want).abs() < 0.05 * want,
+                "{speed} heights/s against {want}"
+            );
+        } else {
+            assert!(speed < 0.1 * TRAVEL_SPEED, "{}: {speed}", p.activity());
+        }
+    }
+    let s = scenario(false);
+    let mut cfg = config();
+    cfg.filter.motion.cross_scale = 2.0;
+    cfg.travelling_cross_scale = 0.7;
+    let names: Vec<String> = set
+        .primitives
+        .iter()
+        .map(|p| p.activity().to_string())
+        .collect();
+    let t = Tracker::new(set, s.body.clone(), s.camera, cfg).unwrap();
+    for (f, name) in t.bank.filters().iter().zip(&names) {
+        let want = if name == "raise-arms" { 0.7 } else { 2.0 };
+        assert_eq!(f.config().motion.cross_scale, want, "{name}");
+    }
+}

@@ -55,18 +55,23 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{:<22} {:>4} {:>8} {:>6} {:>6} {:>9}",
-        "activity", "dims", "variance", "trajs", "points", "rms_deg"
+        "{:<22} {:>4} {:>8} {:>6} {:>6} {:>9} {:>8}",
+        "activity", "dims", "variance", "trajs", "points", "rms_deg", "travel"
     );
     for p in &set.primitives {
+        // Figure heights per second; "-" for sets that did not record it.
+        let travel = p
+            .travel_speed()
+            .map_or_else(|| "-".to_string(), |v| format!("{v:.2}"));
         println!(
-            "{:<22} {:>4} {:>7.1}% {:>6} {:>6} {:>9.2}",
+            "{:<22} {:>4} {:>7.1}% {:>6} {:>6} {:>9.2} {:>8}",
             p.activity(),
             p.dims(),
             100.0 * p.variance_kept(),
             p.num_trajectories(),
             p.num_points(),
-            primitives::own_reconstruction(p)
+            primitives::own_reconstruction(p),
+            travel
         );
     }
     if let Some(proj) = report.get("projection") {
