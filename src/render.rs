@@ -508,14 +508,25 @@ fn rows_through(v: f64, h: usize) -> usize {
     (t - i64::from((t as f64) > x) + 1).clamp(0, h as i64) as usize
 }
 
-/// The first multiple of `step` at or after `j` (a mask for the usual
+/// The first row at or after `j` that [`Renderer::rasterize_rows`] draws
+/// at `step`: the next multiple of `step` (a mask for the usual
 /// power-of-two steps rather than a division).
 #[inline]
-fn first_row(j: usize, step: usize) -> usize {
+pub(crate) fn first_row(j: usize, step: usize) -> usize {
     if step.is_power_of_two() {
         (j + step - 1) & !(step - 1)
     } else {
         j.next_multiple_of(step)
+    }
+}
+
+/// Whether [`Renderer::rasterize_rows`] draws row `j` at `step`.
+#[inline]
+pub(crate) fn is_drawn_row(j: usize, step: usize) -> bool {
+    if step.is_power_of_two() {
+        j & (step - 1) == 0
+    } else {
+        j.is_multiple_of(step)
     }
 }
 

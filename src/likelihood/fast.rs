@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::imgproc::distance::{Metric, distance_transform, empty_distance};
 use crate::kinematics::Pose;
-use crate::render::{Capsule2, Renderer, Span};
+use crate::render::{Capsule2, Renderer, Span, first_row, is_drawn_row};
 
 /// Settings of the fast likelihood.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,11 +72,8 @@ pub struct FastObservation {
     height: usize,
     /// Per row, `width + 1` running sums of DT(I) (pixels).
     prefix: Vec<f64>,
-    /// Sampled observed foreground pixel centres (x, y).
-    samples_x: Vec<f32>,
-    samples_y: Vec<f32>,
-    /// The same samples' pixel (column, row).
-    samples_px: Vec<(u32, u32)>,
+    /// Sampled observed foreground pixels (column, row).
+    samples: Vec<(u32, u32)>,
     /// Foreground pixels represented by each sample.
     weight: f64,
     /// Rows scanned: every `row_step`-th.
@@ -128,32 +125,28 @@ impl FastObservation {
             .map(|r| r.iter().filter(|&&v| v != 0).count())
             .sum::<usize>();
         let step = scanned.div_ceil(config.max_samples).max(1);
-        let (mut sx, mut sy, mut px) = (Vec::new(), Vec::new(), Vec::new());
+        let mut samples = Vec::new();
         // Pixels step / 2, step / 2 + step, ... of the scanned foreground.
         let (mut seen, mut next) = (0usize, step / 2);
         for (y, row) in observed.data.chunks(w.max(1)).enumerate().step_by(row_step) {
             for (x, _) in row.iter().enumerate().filter(|&(_, &v)| v != 0) {
                 if seen == next {
-                    sx.push(x as f32 + 0.5);
-                    sy.push(y as f32 + 0.5);
-                    px.push((x as u32, y as u32));
+                    samples.push((x as u32, y as u32));
                     next += step;
                 }
                 seen += 1;
             }
         }
-        let weight = if sx.is_empty() {
+        let weight = if samples.is_empty() {
             0.0
         } else {
-            foreground as f64 / sx.len() as f64
+            foreground as f64 / samples.len() as f64
         };
         Ok(FastObservation {
             width: w,
             height: h,
             prefix,
-            samples_x: sx,
-            samples_y: sy,
-            samples_px: px,
+            samples,
             weight,
             row_step,
             foreground,
@@ -178,7 +171,7 @@ impl FastObservation {
 
     /// Number of sampled observed pixels.
     pub fn num_samples(&self) -> usize {
-        self.samples_x.len()
+        self.samples.len()
     }
 
     /// Sum of DT(I) over pixels `[x0, x1)` of row `y`.
@@ -194,15 +187,7 @@ impl FastObservation {
         let (lo, hi) = renderer.row_range();
         let mut dt_i_on_s = 0.0;
         let mut area = 0usize;
-        // Only every step-th row holds spans.
-        let drawn = |row: usize| {
-            if step.is_power_of_two() {
-                row & (step - 1) == 0
-            } else {
-                row.is_multiple_of(step)
-            }
-        };
-        for y in (lo.next_multiple_of(step)..hi).step_by(step) {
+        for y in (first_row(lo, step)..hi).step_by(step) {
             for &s in renderer.row_spans(y) {
                 dt_i_on_s += self.row_sum(y, s);
                 area += (s.x1 - s.x0) as usize;
@@ -218,14 +203,11 @@ impl FastObservation {
         }
         scratch.load(renderer.projected());
         let mut sum = 0.0f32;
-        for ((&x, &y), &(col, row)) in self
-            .samples_x
-            .iter()
-            .zip(&self.samples_y)
-            .zip(&self.samples_px)
-        {
+        for &(col, row) in &self.samples {
+            // The pixel's centre.
+            let (x, y) = (col as f32 + 0.5, row as f32 + 0.5);
             let row = row as usize;
-            if !drawn(row) {
+            if !is_drawn_row(row, step) {
                 // A row the renderer skipped has no spans to be inside of:
                 // the outline's own distance tells.
                 let d = scratch.distance(x, y);
