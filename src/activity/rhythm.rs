@@ -96,14 +96,27 @@ pub fn occupancy(mask: &Mask, cx: f64, height: f64, shape: GridShape, out: &mut 
     let cell = shape.span * height;
     let rows = shape.rows as f64;
     let cols = shape.cols as f64;
+    // Each column's cell, found once: the tracker measures every frame, and
+    // the reach every point of every take, so the float work per pixel was
+    // most of the cost.
+    let column_cell: Vec<usize> = (0..mask.width)
+        .map(|x| {
+            let v = (x as f64 - cx) / cell + 0.5;
+            ((v * cols).max(0.0) as usize).min(shape.cols - 1)
+        })
+        .collect();
     for y in 0..=bottom {
         let u = (bottom - y) as f64 / cell;
         let gy = ((u * rows) as usize).min(shape.rows - 1);
-        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
-        for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
-            let v = (x as f64 - cx) / cell + 0.5;
-            let gx = ((v * cols).max(0.0) as usize).min(shape.cols - 1);
-            out[gy * shape.cols + gx] += 1.0;
+        let row = mask.row(y);
+        let Some((x0, x1)) = crate::imgproc::row_extent(row) else {
+            continue;
+        };
+        let cells = &mut out[gy * shape.cols..(gy + 1) * shape.cols];
+        for (&v, &gx) in row[x0..x1].iter().zip(&column_cell[x0..x1]) {
+            if v != 0 {
+                cells[gx] += 1.0;
+            }
         }
     }
     let per_cell = cell * cell / (rows * cols);
@@ -114,15 +127,13 @@ pub fn occupancy(mask: &Mask, cx: f64, height: f64, shape: GridShape, out: &mut 
 
 /// The lowest row with foreground, `None` for an empty mask.
 pub fn lowest_row(mask: &Mask) -> Option<usize> {
-    (0..mask.height).rev().find(|&y| {
-        mask.data[y * mask.width..(y + 1) * mask.width]
-            .iter()
-            .any(|&v| v != 0)
-    })
+    (0..mask.height)
+        .rev()
+        .find(|&y| crate::imgproc::row_extent(mask.row(y)).is_some())
 }
 
 /// Frames in `seconds` at `fps`, at least 1.
-pub(super) fn frames(seconds: f64, fps: f64) -> usize {
+pub(crate) fn frames(seconds: f64, fps: f64) -> usize {
     ((seconds * fps).round() as usize).max(1)
 }
 

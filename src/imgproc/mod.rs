@@ -99,6 +99,14 @@ impl Mask {
         self.data[y * self.width + x] = v;
     }
 
+    /// Row `y`'s pixels.
+    ///
+    /// # Panics
+    /// If `y` is outside the mask.
+    pub fn row(&self, y: usize) -> &[u8] {
+        &self.data[y * self.width..(y + 1) * self.width]
+    }
+
     /// Number of foreground pixels.
     pub fn count(&self) -> usize {
         self.data.iter().filter(|&&v| v != 0).count()
@@ -200,9 +208,45 @@ pub fn write_png(
     crate::fsio::write_atomic(path, &buf)
 }
 
+/// The first foreground pixel of `row` and one past its last, `None` when
+/// it has none. Eight pixels are tested at a time: a figure fills a small
+/// part of most rows, and the silhouette cues look for it in every row of
+/// every frame.
+pub fn row_extent(row: &[u8]) -> Option<(usize, usize)> {
+    const LANE: usize = 8;
+    let any = |c: &[u8]| c.iter().fold(0u8, |w, &b| w | b) != 0;
+    let words = row.len() / LANE;
+    let tail = words * LANE;
+    let lane = |i: usize| &row[i * LANE..(i + 1) * LANE];
+    let from = (0..words)
+        .find(|&i| any(lane(i)))
+        .map_or(tail, |i| i * LANE);
+    let start = from + row[from..].iter().position(|&v| v != 0)?;
+    let end = match row[tail..].iter().rposition(|&v| v != 0) {
+        Some(i) => tail + i + 1,
+        None => {
+            // A foreground pixel lies in a lane, so one is found.
+            let i = (0..words).rev().find(|&i| any(lane(i))).unwrap_or(0);
+            i * LANE + lane(i).iter().rposition(|&v| v != 0).map_or(0, |j| j + 1)
+        }
+    };
+    Some((start, end))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        #[test]
+        fn row_extent_finds_the_first_and_last_foreground(
+            row in proptest::collection::vec(proptest::prop_oneof![9 => proptest::strategy::Just(0u8), 1 => 1u8..=255], 0..70),
+        ) {
+            let first = row.iter().position(|&v| v != 0);
+            let last = row.iter().rposition(|&v| v != 0);
+            proptest::prop_assert_eq!(row_extent(&row), first.zip(last).map(|(a, b)| (a, b + 1)));
+        }
+    }
 
     #[test]
     fn mask_png_round_trip_and_iou() {

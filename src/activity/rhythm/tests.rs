@@ -171,3 +171,45 @@ fn the_grid_follows_the_figure_and_counts_its_pixels() {
     grid(&Mask::new(10, 10), 100.0, &mut a);
     assert!(a.iter().all(|v| *v == 0.0));
 }
+
+/// [`occupancy`] pixel by pixel, each pixel's cell computed from its own
+/// column.
+fn occupancy_per_pixel(mask: &Mask, cx: f64, height: f64, shape: GridShape) -> Vec<f64> {
+    let mut out = vec![0.0; shape.rows * shape.cols];
+    let Some(bottom) = lowest_row(mask) else {
+        return out;
+    };
+    let cell = shape.span * height;
+    for y in 0..=bottom {
+        for x in 0..mask.width {
+            if mask.data[y * mask.width + x] == 0 {
+                continue;
+            }
+            let gy =
+                ((((bottom - y) as f64 / cell) * shape.rows as f64) as usize).min(shape.rows - 1);
+            let v = (x as f64 - cx) / cell + 0.5;
+            let gx = ((v * shape.cols as f64).max(0.0) as usize).min(shape.cols - 1);
+            out[gy * shape.cols + gx] += 1.0;
+        }
+    }
+    let per_cell = cell * cell / (shape.rows * shape.cols) as f64;
+    out.iter().map(|v| v / per_cell).collect()
+}
+
+proptest::proptest! {
+    #[test]
+    fn occupancy_equals_the_per_pixel_count(
+        x0 in 70usize..120,
+        arm in (-50.0f64..50.0, -40.0f64..40.0),
+        cx in -20.0f64..220.0,
+        height in 20.0f64..200.0,
+        rows in 1usize..30,
+        cols in 1usize..30,
+    ) {
+        let m = figure(x0, arm);
+        let shape = GridShape { rows, cols, span: 1.2 };
+        let mut fast = Vec::new();
+        occupancy(&m, cx, height, shape, &mut fast);
+        proptest::prop_assert_eq!(fast, occupancy_per_pixel(&m, cx, height, shape));
+    }
+}
