@@ -36,6 +36,7 @@
 
 pub mod laterality;
 pub mod phase;
+pub mod reach;
 pub mod rhythm;
 pub mod root_motion;
 

@@ -57,10 +57,13 @@ fn legs_centre(mask: &Mask, height: f64) -> Option<f64> {
     let top = bottom.saturating_sub((LEGS * height).round() as usize);
     let (mut n, mut sx) = (0usize, 0.0);
     for y in top..=bottom {
-        let row = &mask.data[y * mask.width..(y + 1) * mask.width];
-        for (x, _) in row.iter().enumerate().filter(|(_, v)| **v != 0) {
+        let row = mask.row(y);
+        let Some((x0, x1)) = crate::imgproc::row_extent(row) else {
+            continue;
+        };
+        for (x, _) in row[x0..x1].iter().enumerate().filter(|(_, v)| **v != 0) {
             n += 1;
-            sx += x as f64;
+            sx += (x0 + x) as f64;
         }
     }
     (n > 0).then(|| sx / n as f64)
@@ -77,6 +80,8 @@ pub struct Laterality {
     grids: std::collections::VecDeque<(Vec<f64>, f64)>,
     low: Vec<f64>,
     high: Vec<f64>,
+    /// The window's mean silhouette area, in cells, as of the last push.
+    area: f64,
 }
 
 impl Laterality {
@@ -89,6 +94,7 @@ impl Laterality {
             grids: std::collections::VecDeque::new(),
             low: Vec::new(),
             high: Vec::new(),
+            area: 0.0,
         }
     }
 
@@ -102,6 +108,48 @@ impl Laterality {
     pub fn reset(&mut self) {
         self.height = None;
         self.grids.clear();
+        self.low.clear();
+        self.high.clear();
+        self.area = 0.0;
+    }
+
+    /// The change over the last `recent` frames of the window (all of them
+    /// when fewer) of a coarser grid, each of its cells `pool` x `pool` of
+    /// this one's (row-major from the lowest row up, [`GRID_ROWS`]` / pool`
+    /// x [`GRID_COLS`]` / pool`): its largest mean occupancy less its
+    /// smallest, as of the last push; returns the window's mean silhouette
+    /// area in fine cells, `None` before two silhouettes were seen or with
+    /// `pool` not dividing the grid.
+    pub fn pooled_change(&self, pool: usize, recent: usize, out: &mut Vec<f64>) -> Option<f64> {
+        out.clear();
+        if self.grids.len() < 2
+            || recent < 2
+            || self.area <= 0.0
+            || pool == 0
+            || !GRID_ROWS.is_multiple_of(pool)
+            || !GRID_COLS.is_multiple_of(pool)
+        {
+            return None;
+        }
+        let (rows, cols) = (GRID_ROWS / pool, GRID_COLS / pool);
+        let mut low = vec![f64::INFINITY; rows * cols];
+        let mut high = vec![f64::NEG_INFINITY; rows * cols];
+        let mut cell = vec![0.0; rows * cols];
+        let share = 1.0 / (pool * pool) as f64;
+        let skip = self.grids.len().saturating_sub(recent);
+        for (g, _) in self.grids.iter().skip(skip) {
+            cell.fill(0.0);
+            for (i, v) in g.iter().enumerate() {
+                let (y, x) = (i / GRID_COLS / pool, i % GRID_COLS / pool);
+                cell[y * cols + x] += v * share;
+            }
+            for ((lo, hi), v) in low.iter_mut().zip(&mut high).zip(&cell) {
+                *lo = lo.min(*v);
+                *hi = hi.max(*v);
+            }
+        }
+        out.extend(high.iter().zip(&low).map(|(h, l)| h - l));
+        Some(self.area)
     }
 
     /// Adds one silhouette of a figure `height` pixels tall (the height
@@ -134,6 +182,7 @@ impl Laterality {
             }
         }
         let area = self.grids.iter().map(|g| g.1).sum::<f64>() / self.grids.len() as f64;
+        self.area = area;
         if area <= 0.0 {
             return None;
         }

@@ -63,6 +63,14 @@
 //! [`TRAVEL_TOLERANCE`]`)^2` for the figure's height `h`; trajectories
 //! without a record cost nothing.
 //!
+//! A fifth observation is the silhouette's **reach** ([`super::reach`]):
+//! the least share of its area, over the primitives, that changed over the
+//! last seconds where none of a primitive's takes change it. Unknown gains
+//! [`PhaseConfig::reach_weight`] `* max(0, u -`
+//! [`PhaseConfig::reach_free`]`)^2` per frame; the primitives pay nothing,
+//! so reach only tells the vocabulary from what is outside it. The tracker
+//! measures it only for a set none of whose primitives travel.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
@@ -166,6 +174,16 @@ pub struct PhaseConfig {
     /// velocity between the figure's and a trajectory's, beyond
     /// [`TRAVEL_TOLERANCE`]. 0 leaves travel out. Default 2.
     pub travel_weight: f64,
+    /// Log-likelihood the unknown state gains per frame per (share of the
+    /// silhouette's area)^2 of change outside every primitive's reach
+    /// ([`super::reach`]), beyond [`PhaseConfig::reach_free`]. 0 leaves
+    /// reach out. Default 400: a tenth of the area beyond the free share
+    /// gains 4 a frame.
+    pub reach_weight: f64,
+    /// Share of the silhouette's area a frame may change outside every
+    /// primitive's reach without giving unknown anything. Default 0.06: a
+    /// real silhouette's waves at 64x64 leave up to 0.09 unexplained.
+    pub reach_free: f64,
 }
 
 impl Default for PhaseConfig {
@@ -187,6 +205,8 @@ impl Default for PhaseConfig {
             laterality_min_change: 0.05,
             turn_weight: 2.0,
             travel_weight: 2.0,
+            reach_weight: 400.0,
+            reach_free: 0.06,
         }
     }
 }
@@ -250,6 +270,14 @@ impl PhaseConfig {
             (
                 self.travel_weight.is_finite() && self.travel_weight >= 0.0,
                 "travel_weight must be finite and >= 0",
+            ),
+            (
+                self.reach_weight.is_finite() && self.reach_weight >= 0.0,
+                "reach_weight must be finite and >= 0",
+            ),
+            (
+                (0.0..=1.0).contains(&self.reach_free),
+                "reach_free must be in [0, 1]",
             ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
@@ -411,6 +439,9 @@ pub struct Cues {
     /// How fast it travelled in its own frame over the last second (file
     /// units a second), likewise.
     pub travel: [f64; 2],
+    /// The least share of the silhouette's area, over the primitives, that
+    /// changed outside a primitive's reach ([`super::reach::unexplained`]).
+    pub unexplained: f64,
 }
 
 impl Cues {
@@ -421,6 +452,7 @@ impl Cues {
         laterality: f64::NAN,
         turn: f64::NAN,
         travel: [f64::NAN; 2],
+        unexplained: f64::NAN,
     };
 }
 
@@ -657,7 +689,7 @@ impl PhaseModel {
 
     /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 6
+        self.dim + 7
     }
 
     /// The joints on either side of the body.
@@ -744,6 +776,20 @@ impl PhaseModel {
         out.push(cues.laterality);
         out.push(cues.turn);
         out.extend_from_slice(&cues.travel);
+        out.push(cues.unexplained);
+    }
+
+    /// Log-likelihood the unknown state gains from the change outside
+    /// every primitive's reach; 0 when not measured or left out.
+    fn reach_term(&self, unexplained: Option<f64>) -> f64 {
+        let (w, free) = (self.config.reach_weight, self.config.reach_free);
+        match unexplained {
+            Some(u) if u.is_finite() && w > 0.0 => {
+                let beyond = (u - free).max(0.0);
+                w * beyond * beyond
+            }
+            _ => 0.0,
+        }
     }
 
     /// Log-likelihood terms of a laterality balance, per primitive, into
@@ -840,6 +886,12 @@ impl PhaseModel {
                 *v += t;
             }
         }
+        // Change that no primitive's takes make is what unknown explains and
+        // they do not. Only unknown gains: were each primitive charged its
+        // own, the change an activity leaves in the window after the next
+        // has begun would hold the answer on the primitive whose takes reach
+        // widest.
+        unknown += self.reach_term(rest.get(6).copied());
         // Unknown explains any side as well as the primitive that explains
         // it best: laterality alone never leaves the vocabulary.
         if let Some(best) = sides.iter().copied().reduce(f64::max) {

@@ -136,6 +136,17 @@ pub struct TrackerArgs {
     /// heights a second. 0 leaves travel out.
     #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
     pub travel_weight: f64,
+    /// Motion model: log-likelihood unknown gains per frame per (share of
+    /// the silhouette's area)^2 that changed over the last 1.5 seconds where
+    /// no primitive's takes change the silhouette, beyond --reach-free. 0
+    /// leaves reach out; a set with a primitive whose figure travels has
+    /// none.
+    #[arg(long, value_parser = values::non_negative, default_value_t = 400.0)]
+    pub reach_weight: f64,
+    /// Motion model: share of the silhouette's area that may change outside
+    /// every primitive's reach without giving unknown anything.
+    #[arg(long, value_parser = values::share, default_value_t = 0.06)]
+    pub reach_free: f64,
 }
 
 /// How silhouettes are extracted from frames, shared by `primtrack
@@ -361,6 +372,8 @@ impl TrackerArgs {
         m.laterality_min_change = self.laterality_min_change;
         m.turn_weight = self.turn_weight;
         m.travel_weight = self.travel_weight;
+        m.reach_weight = self.reach_weight;
+        m.reach_free = self.reach_free;
         c.activity.validate()?;
         Ok(c)
     }

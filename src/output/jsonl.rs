@@ -118,9 +118,10 @@ pub fn read_activities(path: &Path, names: &[String]) -> Result<Vec<Option<usize
 /// Version of the layout of `frames.jsonl`, recorded in `run.json`: 1 was
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
 /// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`
-/// and the offline fields; 3 added `rhythm`; 4 added `laterality`.
-/// Fields are only ever added; a new version means one was added.
-pub const FRAMES_SCHEMA_VERSION: u32 = 4;
+/// and the offline fields; 3 added `rhythm`; 4 added `laterality`; 5 added
+/// `unexplained`. Fields are only ever added; a new version means one was
+/// added.
+pub const FRAMES_SCHEMA_VERSION: u32 = 5;
 
 /// What one line of the tracker's `frames.jsonl` holds; see [`track_line`].
 #[derive(Debug, Clone, Copy)]
@@ -162,6 +163,10 @@ pub struct TrackLine<'a> {
     /// ([`crate::tracker::Estimate::laterality`]); `None` with no person,
     /// with laterality off, and while the change is too small.
     pub laterality: Option<f64>,
+    /// The silhouette's change outside every primitive's reach
+    /// ([`crate::tracker::Estimate::unexplained`]); `None` with no person,
+    /// with reach off, and before a change was measured.
+    pub unexplained: Option<f64>,
 }
 
 /// A number as JSON: the shortest round-trip text, `null` when not finite.
@@ -222,12 +227,13 @@ pub fn track_line(l: &TrackLine<'_>) -> String {
     let null = || "null".to_string();
     let _ = write!(
         s,
-        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}, \"laterality\": {}}}",
+        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}, \"laterality\": {}, \"unexplained\": {}}}",
         l.likelihood.map(json_num).unwrap_or_else(null),
         l.fit.map(json_num).unwrap_or_else(null),
         l.outline_distance.map(json_num).unwrap_or_else(null),
         l.rhythm.map(json_num).unwrap_or_else(null),
-        l.laterality.map(json_num).unwrap_or_else(null)
+        l.laterality.map(json_num).unwrap_or_else(null),
+        l.unexplained.map(json_num).unwrap_or_else(null)
     );
     s
 }
@@ -287,6 +293,7 @@ pub fn track_frame_line(
         outline_distance: t.estimate.as_ref().map(|e| e.outline_distance),
         rhythm: t.estimate.as_ref().and_then(|e| e.rhythm),
         laterality: t.estimate.as_ref().and_then(|e| e.laterality),
+        unexplained: t.estimate.as_ref().and_then(|e| e.unexplained),
     })
 }
 

@@ -37,6 +37,7 @@ pub use placement::Hypothesis;
 use crate::activity::laterality::Laterality;
 use crate::activity::phase::Cues;
 use crate::activity::phase::{PhaseModel, Posterior};
+use crate::activity::reach;
 use crate::activity::rhythm::{self, Rhythm};
 use crate::activity::root_motion::RootMotion;
 use crate::activity::{ActivityConfig, ActivityFrame, ActivityRecognizer, Observation};
@@ -238,6 +239,12 @@ pub struct Estimate {
     /// all on the person's left, 1 all on their right, 0 even; `None` when
     /// laterality is off or the change is too small to tell a side.
     pub laterality: Option<f64>,
+    /// The least share of the silhouette's area that changed, over the
+    /// laterality window, outside a primitive's reach
+    /// ([`crate::activity::reach`]): near 0 when some primitive's motion
+    /// reaches everywhere the silhouette changed; `None` when reach is off
+    /// or not yet measured.
+    pub unexplained: Option<f64>,
     /// The placement used.
     pub placement: Placement,
 }
@@ -303,6 +310,10 @@ pub struct Tracker {
     /// Turns the motion model's balance into one with the person's right
     /// positive ([`sides::right_sign`]).
     right_sign: f64,
+    /// Per primitive, the cells each take reaches from each view; empty
+    /// when reach is off.
+    reaches: Vec<Vec<Vec<bool>>>,
+    cells: Vec<f64>,
 }
 
 impl Tracker {
@@ -335,14 +346,26 @@ impl Tracker {
             &root,
             &config.activity.motion,
         )?;
-        if config.activity.motion.laterality_weight > 0.0 {
+        // The takes are rendered in place, so a set whose figure travels (a
+        // walk, a run) would have its travel, turns and changing scale in the
+        // image taken for change outside its reach: reach tells a standing
+        // vocabulary from what is outside it.
+        let travels = |p: &Primitive| p.travel_speed().is_some_and(|v| v >= TRAVEL_SPEED);
+        let with_reach =
+            config.activity.motion.reach_weight > 0.0 && !refs.iter().any(|p| travels(p));
+        let mut reaches = Vec::new();
+        if config.activity.motion.laterality_weight > 0.0 || with_reach {
             let seen = sides::SeenBy {
                 skeleton: &skeleton,
                 root: &root,
                 body: &body,
                 camera: &camera,
-            };
-            motion.set_balances(seen.balances(&refs, &heading_offsets, motion.sides())?)?;
+            }
+            .takes(&refs, &heading_offsets, motion.sides(), with_reach)?;
+            if config.activity.motion.laterality_weight > 0.0 {
+                motion.set_balances(seen.balances)?;
+            }
+            reaches = seen.reaches;
         }
         let right_sign = sides::right_sign(&skeleton, motion.sides());
         if let Some(b) = config.budget {
@@ -357,8 +380,11 @@ impl Tracker {
             .iter()
             .enumerate()
             .map(|(k, p)| {
-                let travels = p.travel_speed().is_some_and(|v| v >= TRAVEL_SPEED);
-                let filter = if travels { travelling } else { config.filter };
+                let filter = if travels(p) {
+                    travelling
+                } else {
+                    config.filter
+                };
                 ParticleFilter::new(p.clone(), filter, config.seed, k as u64)
             })
             .collect::<Result<Vec<_>>>()?;
@@ -398,6 +424,8 @@ impl Tracker {
             laterality,
             root_motion,
             right_sign,
+            reaches,
+            cells: Vec::new(),
         })
     }
 
@@ -528,7 +556,8 @@ impl Tracker {
             || {
                 rhythm::grid(mask, self.rhythm_height, &mut self.grid);
                 let rhythm = self.rhythm.push(&self.grid);
-                let change = if self.config.activity.motion.laterality_weight > 0.0 {
+                let motion = &self.config.activity.motion;
+                let change = if motion.laterality_weight > 0.0 || motion.reach_weight > 0.0 {
                     self.laterality.push(mask, self.rhythm_height)
                 } else {
                     None
@@ -596,6 +625,7 @@ impl Tracker {
         forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let mut features = Vec::new();
         let mut balance = None;
+        let unexplained = self.unexplained();
         if let Some(m) = self.recognizer.motion_model() {
             let laterality = match change {
                 Some(c) => sides::person_balance(
@@ -618,6 +648,7 @@ impl Tracker {
                 laterality,
                 turn: root.turn,
                 travel: root.travel,
+                unexplained: unexplained.unwrap_or(f64::NAN),
             };
             m.features(&unplaced_pose, cues, &mut features);
         }
@@ -647,10 +678,32 @@ impl Tracker {
                 outline_distance,
                 rhythm: rhythm.is_finite().then_some(rhythm),
                 laterality: balance,
+                unexplained,
                 placement,
             }),
             log_likelihoods,
         })
+    }
+
+    /// The least share of the silhouette's area, over the primitives, that
+    /// changed over the reach's window outside a primitive's reach; `None`
+    /// when reach is off or nothing changed yet.
+    fn unexplained(&mut self) -> Option<f64> {
+        if self.reaches.is_empty() {
+            return None;
+        }
+        let recent =
+            crate::activity::rhythm::frames(reach::WINDOW_SECONDS, self.config.activity.motion.fps);
+        let area = self
+            .laterality
+            .pooled_change(reach::POOL, recent, &mut self.cells)?;
+        let excess = reach::Excess::new(&self.cells, area);
+        self.reaches
+            .iter()
+            .flatten()
+            .map(|m| excess.outside(m))
+            .reduce(f64::min)
+            .filter(|u| u.is_finite())
     }
 
     /// The pose used to place the body when tracking (re)starts: the first

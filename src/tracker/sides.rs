@@ -6,6 +6,7 @@ use super::decode_turned;
 use super::placement::{self, Placement, RootChannels};
 use crate::activity::laterality::{self, Laterality};
 use crate::activity::phase::Sides;
+use crate::activity::reach;
 use crate::body::{BodyModel, JointRole, Side, joint_role};
 use crate::bvh::Skeleton;
 use crate::camera::Camera;
@@ -109,25 +110,40 @@ pub(super) struct SeenBy<'a> {
     pub(super) camera: &'a Camera,
 }
 
+/// What a tracker's camera shows of its primitives' takes.
+#[derive(Debug, Clone, Default)]
+pub(super) struct TakesSeen {
+    /// Per primitive, the laterality balance of each take facing the camera.
+    pub(super) balances: Vec<Vec<f64>>,
+    /// Per primitive, the cells each of its takes reaches from each view
+    /// ([`reach::reach`]), the same reach kept once; empty when not asked
+    /// for.
+    pub(super) reaches: Vec<Vec<Vec<bool>>>,
+}
+
 impl SeenBy<'_> {
-    /// The laterality each take of each primitive shows through this
-    /// camera: the take's points decoded, facing the camera at the point it
-    /// looks at, rendered, and their silhouettes' change measured as a
+    /// What each take of each primitive shows through this camera: the
+    /// take's points decoded, turned to face the camera at the point it
+    /// looks at (and, for the reach, to each of [`reach::VIEWS`] headings
+    /// from there), rendered, and their silhouettes' change measured as a
     /// tracked sequence's is ([`laterality::Laterality`], over a window
-    /// holding the whole take), summed per side over [`BALANCE_SAMPLES`]
-    /// points spread over the take's trajectories. The
-    /// same measure on both sides of the comparison: how much of a raised
-    /// arm the silhouette shows, and how much the rest of the body changes
-    /// with it, depend on the camera and the body, not only on the joints.
-    pub(super) fn balances(
+    /// holding the whole take), over [`BALANCE_SAMPLES`] points spread
+    /// over the take's trajectories. The balance is summed per side; the
+    /// reach takes every cell any take changed. The same measure on both
+    /// sides of the comparison: how much of a raised arm the silhouette
+    /// shows, and how much the rest of the body changes with it, depend on
+    /// the camera and the body, not only on the joints.
+    pub(super) fn takes(
         &self,
         primitives: &[&Primitive],
         offsets: &[f64],
         sides: &Sides,
-    ) -> Result<Vec<Vec<f64>>> {
+        with_reach: bool,
+    ) -> Result<TakesSeen> {
         let mut renderer = Renderer::new();
         let mut mask = Mask::new(self.camera.width(), self.camera.height());
-        let mut out = Vec::with_capacity(primitives.len());
+        let mut seen = TakesSeen::default();
+        let views = if with_reach { reach::VIEWS } else { 1 };
         for (p, &turn) in primitives.iter().zip(offsets) {
             let mut starts = Vec::with_capacity(p.num_trajectories() + 1);
             starts.push(0);
@@ -135,31 +151,47 @@ impl SeenBy<'_> {
                 starts.push(starts[t] + p.trajectory_len(t));
             }
             let mut per_take = Vec::new();
+            let mut changes = Vec::new();
             for take in p.takes() {
                 let points = starts[take.start]..starts[take.end];
-                per_take.push(self.take_balance(
-                    p,
-                    turn,
-                    points,
-                    sides,
-                    &mut renderer,
-                    &mut mask,
-                )?);
+                for v in 0..views {
+                    let mut render = TakeRender {
+                        p,
+                        turn,
+                        view: reach::view_angle(v),
+                        renderer: &mut renderer,
+                        mask: &mut mask,
+                    };
+                    let (balance, cells) = self.take_change(&mut render, points.clone(), sides)?;
+                    if v == 0 {
+                        per_take.push(balance);
+                    }
+                    changes.push(cells);
+                }
             }
-            out.push(per_take);
+            seen.balances.push(per_take);
+            if with_reach {
+                let mut maps: Vec<Vec<bool>> = Vec::new();
+                for m in changes.iter().map(|c| reach::reach(c)) {
+                    if !maps.contains(&m) {
+                        maps.push(m);
+                    }
+                }
+                seen.reaches.push(maps);
+            }
         }
-        Ok(out)
+        Ok(seen)
     }
 
-    fn take_balance(
+    /// The balance between `sides` and the change per grid cell of the
+    /// take's `points` of `render`'s primitive.
+    fn take_change(
         &self,
-        p: &Primitive,
-        turn: f64,
+        render: &mut TakeRender<'_, '_>,
         points: std::ops::Range<usize>,
         sides: &Sides,
-        renderer: &mut Renderer,
-        mask: &mut Mask,
-    ) -> Result<f64> {
+    ) -> Result<(f64, Vec<f64>)> {
+        let p = render.p;
         let up = self.root.up().unit();
         let look = DVec3::from(self.camera.spec().look_at);
         let mut frame = vec![0.0; self.skeleton.num_channels()];
@@ -170,33 +202,48 @@ impl SeenBy<'_> {
         let mut height = f64::NAN;
         let (mut a, mut b) = (0.0, 0.0);
         for i in points.step_by(step) {
-            decode_turned(p, self.root, turn, p.point(i), &mut frame);
+            decode_turned(p, self.root, render.turn, p.point(i), &mut frame);
             let place = *placement.get_or_insert_with(|| {
                 forward_kinematics_into(self.skeleton, &frame, &mut pose);
                 let facing = crate::body::facing(self.skeleton, &pose, up).unwrap_or(DVec3::Z);
                 let at = self.root.position(&frame);
                 Placement {
                     position: look - up * look.dot(up) + up * at.dot(up),
-                    heading: placement::signed_angle(facing, self.camera.position() - look, up),
+                    heading: placement::signed_angle(facing, self.camera.position() - look, up)
+                        + render.view,
                 }
             });
             self.root.apply(&place, &mut frame);
             forward_kinematics_into(self.skeleton, &frame, &mut pose);
-            renderer.render_into(self.body, &pose, self.camera, mask)?;
+            render
+                .renderer
+                .render_into(self.body, &pose, self.camera, render.mask)?;
             if height.is_nan() {
-                height =
-                    placement::moments(mask).map_or(f64::NAN, |m| (m.rows.1 - m.rows.0) as f64);
+                height = placement::moments(render.mask)
+                    .map_or(f64::NAN, |m| (m.rows.1 - m.rows.0) as f64);
             }
             if let Some((x, y)) = lat
-                .push(mask, height)
+                .push(render.mask, height)
                 .and_then(|c| person_sides(self.camera, &pose, sides, c))
             {
                 a += x;
                 b += y;
             }
         }
-        Ok(laterality::balance(a, b, 0.0))
+        let mut cells = Vec::new();
+        lat.pooled_change(reach::POOL, BALANCE_SAMPLES, &mut cells);
+        Ok((laterality::balance(a, b, 0.0), cells))
     }
+}
+
+/// One take's render: its primitive, the turn its decoded poses get, the
+/// heading it is seen at (radians from facing the camera), and the buffers.
+struct TakeRender<'p, 'b> {
+    p: &'p Primitive,
+    turn: f64,
+    view: f64,
+    renderer: &'b mut Renderer,
+    mask: &'b mut Mask,
 }
 
 #[cfg(test)]

@@ -393,4 +393,75 @@ fn primitives_whose_figure_travels_get_the_travelling_spread() {
         let want = if name == "raise-arms" { 0.7 } else { 2.0 };
         assert_eq!(f.config().motion.cross_scale, want, "{name}");
     }
+    // Rendered in place, the takes would not show the travel: no reach.
+    assert!(t.config.activity.motion.reach_weight > 0.0);
+    assert!(t.reaches.is_empty());
+}
+
+/// `masks` with a leg that kicks out sideways every other `period` frames:
+/// a block beside the feet, 0.35 of the figure's height tall and 0.3 wide,
+/// joined to the lowest row's foreground.
+fn stepping(masks: &[Option<Mask>], period: usize) -> Vec<Option<Mask>> {
+    masks
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let mut m = m.clone()?;
+            if (i / period) % 2 == 1 {
+                let rows: Vec<usize> = (0..m.height)
+                    .filter(|&y| {
+                        m.data[y * m.width..(y + 1) * m.width]
+                            .iter()
+                            .any(|&v| v != 0)
+                    })
+                    .collect();
+                let (top, bottom) = (rows[0], *rows.last().unwrap());
+                let h = (bottom - top) as f64;
+                let row = &m.data[bottom * m.width..(bottom + 1) * m.width];
+                let right = row.iter().rposition(|&v| v != 0).unwrap();
+                let (w, d) = ((0.3 * h) as usize, (0.35 * h) as usize);
+                for y in bottom - d..=bottom {
+                    for x in right..(right + w).min(m.width) {
+                        m.data[y * m.width + x] = 1;
+                    }
+                }
+            }
+            Some(m)
+        })
+        .collect()
+}
+
+#[test]
+fn change_where_no_primitive_moves_is_unexplained_and_unknown() {
+    let s = scenario(false).first(90);
+    let cfg = config();
+    let t = Tracker::new(primitives(), s.body.clone(), s.camera, cfg.clone()).unwrap();
+    // Every primitive reaches its arms' cells, none the legs'.
+    assert_eq!(t.reaches.len(), ACTS.len());
+    for maps in &t.reaches {
+        assert!(maps.iter().any(|m| m.iter().any(|&r| r)));
+        for m in maps {
+            assert!(m[..reach::COLS].iter().all(|&r| !r), "{m:?}");
+        }
+    }
+    let share = |out: &[TrackFrame], f: &dyn Fn(&TrackFrame) -> bool| {
+        let late = &out[40..];
+        late.iter().filter(|o| f(o)).count() as f64 / late.len() as f64
+    };
+    let unexplained = |o: &TrackFrame| o.estimate.as_ref().and_then(|e| e.unexplained);
+    let plain = run(&s, cfg.clone());
+    assert!(share(&plain, &|o| unexplained(o).is_some_and(|u| u < 0.02)) > 0.9);
+    assert!(share(&plain, &|o| o.activity.activity.is_none()) < 0.1);
+    let steps = Scenario {
+        masks: stepping(&s.masks, 6),
+        ..s
+    };
+    let out = run(&steps, cfg);
+    let us: Vec<f64> = out[40..].iter().filter_map(unexplained).collect();
+    assert!(
+        share(&out, &|o| unexplained(o).is_some_and(|u| u > 0.15)) > 0.9,
+        "{us:?}"
+    );
+    let unknown = share(&out, &|o| o.activity.activity.is_none());
+    assert!(unknown > 0.8, "{unknown}");
 }

@@ -107,3 +107,66 @@ fn balance_needs_enough_change() {
     assert!(balance(0.0, 0.0, 0.0).is_nan());
     assert!(balance(f64::NAN, 0.2, 0.05).is_nan());
 }
+
+#[test]
+fn pooled_change_is_the_range_of_the_coarse_grid() {
+    // The coarse cells' occupancy measured directly, over the same span
+    // and anchored the same way, gives the same range per cell.
+    let masks = [
+        figure(100, DOWN, DOWN),
+        figure(100, DOWN, UP),
+        figure(100, UP, (20.0, 0.0)),
+    ];
+    let mut l = Laterality::new(masks.len());
+    let mut out = Vec::new();
+    assert!(l.pooled_change(2, 3, &mut out).is_none());
+    for m in &masks {
+        l.push(m, 100.0);
+    }
+    let area = l.pooled_change(2, 3, &mut out).unwrap();
+    let coarse = GridShape {
+        rows: GRID_ROWS / 2,
+        cols: GRID_COLS / 2,
+        span: SHAPE.span,
+    };
+    let grids: Vec<Vec<f64>> = masks
+        .iter()
+        .map(|m| {
+            let mut g = Vec::new();
+            occupancy(m, legs_centre(m, 100.0).unwrap(), 100.0, coarse, &mut g);
+            g
+        })
+        .collect();
+    assert_eq!(out.len(), coarse.rows * coarse.cols);
+    for (i, v) in out.iter().enumerate() {
+        let lo = grids.iter().map(|g| g[i]).fold(f64::INFINITY, f64::min);
+        let hi = grids.iter().map(|g| g[i]).fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            (v - (hi - lo)).abs() < 1e-9,
+            "cell {i}: {v} against {}",
+            hi - lo
+        );
+    }
+    assert!(out.iter().any(|&v| v > 0.5));
+    // The area is the fine grid's, in its cells.
+    let fine: f64 = masks
+        .iter()
+        .map(|m| {
+            let mut g = Vec::new();
+            occupancy(m, legs_centre(m, 100.0).unwrap(), 100.0, SHAPE, &mut g);
+            g.iter().sum::<f64>()
+        })
+        .sum::<f64>()
+        / masks.len() as f64;
+    assert!((area - fine).abs() < 1e-9);
+    // A pool that does not divide the grid gives nothing.
+    assert!(l.pooled_change(5, 3, &mut out).is_none());
+    // The last two frames only: the first's raised arm is left out.
+    l.pooled_change(2, 2, &mut out).unwrap();
+    for (i, v) in out.iter().enumerate() {
+        let (a, b) = (grids[1][i], grids[2][i]);
+        assert!((v - (a - b).abs()).abs() < 1e-9, "cell {i}");
+    }
+    l.reset();
+    assert!(l.pooled_change(2, 3, &mut out).is_none());
+}

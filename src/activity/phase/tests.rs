@@ -34,7 +34,7 @@ fn dense(model: &PhaseModel) -> Vec<Vec<f64>> {
 }
 
 /// The observation of features `x` with cue `cue` (0 fit, 1 rhythm, 2
-/// laterality, 3 turn) set to `value`.
+/// laterality, 3 turn, 4 and 5 travel, 6 unexplained) set to `value`.
 fn observed_with(model: &PhaseModel, x: &[f64], cue: usize, value: f64) -> Vec<f64> {
     let mut y = x.to_vec();
     y[model.dim + cue] = value;
@@ -570,4 +570,55 @@ fn pieces_of_work_give_each_state_its_own_data_whatever_the_threads() {
         });
         assert_eq!(out, want, "{threads} threads");
     }
+}
+
+#[test]
+fn change_outside_every_reach_raises_unknown_alone() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::WaveBothHands]);
+    let model = model_of(
+        &set,
+        PhaseConfig {
+            reach_weight: 40.0,
+            reach_free: 0.05,
+            ..Default::default()
+        },
+    );
+    let bvh = take(Activity::WaveBothHands, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    assert_eq!(x.len(), model.feature_dim());
+    // Not measured.
+    assert!(x[model.dim + 6].is_nan());
+    let none = observed_with(&model, &x, 6, f64::NAN);
+    let u = model.states;
+    for share in [0.0, 0.03, 0.05, 0.1, 0.3, 0.8] {
+        let seen = observed_with(&model, &x, 6, share);
+        let gain = 40.0 * (share - 0.05f64).max(0.0).powi(2);
+        // Ratios against the same frame unmeasured, up to the shared
+        // scale: every state of every primitive moves alike, unknown by the
+        // gain more.
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        let scale = moved(0);
+        for k in 0..2 {
+            let (b, e) = (
+                model.chains[k].bounds[0],
+                *model.chains[k].bounds.last().unwrap(),
+            );
+            for s in [b, e - 1] {
+                assert!((moved(s) - scale).abs() < 1e-8, "{share}, state {s}");
+            }
+        }
+        assert!((moved(u) - scale - gain).abs() < 1e-8, "{share}");
+    }
+    // Left out (weight 0), the share changes nothing.
+    let off = model_of(
+        &set,
+        PhaseConfig {
+            reach_weight: 0.0,
+            ..Default::default()
+        },
+    );
+    assert_eq!(
+        observed_with(&off, &x, 6, 0.5),
+        observed_with(&off, &x, 6, f64::NAN)
+    );
 }

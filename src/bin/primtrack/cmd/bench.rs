@@ -537,6 +537,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
                     laterality: 0.3,
                     turn: 0.4,
                     travel: [60.0, 10.0],
+                    unexplained: 0.1,
                 },
                 &mut x,
             );
