@@ -140,39 +140,43 @@ impl SeenBy<'_> {
         sides: &Sides,
         with_reach: bool,
     ) -> Result<TakesSeen> {
-        let mut renderer = Renderer::new();
-        let mut mask = Mask::new(self.camera.width(), self.camera.height());
-        let mut seen = TakesSeen::default();
         let views = if with_reach { reach::VIEWS } else { 1 };
-        for (p, &turn) in primitives.iter().zip(offsets) {
+        // One render per (primitive, take, view), shared out over the
+        // threads: thousands of renders for a large set. Each is computed
+        // alone, so the result does not depend on the threads.
+        let mut jobs = Vec::new();
+        for (k, p) in primitives.iter().enumerate() {
             let mut starts = Vec::with_capacity(p.num_trajectories() + 1);
             starts.push(0);
             for t in 0..p.num_trajectories() {
                 starts.push(starts[t] + p.trajectory_len(t));
             }
-            let mut per_take = Vec::new();
-            let mut changes = Vec::new();
             for take in p.takes() {
-                let points = starts[take.start]..starts[take.end];
                 for v in 0..views {
-                    let mut render = TakeRender {
-                        p,
-                        turn,
-                        view: reach::view_angle(v),
-                        renderer: &mut renderer,
-                        mask: &mut mask,
-                    };
-                    let (balance, cells) = self.take_change(&mut render, points.clone(), sides)?;
-                    if v == 0 {
-                        per_take.push(balance);
-                    }
-                    changes.push(cells);
+                    jobs.push((k, starts[take.start]..starts[take.end], v));
                 }
             }
-            seen.balances.push(per_take);
+        }
+        let (w, h) = (self.camera.width(), self.camera.height());
+        let seen_jobs = crate::parallel::par_map(&jobs, |(k, points, v)| {
+            let (mut renderer, mut mask) = (Renderer::new(), Mask::new(w, h));
+            let mut render = TakeRender {
+                p: primitives[*k],
+                turn: offsets.get(*k).copied().unwrap_or(0.0),
+                view: reach::view_angle(*v),
+                renderer: &mut renderer,
+                mask: &mut mask,
+            };
+            self.take_change(&mut render, points.clone(), sides)
+        })?;
+        let mut seen = TakesSeen::default();
+        for k in 0..primitives.len() {
+            let mine = jobs.iter().zip(&seen_jobs).filter(|((j, _, _), _)| *j == k);
+            let balances = mine.clone().filter(|((_, _, v), _)| *v == 0);
+            seen.balances.push(balances.map(|(_, (b, _))| *b).collect());
             if with_reach {
                 let mut maps: Vec<Vec<bool>> = Vec::new();
-                for m in changes.iter().map(|c| reach::reach(c)) {
+                for m in mine.map(|(_, (_, cells))| reach::reach(cells)) {
                     if !maps.contains(&m) {
                         maps.push(m);
                     }
