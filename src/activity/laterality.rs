@@ -113,17 +113,15 @@ impl Laterality {
         self.area = 0.0;
     }
 
-    /// The change over the last `recent` frames of the window (all of them
-    /// when fewer) of a coarser grid, each of its cells `pool` x `pool` of
-    /// this one's (row-major from the lowest row up, [`GRID_ROWS`]` / pool`
-    /// x [`GRID_COLS`]` / pool`): its largest mean occupancy less its
-    /// smallest, as of the last push; returns the window's mean silhouette
-    /// area in fine cells, `None` before two silhouettes were seen or with
-    /// `pool` not dividing the grid.
-    pub fn pooled_change(&self, pool: usize, recent: usize, out: &mut Vec<f64>) -> Option<f64> {
+    /// The change over the window of a coarser grid, each of its cells
+    /// `pool` x `pool` of this one's (row-major from the lowest row up,
+    /// [`GRID_ROWS`]` / pool` x [`GRID_COLS`]` / pool`): its largest mean
+    /// occupancy less its smallest, as of the last push; returns the
+    /// window's mean silhouette area in fine cells, `None` before two
+    /// silhouettes were seen or with `pool` not dividing the grid.
+    pub fn pooled_change(&self, pool: usize, out: &mut Vec<f64>) -> Option<f64> {
         out.clear();
         if self.grids.len() < 2
-            || recent < 2
             || self.area <= 0.0
             || pool == 0
             || !GRID_ROWS.is_multiple_of(pool)
@@ -136,8 +134,7 @@ impl Laterality {
         let mut high = vec![f64::NEG_INFINITY; rows * cols];
         let mut cell = vec![0.0; rows * cols];
         let share = 1.0 / (pool * pool) as f64;
-        let skip = self.grids.len().saturating_sub(recent);
-        for (g, _) in self.grids.iter().skip(skip) {
+        for (g, _) in &self.grids {
             cell.fill(0.0);
             for (i, v) in g.iter().enumerate() {
                 let (y, x) = (i / GRID_COLS / pool, i % GRID_COLS / pool);

@@ -44,12 +44,6 @@ pub const SPREAD_CELLS: usize = 1;
 /// four or five pixels wide.
 pub const JITTER: f64 = 0.25;
 
-/// Seconds of a tracked sequence whose change is compared with the reach:
-/// laterality's window (1 s left more of the Weizmann bends' frames in the
-/// vocabulary, 62% against 45%, and changes of activity were followed no
-/// sooner; measured with each primitive charged its own share).
-pub const WINDOW_SECONDS: f64 = super::laterality::WINDOW_SECONDS;
-
 /// Change of a take's cell that counts as reached.
 pub const REACHED: f64 = 0.3;
 

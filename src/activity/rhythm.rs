@@ -133,7 +133,7 @@ pub fn lowest_row(mask: &Mask) -> Option<usize> {
 }
 
 /// Frames in `seconds` at `fps`, at least 1.
-pub(crate) fn frames(seconds: f64, fps: f64) -> usize {
+pub(super) fn frames(seconds: f64, fps: f64) -> usize {
     ((seconds * fps).round() as usize).max(1)
 }
 

@@ -556,8 +556,8 @@ impl Tracker {
             || {
                 rhythm::grid(mask, self.rhythm_height, &mut self.grid);
                 let rhythm = self.rhythm.push(&self.grid);
-                let motion = &self.config.activity.motion;
-                let change = if motion.laterality_weight > 0.0 || motion.reach_weight > 0.0 {
+                let lateral = self.config.activity.motion.laterality_weight > 0.0;
+                let change = if lateral || !self.reaches.is_empty() {
                     self.laterality.push(mask, self.rhythm_height)
                 } else {
                     None
@@ -686,17 +686,15 @@ impl Tracker {
     }
 
     /// The least share of the silhouette's area, over the primitives, that
-    /// changed over the reach's window outside a primitive's reach; `None`
+    /// changed over the laterality window outside a primitive's reach; `None`
     /// when reach is off or nothing changed yet.
     fn unexplained(&mut self) -> Option<f64> {
         if self.reaches.is_empty() {
             return None;
         }
-        let recent =
-            crate::activity::rhythm::frames(reach::WINDOW_SECONDS, self.config.activity.motion.fps);
         let area = self
             .laterality
-            .pooled_change(reach::POOL, recent, &mut self.cells)?;
+            .pooled_change(reach::POOL, &mut self.cells)?;
         let excess = reach::Excess::new(&self.cells, area);
         self.reaches
             .iter()

@@ -235,7 +235,7 @@ impl SeenBy<'_> {
             }
         }
         let mut cells = Vec::new();
-        lat.pooled_change(reach::POOL, BALANCE_SAMPLES, &mut cells);
+        lat.pooled_change(reach::POOL, &mut cells);
         Ok((laterality::balance(a, b, 0.0), cells))
     }
 }

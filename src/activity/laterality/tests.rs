@@ -119,11 +119,11 @@ fn pooled_change_is_the_range_of_the_coarse_grid() {
     ];
     let mut l = Laterality::new(masks.len());
     let mut out = Vec::new();
-    assert!(l.pooled_change(2, 3, &mut out).is_none());
+    assert!(l.pooled_change(2, &mut out).is_none());
     for m in &masks {
         l.push(m, 100.0);
     }
-    let area = l.pooled_change(2, 3, &mut out).unwrap();
+    let area = l.pooled_change(2, &mut out).unwrap();
     let coarse = GridShape {
         rows: GRID_ROWS / 2,
         cols: GRID_COLS / 2,
@@ -160,13 +160,7 @@ fn pooled_change_is_the_range_of_the_coarse_grid() {
         / masks.len() as f64;
     assert!((area - fine).abs() < 1e-9);
     // A pool that does not divide the grid gives nothing.
-    assert!(l.pooled_change(5, 3, &mut out).is_none());
-    // The last two frames only: the first's raised arm is left out.
-    l.pooled_change(2, 2, &mut out).unwrap();
-    for (i, v) in out.iter().enumerate() {
-        let (a, b) = (grids[1][i], grids[2][i]);
-        assert!((v - (a - b).abs()).abs() < 1e-9, "cell {i}");
-    }
+    assert!(l.pooled_change(5, &mut out).is_none());
     l.reset();
-    assert!(l.pooled_change(2, 3, &mut out).is_none());
+    assert!(l.pooled_change(2, &mut out).is_none());
 }
