@@ -80,8 +80,6 @@ pub struct Laterality {
     grids: std::collections::VecDeque<(Vec<f64>, f64)>,
     low: Vec<f64>,
     high: Vec<f64>,
-    /// The window's mean silhouette area, in cells, as of the last push.
-    area: f64,
 }
 
 impl Laterality {
@@ -94,7 +92,6 @@ impl Laterality {
             grids: std::collections::VecDeque::new(),
             low: Vec::new(),
             high: Vec::new(),
-            area: 0.0,
         }
     }
 
@@ -108,9 +105,6 @@ impl Laterality {
     pub fn reset(&mut self) {
         self.height = None;
         self.grids.clear();
-        self.low.clear();
-        self.high.clear();
-        self.area = 0.0;
     }
 
     /// The change over the window of a coarser grid, each of its cells
@@ -121,8 +115,9 @@ impl Laterality {
     /// silhouettes were seen or with `pool` not dividing the grid.
     pub fn pooled_change(&self, pool: usize, out: &mut Vec<f64>) -> Option<f64> {
         out.clear();
+        let area = self.grids.iter().map(|g| g.1).sum::<f64>() / self.grids.len().max(1) as f64;
         if self.grids.len() < 2
-            || self.area <= 0.0
+            || area <= 0.0
             || pool == 0
             || !GRID_ROWS.is_multiple_of(pool)
             || !GRID_COLS.is_multiple_of(pool)
@@ -146,7 +141,7 @@ impl Laterality {
             }
         }
         out.extend(high.iter().zip(&low).map(|(h, l)| h - l));
-        Some(self.area)
+        Some(area)
     }
 
     /// Adds one silhouette of a figure `height` pixels tall (the height
@@ -179,7 +174,6 @@ impl Laterality {
             }
         }
         let area = self.grids.iter().map(|g| g.1).sum::<f64>() / self.grids.len() as f64;
-        self.area = area;
         if area <= 0.0 {
             return None;
         }
