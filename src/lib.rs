@@ -94,6 +94,7 @@ pub mod extract;
 pub mod fixtures;
 pub mod fsio;
 pub mod imgproc;
+pub mod isa;
 pub mod kinematics;
 pub mod likelihood;
 pub mod math;

@@ -96,6 +96,7 @@ struct RowShape {
 }
 
 impl RowShape {
+    #[inline(always)]
     fn new(c: &Capsule2) -> RowShape {
         let mut s = RowShape {
             c0: c.c0,
@@ -151,7 +152,7 @@ impl RowShape {
     }
 
     /// The x interval of the shape on the line `y`, if it meets it.
-    #[inline]
+    #[inline(always)]
     fn interval(&self, y: f64) -> Option<(f64, f64)> {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
@@ -197,8 +198,9 @@ pub struct Renderer {
     capsules: Vec<Capsule>,
     projected: Vec<Capsule2>,
     shapes: Vec<RowShape>,
-    /// Indices into `shapes`, by their left edges.
-    order: Vec<usize>,
+    /// Indices into `shapes` (the low 32 bits) under their left edges'
+    /// pixel (the high 32 bits, ordered), sorted.
+    order: Vec<u64>,
     /// `height * stride` spans, row-major; `counts[y]` of row y in use.
     spans: Vec<Span>,
     counts: Vec<u32>,
@@ -226,6 +228,37 @@ impl Renderer {
     /// `2 step`, ...); the other rows are left without spans. A likelihood
     /// that scans a tall figure every few rows renders only those.
     pub fn rasterize_rows(
+        &mut self,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::isa::avx2() {
+            // SAFETY: this CPU runs AVX2, as just checked.
+            return unsafe { self.rasterize_rows_avx2(body, pose, camera, step) };
+        }
+        self.rasterize_rows_portable(body, pose, camera, step)
+    }
+
+    /// [`Renderer::rasterize_rows`] compiled for AVX2 ([`crate::isa`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    pub(crate) fn rasterize_rows_avx2(
+        &mut self,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<()> {
+        self.rasterize_rows_portable(body, pose, camera, step)
+    }
+
+    /// The body of [`Renderer::rasterize_rows`], inlined into each
+    /// compiled copy.
+    #[inline(always)]
+    pub(crate) fn rasterize_rows_portable(
         &mut self,
         body: &BodyModel,
         pose: &Pose,
@@ -314,14 +347,20 @@ impl Renderer {
         }
         // Spans enter each row in the order of their shapes' left edges,
         // so the row's sort in `merge_rows` finds them nearly in order.
+        // The order only saves work, so the left edges' pixels do, and
+        // integers sort without a branch.
         self.order.clear();
-        self.order.extend(0..self.shapes.len());
-        let shapes = &self.shapes;
         self.order
-            .sort_unstable_by(|&a, &b| shapes[a].xmin.total_cmp(&shapes[b].xmin));
+            .extend(self.shapes.iter().enumerate().map(|(i, s)| {
+                // An `as` cast saturates (and takes NaN to 0); flipping the
+                // sign bit orders i32 as u32.
+                let x = (s.xmin as i32 as u32) ^ 0x8000_0000;
+                (u64::from(x) << 32) | i as u64
+            }));
+        self.order.sort_unstable();
         let wf = w as f64;
-        for &i in &self.order {
-            let shape = &self.shapes[i];
+        for &k in &self.order {
+            let shape = &self.shapes[k as u32 as usize];
             // Rows whose centre line y + 0.5 meets the shape, [j0, end).
             if shape.ymin.is_nan() || shape.ymax.is_nan() {
                 continue;
@@ -369,6 +408,7 @@ impl Renderer {
     }
 
     /// Sorts each row's spans and merges overlapping or touching ones.
+    #[inline(always)]
     fn merge_rows(&mut self) {
         for j in self.row_lo..self.row_hi {
             let n = self.counts[j] as usize;

@@ -425,17 +425,56 @@ fn spans_are_the_runs_of_the_shapes_intervals() {
     ) {
         let pose = random_pose(&fig, seed, 1.0);
         let cam = random_camera(seed, w, h);
-        r.rasterize(&body, &pose, &cam).unwrap();
-        if r.is_full() {
-            continue;
+        // The copy this CPU runs, then the baseline copy (the same on a CPU
+        // without AVX2).
+        for copy in ["dispatched", "baseline"] {
+            if copy == "baseline" {
+                r.rasterize_rows_portable(&body, &pose, &cam, 1).unwrap();
+            } else {
+                r.rasterize(&body, &pose, &cam).unwrap();
+            }
+            if r.is_full() {
+                continue;
+            }
+            let expected = reference_spans(&r, h, w);
+            for (y, e) in expected.iter().enumerate() {
+                assert_eq!(
+                    r.row_spans(y),
+                    e.as_slice(),
+                    "{copy} copy, seed {seed}, {w}x{h}, row {y}"
+                );
+            }
         }
-        let expected = reference_spans(&r, h, w);
-        for (y, e) in expected.iter().enumerate() {
-            assert_eq!(
-                r.row_spans(y),
-                e.as_slice(),
-                "seed {seed}, {w}x{h}, row {y}"
-            );
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn the_avx2_copy_rasterizes_as_the_baseline_copy_bit_for_bit() {
+    if !crate::isa::avx2() {
+        eprintln!("skipped: this CPU runs the baseline copy only");
+        return;
+    }
+    let fig = standard_figure().unwrap();
+    let body = BodyModel::new(&fig.skeleton);
+    let (mut a, mut b) = (Renderer::new(), Renderer::new());
+    for (seed, ((w, h), step)) in (0..80).zip(
+        [(96, 72), (160, 120), (320, 240), (640, 480)]
+            .into_iter()
+            .cycle()
+            .zip([1, 2, 3].into_iter().cycle()),
+    ) {
+        let pose = random_pose(&fig, seed, 1.0);
+        let cam = random_camera(seed, w, h);
+        a.rasterize_rows_portable(&body, &pose, &cam, step).unwrap();
+        // SAFETY: this CPU runs AVX2, as checked above.
+        unsafe { b.rasterize_rows_avx2(&body, &pose, &cam, step) }.unwrap();
+        let what = format!("seed {seed}, {w}x{h}, step {step}");
+        assert_eq!(a.projected(), b.projected(), "{what}");
+        assert_eq!(a.is_full(), b.is_full(), "{what}");
+        assert_eq!(a.row_range(), b.row_range(), "{what}");
+        for y in 0..h {
+            assert_eq!(a.row_spans(y), b.row_spans(y), "{what}, row {y}");
         }
     }
 }

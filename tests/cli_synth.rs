@@ -253,5 +253,6 @@ fn bench_prints_its_keys_as_json() {
     assert_eq!(v["exhaustive_same_best"], v["exhaustive_frames"], "{v}");
     let src = v["data_source"].as_str().unwrap();
     assert!(src == "bandai" || src == "parametric", "{src}");
+    assert_eq!(v["isa"], primtrack::isa::name(), "{v}");
     assert_eq!(v["quick"], true);
 }

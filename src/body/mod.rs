@@ -552,6 +552,7 @@ impl BodyModel {
     /// The world-space capsules for `pose`, written into `out` (cleared first).
     ///
     /// Fails when the pose has fewer joints than the skeleton the body was built for.
+    #[inline]
     pub fn capsules_into(&self, pose: &Pose, out: &mut Vec<Capsule>) -> Result<()> {
         if pose.positions.len() < self.num_joints || pose.end_sites.len() < self.num_joints {
             return Err(Error::invalid(format!(

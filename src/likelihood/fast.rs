@@ -183,7 +183,13 @@ impl FastObservation {
 
     /// The approximate chamfer cost (pixels) of the silhouette last rasterized
     /// by `renderer`, using `scratch` for the capsule table.
-    fn cost(&self, renderer: &Renderer, step: usize, scratch: &mut CapsuleTable) -> f64 {
+    #[inline(always)]
+    fn cost<const L: usize>(
+        &self,
+        renderer: &Renderer,
+        step: usize,
+        scratch: &mut CapsuleTable<L>,
+    ) -> f64 {
         let (lo, hi) = renderer.row_range();
         let mut dt_i_on_s = 0.0;
         let mut area = 0usize;
@@ -242,43 +248,47 @@ fn figure_rows(mask: &Mask) -> usize {
 /// Position of the padding capsules (pixels): farther than any real distance.
 const FAR: f32 = 1e9;
 
-/// Projected capsules as groups of [`LANES`] in f32, each field of a group
-/// one vector, so that [`CapsuleTable::distance`] loads whole vectors.
+/// Projected capsules as groups of `L` in f32, each field of a group one
+/// vector, so that [`CapsuleTable::distance`] loads whole vectors: 4 lanes
+/// fill the baseline's 128-bit registers, 8 lanes AVX2's 256-bit ones
+/// (with 8 on the baseline, the seven fields need more registers than it
+/// has).
 #[derive(Debug, Clone, Default)]
-struct CapsuleTable {
-    groups: Vec<CapsuleLanes>,
+struct CapsuleTable<const L: usize> {
+    groups: Vec<CapsuleLanes<L>>,
 }
 
-/// [`LANES`] projected capsules, field by field.
-#[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(16))]
-struct CapsuleLanes {
-    x0: [f32; LANES],
-    y0: [f32; LANES],
-    dx: [f32; LANES],
-    dy: [f32; LANES],
-    inv_len2: [f32; LANES],
-    r0: [f32; LANES],
-    dr: [f32; LANES],
+/// `L` projected capsules, field by field.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct CapsuleLanes<const L: usize> {
+    x0: [f32; L],
+    y0: [f32; L],
+    dx: [f32; L],
+    dy: [f32; L],
+    inv_len2: [f32; L],
+    r0: [f32; L],
+    dr: [f32; L],
 }
 
-impl CapsuleLanes {
+impl<const L: usize> CapsuleLanes<L> {
     /// Lanes of capsules farther than any real distance, for padding.
-    const FAR: CapsuleLanes = CapsuleLanes {
-        x0: [FAR; LANES],
-        y0: [FAR; LANES],
-        dx: [0.0; LANES],
-        dy: [0.0; LANES],
-        inv_len2: [0.0; LANES],
-        r0: [0.0; LANES],
-        dr: [0.0; LANES],
+    const FAR: CapsuleLanes<L> = CapsuleLanes {
+        x0: [FAR; L],
+        y0: [FAR; L],
+        dx: [0.0; L],
+        dy: [0.0; L],
+        inv_len2: [0.0; L],
+        r0: [0.0; L],
+        dr: [0.0; L],
     };
 }
 
-impl CapsuleTable {
+impl<const L: usize> CapsuleTable<L> {
+    #[inline(always)]
     fn load(&mut self, capsules: &[Capsule2]) {
         self.groups.clear();
-        for chunk in capsules.chunks(LANES) {
+        for chunk in capsules.chunks(L) {
             let mut g = CapsuleLanes::FAR;
             for (l, c) in chunk.iter().enumerate() {
                 let d = c.c1 - c.c0;
@@ -298,11 +308,11 @@ impl CapsuleTable {
     /// Approximate signed distance from (x, y) to the union of the capsules:
     /// distance to the axis minus the radius interpolated at the nearest
     /// axis point (exact for equal end radii; the perspective taper is small).
-    #[inline]
+    #[inline(always)]
     fn distance(&self, x: f32, y: f32) -> f32 {
-        // LANES minima in one vector register; the last group is padded
+        // L minima in one vector register; the last group is padded
         // with far-away capsules.
-        let mut best = [f32::INFINITY; LANES];
+        let mut best = [f32::INFINITY; L];
         for g in &self.groups {
             for (l, b) in best.iter_mut().enumerate() {
                 let qx = x - g.x0[l];
@@ -318,9 +328,6 @@ impl CapsuleTable {
     }
 }
 
-/// Capsules processed together in [`CapsuleTable::distance`].
-const LANES: usize = 4;
-
 /// One hypothesis' score.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Score {
@@ -330,6 +337,18 @@ pub struct Score {
     pub likelihood: f64,
     /// ln L = -ln(cost + eps).
     pub log_likelihood: f64,
+}
+
+impl Score {
+    /// The score of `cost` with `eps` added.
+    fn of(cost: f64, eps: f64) -> Score {
+        let total = cost + eps;
+        Score {
+            cost,
+            likelihood: 1.0 / total,
+            log_likelihood: -total.ln(),
+        }
+    }
 }
 
 /// Per-thread worker that renders and scores hypotheses against a
@@ -359,7 +378,9 @@ pub struct Score {
 #[derive(Debug, Clone, Default)]
 pub struct FastScorer {
     renderer: Renderer,
-    table: CapsuleTable,
+    /// The capsule table of the baseline copy and of the AVX2 copy.
+    narrow: CapsuleTable<4>,
+    wide: CapsuleTable<8>,
 }
 
 impl FastScorer {
@@ -402,14 +423,43 @@ impl FastScorer {
                 obs.height
             )));
         }
-        self.renderer.rasterize_rows(body, pose, camera, step)?;
-        let cost = obs.cost(&self.renderer, step, &mut self.table);
-        let total = cost + obs.eps;
-        Ok(Score {
-            cost,
-            likelihood: 1.0 / total,
-            log_likelihood: -total.ln(),
-        })
+        #[cfg(target_arch = "x86_64")]
+        if crate::isa::avx2() {
+            // SAFETY: this CPU runs AVX2, as just checked.
+            return unsafe { self.score_avx2(obs, body, pose, camera, step) };
+        }
+        self.score_portable(obs, body, pose, camera, step)
+    }
+
+    /// [`FastScorer::score_rows`] after its checks, compiled for AVX2
+    /// ([`crate::isa`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn score_avx2(
+        &mut self,
+        obs: &FastObservation,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<Score> {
+        let r = &mut self.renderer;
+        r.rasterize_rows_portable(body, pose, camera, step)?;
+        Ok(Score::of(obs.cost(r, step, &mut self.wide), obs.eps))
+    }
+
+    /// [`FastScorer::score_rows`] after its checks, for the baseline.
+    fn score_portable(
+        &mut self,
+        obs: &FastObservation,
+        body: &BodyModel,
+        pose: &Pose,
+        camera: &Camera,
+        step: usize,
+    ) -> Result<Score> {
+        let r = &mut self.renderer;
+        r.rasterize_rows_portable(body, pose, camera, step)?;
+        Ok(Score::of(obs.cost(r, step, &mut self.narrow), obs.eps))
     }
 
     /// The renderer, holding the last hypothesis' projected capsules and spans.
@@ -591,10 +641,15 @@ mod tests {
 
     #[test]
     fn capsule_table_distance_is_the_nearest_capsule_in_every_group() {
+        capsule_table_distance_is_the_nearest::<4>();
+        capsule_table_distance_is_the_nearest::<8>();
+    }
+
+    fn capsule_table_distance_is_the_nearest<const L: usize>() {
         let fig = standard_figure().unwrap();
         let body = BodyModel::new(&fig.skeleton);
         let mut renderer = Renderer::new();
-        let mut table = CapsuleTable::default();
+        let mut table = CapsuleTable::<L>::default();
         for seed in 0..6 {
             let camera = random_camera(seed, 160, 120);
             renderer
@@ -603,11 +658,11 @@ mod tests {
             // Keep 1 to all capsules so that the last group is padded in
             // every way.
             let all = renderer.projected().to_vec();
-            assert!(all.len() > LANES, "{} capsules", all.len());
-            for n in [1, 2, 3, all.len() - 1, all.len()] {
+            assert!(all.len() > L, "{} capsules", all.len());
+            for n in [1, 2, 3, L - 1, L + 1, all.len() - 1, all.len()] {
                 let some = &all[..n];
                 table.load(some);
-                assert_eq!(table.groups.len(), n.div_ceil(LANES));
+                assert_eq!(table.groups.len(), n.div_ceil(L));
                 for y in (0..120).step_by(7) {
                     for x in (0..160).step_by(9) {
                         let p = glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
@@ -615,7 +670,7 @@ mod tests {
                         let got = f64::from(table.distance(p.x as f32, p.y as f32));
                         assert!(
                             (got - want).abs() <= 1e-3 * want.abs().max(1.0),
-                            "seed {seed}, {n} capsules, ({x}, {y}): {got} against {want}"
+                            "{L} lanes, seed {seed}, {n} capsules, ({x}, {y}): {got} against {want}"
                         );
                     }
                 }
@@ -743,6 +798,35 @@ mod tests {
         let other = random_pose(&fig, 6, 0.5);
         let off = sc.score_rows(&obs, &body, &other, &cam, 2).unwrap();
         assert!(off.cost > 10.0 * skipped.max(half.cost), "{}", off.cost);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_copy_scores_as_the_baseline_copy_bit_for_bit() {
+        if !crate::isa::avx2() {
+            eprintln!("skipped: this CPU runs the baseline copy only");
+            return;
+        }
+        let fig = standard_figure().unwrap();
+        let body = BodyModel::new(&fig.skeleton);
+        let mut sc = FastScorer::new();
+        // 640x480 scans a tall figure every few rows.
+        for (truth, (w, h)) in (0..8).zip([(160, 120), (320, 240), (640, 480)].into_iter().cycle())
+        {
+            let cam = random_camera(truth, w, h);
+            let observed = Renderer::new()
+                .render(&body, &random_pose(&fig, truth, 0.5), &cam)
+                .unwrap();
+            let obs = FastObservation::new(&observed).unwrap();
+            for k in 0..40 {
+                let pose = random_pose(&fig, 1000 * truth + k, 0.5);
+                let step = obs.row_step();
+                let a = sc.score_portable(&obs, &body, &pose, &cam, step).unwrap();
+                // SAFETY: this CPU runs AVX2, as checked above.
+                let b = unsafe { sc.score_avx2(&obs, &body, &pose, &cam, step) }.unwrap();
+                assert_eq!(a, b, "truth {truth}, {w}x{h}, hypothesis {k}");
+            }
+        }
     }
 
     #[test]

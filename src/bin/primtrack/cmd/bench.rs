@@ -313,6 +313,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
             "likelihood_evals_per_s_1thread": one.round(),
             "likelihood_evals_per_cpu_s_1thread": per_cpu_s.map(f64::round),
             "threads": threads,
+            "isa": primtrack::isa::name(),
             "image": "320x240",
             "body_capsules": scene.body.len(),
             "pose_source": scene.source,
@@ -369,9 +370,10 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "pose: {} ({} capsules), 320x240, {threads} threads{}",
+            "pose: {} ({} capsules), 320x240, {threads} threads, {} code{}",
             scene.source,
             scene.body.len(),
+            primtrack::isa::name(),
             if a.quick { ", quick" } else { "" }
         );
         println!("data: {data_source}");
