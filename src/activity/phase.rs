@@ -460,8 +460,10 @@ impl Cues {
 #[derive(Debug, Clone)]
 pub struct PhaseModel {
     config: PhaseConfig,
-    /// Features per state (`F` values each), state-major.
-    features: Vec<f64>,
+    /// Features per state (`F` values each), state-major, in f32: the
+    /// observation reads all of them every frame, and a large set's do not
+    /// fit the caches, so their size is its time.
+    features: Vec<f32>,
     dim: usize,
     chains: Vec<Chains>,
     states: usize,
@@ -487,18 +489,18 @@ fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
 /// four lanes so that the loop vectorizes: the motion model's observation
 /// is this over every state's features, most of a step's cost.
 #[inline]
-fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+fn squared_distance(a: &[f32], b: &[f64]) -> f64 {
     let mut lanes = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
     let tail: f64 = ca
         .remainder()
         .iter()
         .zip(cb.remainder())
-        .map(|(x, y)| (x - y) * (x - y))
+        .map(|(&x, y)| (f64::from(x) - y) * (f64::from(x) - y))
         .sum();
     for (x, y) in ca.zip(cb) {
         for k in 0..4 {
-            let d = x[k] - y[k];
+            let d = f64::from(x[k]) - y[k];
             lanes[k] += d * d;
         }
     }
@@ -646,7 +648,7 @@ impl PhaseModel {
         Ok(PhaseModel {
             config,
             states: features.len() / dim.max(1),
-            features,
+            features: features.iter().map(|&v| v as f32).collect(),
             dim,
             chains,
             steps: (lo, hi),
@@ -866,7 +868,7 @@ impl PhaseModel {
         let dim = self.dim;
         let states = self.features.len() / dim.max(1);
         out.resize(states, 0.0);
-        let distances = |(o, f): (&mut [f64], &[f64])| {
+        let distances = |(o, f): (&mut [f64], &[f32])| {
             for (v, g) in o.iter_mut().zip(f.chunks_exact(dim)) {
                 *v = -squared_distance(g, pose) * scale;
             }
@@ -939,7 +941,7 @@ impl PhaseModel {
             out.push(o);
         }
         let m = out.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        par_chunks(out, &[], 0, |(o, _)| {
+        par_chunks::<f64, _>(out, &[], 0, |(o, _)| {
             for v in o {
                 *v = (*v - m).exp();
             }
@@ -1154,9 +1156,10 @@ const MIN_STATES_PER_TASK: usize = 1024;
 /// its piece (`per_state` 0: none), in parallel where the pool has several
 /// threads. Each value depends on its own state alone, so the result is
 /// the same however the pieces are cut and run.
-fn par_chunks<F>(out: &mut [f64], data: &[f64], per_state: usize, f: F)
+fn par_chunks<T, F>(out: &mut [f64], data: &[T], per_state: usize, f: F)
 where
-    F: Fn((&mut [f64], &[f64])) + Sync + Send,
+    T: Sync,
+    F: Fn((&mut [f64], &[T])) + Sync + Send,
 {
     let threads = crate::parallel::threads();
     let piece = out.len().div_ceil(2 * threads).max(MIN_STATES_PER_TASK);

@@ -227,18 +227,23 @@ fn a_pose_the_silhouette_does_not_support_turns_to_unknown() {
     // The wave primitive's own poses, its trajectories one after another
     // at the learned pace (2 states a frame).
     let c = &model.chains[0];
-    let poses: Vec<&[f64]> = c
+    let poses: Vec<Vec<f64>> = c
         .bounds
         .windows(2)
         .flat_map(|w| (w[0]..w[1]).step_by(2))
-        .map(|s| &model.features[s * model.dim..(s + 1) * model.dim])
+        .map(|s| {
+            model.features[s * model.dim..(s + 1) * model.dim]
+                .iter()
+                .map(|&v| f64::from(v))
+                .collect()
+        })
         .collect();
     assert!(poses.len() > 60);
     let run = |fit: f64| {
         let mut f = PhaseFilter::new();
         let mut last = Posterior::default();
         for p in &poses {
-            let mut x = p.to_vec();
+            let mut x = p.clone();
             x.push(fit);
             last = f.update(&model, &x);
         }
@@ -406,9 +411,13 @@ fn the_smoothers_forward_pass_is_the_online_filter() {
 fn lane_sums_equal_the_plain_squared_distance() {
     let mut rng = stream(11, &[0]);
     for n in [0, 1, 3, 4, 5, 8, 78, 81] {
-        let a: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let a: Vec<f32> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
         let b: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
-        let plain: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
+        let plain: f64 = a
+            .iter()
+            .zip(&b)
+            .map(|(&x, y)| (f64::from(x) - y) * (f64::from(x) - y))
+            .sum();
         let lanes = squared_distance(&a, &b);
         assert!(
             (lanes - plain).abs() <= 1e-12 * plain.max(1.0),
