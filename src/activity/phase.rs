@@ -462,7 +462,7 @@ pub struct PhaseModel {
     config: PhaseConfig,
     /// Features per state (`F` values each), state-major, in f32: the
     /// observation reads all of them every frame, and a large set's do not
-    /// fit the caches, so their size is its time.
+    /// fit the caches, so reading them is most of a step's time.
     features: Vec<f32>,
     dim: usize,
     chains: Vec<Chains>,

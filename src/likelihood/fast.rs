@@ -428,7 +428,7 @@ impl FastScorer {
             // SAFETY: this CPU runs AVX2, as just checked.
             return unsafe { self.score_avx2(obs, body, pose, camera, step) };
         }
-        self.score_portable(obs, body, pose, camera, step)
+        self.score_baseline(obs, body, pose, camera, step)
     }
 
     /// [`FastScorer::score_rows`] after its checks, compiled for AVX2
@@ -448,8 +448,9 @@ impl FastScorer {
         Ok(Score::of(obs.cost(r, step, &mut self.wide), obs.eps))
     }
 
-    /// [`FastScorer::score_rows`] after its checks, for the baseline.
-    fn score_portable(
+    /// [`FastScorer::score_rows`] after its checks, for the baseline and
+    /// for other targets.
+    fn score_baseline(
         &mut self,
         obs: &FastObservation,
         body: &BodyModel,
@@ -821,7 +822,7 @@ mod tests {
             for k in 0..40 {
                 let pose = random_pose(&fig, 1000 * truth + k, 0.5);
                 let step = obs.row_step();
-                let a = sc.score_portable(&obs, &body, &pose, &cam, step).unwrap();
+                let a = sc.score_baseline(&obs, &body, &pose, &cam, step).unwrap();
                 // SAFETY: this CPU runs AVX2, as checked above.
                 let b = unsafe { sc.score_avx2(&obs, &body, &pose, &cam, step) }.unwrap();
                 assert_eq!(a, b, "truth {truth}, {w}x{h}, hypothesis {k}");
