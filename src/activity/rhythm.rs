@@ -16,9 +16,20 @@
 //! average less a long one: jitter and slow drift out) and its
 //! autocorrelation `r(L)` is taken over the whole grid. A motion that repeats
 //! with period `L` has `r(L)` near 1 and `r(L/2)` near -1; a single rise or
-//! a drift has both positive or both small. The score is
-//! `max_L (r(L) - r(L/2)) / 2` over periods from [`PERIOD_SECONDS`]`.0` to
-//! `.1`, clamped at 0: 1 for a pure oscillation, near 0 without one.
+//! a drift has both positive or both small. Each `r` is taken twice: over
+//! the whole window, and over its last period and a half (at least
+//! [`RECENT_COMPARED_SECONDS`] compared a period later), and the larger
+//! difference counts. The score is `max_L (r(L) - r(L/2)) / 2` over periods
+//! from [`PERIOD_SECONDS`]`.0` to `.1`, clamped at 0: 1 for a pure
+//! oscillation, near 0 without one.
+//!
+//! The recent part is for a wave's start. The arm goes up before it
+//! swings, and that raise stays in the window for its whole length: an
+//! older performer raises the hand half a metre and then swings it ten
+//! centimetres, slowly, and over the whole window the raise drowns the
+//! swing for two seconds. The recent part leaves the raise out once the
+//! swing has repeated. The whole window is kept for the swing that has just
+//! stopped, as at the end of a wave, when the recent part no longer shows it.
 //!
 //! The long average spans at least the period looked for: an average over
 //! `L` frames removes a motion of period `L` whole, so what it leaves holds
@@ -43,6 +54,10 @@ pub const PERIOD_SECONDS: (f64, f64) = (0.27, 1.33);
 /// The band: moving averages over these many seconds (short, and the
 /// shortest long one; for a longer period the long one spans the period).
 const BAND_SECONDS: (f64, f64) = (1.0 / 6.0, 5.0 / 6.0);
+/// Seconds of motion the recent part of the window compares at least, a
+/// period later: fewer frames than this let a single quick lowering of the
+/// arm pass for half a swing.
+pub const RECENT_COMPARED_SECONDS: f64 = 0.5;
 /// Seconds of motion before the score is given at all: less cannot tell a
 /// swing from a single movement.
 pub const MIN_SECONDS: f64 = 1.0;
@@ -208,6 +223,7 @@ impl Rhythm {
             frames(PERIOD_SECONDS.1, self.fps),
         );
         let hi = hi.min(t.saturating_sub(lo));
+        let compared = frames(RECENT_COMPARED_SECONDS, self.fps);
         let mut best = 0.0f64;
         let mut lag = lo;
         let mut band_of = 0;
@@ -220,7 +236,15 @@ impl Rhythm {
                 }
                 band_of = w;
             }
-            let r = correlation(&self.band, d, lag) - correlation(&self.band, d, lag / 2);
+            // The whole window, and the last period and a half: a raise
+            // before the swing stays in the window for its whole length
+            // and, the larger motion, drowns a small swing, which the
+            // recent part alone shows once it has repeated.
+            let recent = (lag + (lag.div_ceil(2)).max(compared)).min(t);
+            let mut r = repetition(&self.band, d, lag);
+            if recent < t {
+                r = r.max(repetition(&self.band[(t - recent) * d..], d, lag));
+            }
             best = best.max(r / 2.0);
             lag += 2;
         }
@@ -264,6 +288,12 @@ fn moving_average(v: &[f64], d: usize, w: usize, out: &mut [f64]) {
             out[i * d + c] = sum / w as f64;
         }
     }
+}
+
+/// How much `v` (rows of `d` values) repeats with period `lag`: its
+/// correlation at `lag` less that at half of it.
+fn repetition(v: &[f64], d: usize, lag: usize) -> f64 {
+    correlation(v, d, lag) - correlation(v, d, lag / 2)
 }
 
 /// Normalized correlation of the series `v` (rows of `d` values) with

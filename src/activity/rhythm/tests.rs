@@ -78,6 +78,34 @@ fn a_slow_swing_scores_as_high_as_a_quick_one() {
 }
 
 #[test]
+fn a_small_slow_swing_is_found_while_the_raise_before_it_is_still_in_view() {
+    // An older performer's wave: the arm goes up over a second, then swings
+    // a few pixels with a period of 1.25 s. The raise stays in the
+    // window for 2.5 s and is the larger motion; the swing must be found
+    // within a period and a half of its start all the same.
+    let (raise, period, amplitude) = (30, 1.25, 4.0);
+    let masks: Vec<Mask> = (0..150)
+        .map(|t| {
+            let (u, swing) = if t < raise {
+                (t as f64 / raise as f64, 0.0)
+            } else {
+                let phase = std::f64::consts::TAU * (t - raise) as f64 / (period * FPS);
+                (1.0, amplitude * phase.sin())
+            };
+            figure(60, (10.0 + 5.0 * u + swing, 40.0 - 65.0 * u))
+        })
+        .collect();
+    let s = scores(&masks);
+    let found = raise + (1.5 * period * FPS) as usize;
+    assert!(
+        s[found] > 0.5,
+        "a period and a half into the swing, the raise {} frames back: {}",
+        found,
+        s[found]
+    );
+}
+
+#[test]
 fn running_averages_match_the_direct_sum() {
     let (t, d) = (23, 3);
     let v: Vec<f64> = (0..t * d).map(|i| ((i * 37) % 11) as f64 - 4.5).collect();
@@ -118,8 +146,10 @@ fn a_single_raise_and_a_walk_across_score_low() {
             figure(60, (10.0 + 5.0 * u, 40.0 - 75.0 * u))
         })
         .collect();
+    // Below the motion model's threshold (0.5). The lowering, over the last
+    // period and a half, reads as some repetition: 0.40 at its end.
     for (t, s) in scores(&raise).iter().enumerate().skip(40) {
-        assert!(*s < 0.35, "raise, frame {t}: {s}");
+        assert!(*s < 0.45, "raise, frame {t}: {s}");
     }
     // Walking across the image with the arm still: the grid moves with
     // the figure, so nothing repeats.
