@@ -98,23 +98,12 @@ pub fn forward_kinematics(skeleton: &Skeleton, frame: &[f64]) -> Pose {
 /// as with Bandai's `joint_Root`) is left out: it may lie metres away.
 pub fn figure_height(skeleton: &Skeleton, frame: &[f64], up: crate::math::Axis) -> f64 {
     let pose = forward_kinematics(skeleton, frame);
-    let marker = |i: usize| {
-        let j = &skeleton.joints[i];
-        let children: Vec<usize> = skeleton.children(i).collect();
-        j.parent.is_none()
-            && j.end_site.is_none()
-            && children.len() == 1
-            && skeleton.joints[children[0]]
-                .channels
-                .iter()
-                .any(|c| !c.is_rotation())
-    };
     let k = up.index();
     let heights: Vec<f64> = pose
         .positions
         .iter()
         .enumerate()
-        .filter(|&(i, _)| !marker(i))
+        .filter(|&(i, _)| !origin_marker(skeleton, i))
         .map(|(_, p)| p[k])
         .chain(pose.end_sites.iter().flatten().map(|p| p[k]))
         .collect();
@@ -124,6 +113,30 @@ pub fn figure_height(skeleton: &Skeleton, frame: &[f64], up: crate::math::Axis) 
     let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     hi - lo
+}
+
+/// Whether joint `i` is a root that is only an origin marker: no End
+/// Site, and one child with position channels of its own.
+fn origin_marker(skeleton: &Skeleton, i: usize) -> bool {
+    let j = &skeleton.joints[i];
+    let mut children = skeleton.children(i);
+    let only = match (children.next(), children.next()) {
+        (Some(c), None) => Some(c),
+        _ => None,
+    };
+    j.parent.is_none()
+        && j.end_site.is_none()
+        && only.is_some_and(|c| skeleton.joints[c].channels.iter().any(|c| !c.is_rotation()))
+}
+
+/// The joint the figure hangs from: the root, or its one child where the
+/// root is only an origin marker (see [`figure_height`]), as Bandai's
+/// `Hips` under `joint_Root`.
+pub fn figure_root(skeleton: &Skeleton) -> usize {
+    match skeleton.children(0).next() {
+        Some(c) if origin_marker(skeleton, 0) => c,
+        _ => 0,
+    }
 }
 
 #[cfg(test)]

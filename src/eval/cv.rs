@@ -244,17 +244,17 @@ impl CvReport {
         );
         let _ = writeln!(
             m,
-            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm | switches followed in 10 frames | switch delay, median / longest |"
+            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm | switches followed in 10 frames | switch delay, median / longest | from the motion's start: in 10 frames, median |"
         );
         let _ = writeln!(
             m,
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         );
         for sp in &self.splits {
             if let Some(b) = sp.report.conditions.first() {
                 let _ = writeln!(
                     m,
-                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} |",
+                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {} |",
                     sp.name,
                     sp.learned_from.len(),
                     b.sequences,
@@ -276,6 +276,16 @@ impl CvReport {
                             "{} / {}",
                             w.median.map_or("-".to_string(), |x| format!("{x}")),
                             w.max.map_or("-".to_string(), |x| x.to_string())
+                        )),
+                    sp.report
+                        .switch
+                        .as_ref()
+                        .map_or("-".to_string(), |w| format!(
+                            "{} of {}, {}",
+                            w.within_from_onset,
+                            w.pairs,
+                            w.median_from_onset
+                                .map_or("-".to_string(), |x| format!("{x}"))
                         ))
                 );
             }

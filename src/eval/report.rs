@@ -713,23 +713,30 @@ impl EvalReport {
             let _ = writeln!(m, "## Switches: a change of activity followed\n");
             let _ = writeln!(
                 m,
-                "Two baseline test takes of different activities played one after the other ({} s of each at most, the second cross-faded in over {} frames and moved to go on where the first ends). Delay: frames from the first frame of the second activity until the online answer is it and holds for {} frames. {}.\n",
+                "Two baseline test takes of different activities played one after the other ({} s of each at most, the second cross-faded in over {} frames and moved to go on where the first ends). Delay: frames from the first frame of the second activity until the online answer is it and holds for {} frames; also from the frame the second take's motion begins (a joint {}% of the figure's height from where it started, relative to the root). {}.\n",
                 super::switch::PART_SECONDS,
                 super::switch::BLEND_FRAMES,
                 super::switch::HOLD_FRAMES,
+                100.0 * super::switch::ONSET_SHARE,
                 w.describe()
             );
-            let _ = writeln!(m, "| from | to | switch frame | frames | delay |");
-            let _ = writeln!(m, "|---|---|---:|---:|---:|");
+            let _ = writeln!(
+                m,
+                "| from | to | switch frame | frames | delay | motion begins | delay from then |"
+            );
+            let _ = writeln!(m, "|---|---|---:|---:|---:|---:|---:|");
+            let frames = |d: Option<usize>| d.map_or("never".to_string(), |d| d.to_string());
             for r in &self.switches {
                 let _ = writeln!(
                     m,
-                    "| {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} |",
                     r.from,
                     r.to,
                     r.switch_frame,
                     r.frames,
-                    r.delay.map_or("never".to_string(), |d| d.to_string())
+                    frames(r.delay),
+                    r.onset_frame.map_or("-".to_string(), |f| f.to_string()),
+                    frames(r.delay_from_onset)
                 );
             }
             let _ = writeln!(m);
