@@ -713,7 +713,7 @@ impl EvalReport {
             let _ = writeln!(m, "## Switches: a change of activity followed\n");
             let _ = writeln!(
                 m,
-                "Two baseline test takes of different activities played one after the other ({} s of each at most, the second cross-faded in over {} frames and moved to go on where the first ends). Delay: frames from the first frame of the second activity until the online answer is it and holds for {} frames; also from the frame the second take's motion begins (a joint {}% of the figure's height from where it started, relative to the root). {}.\n",
+                "Two baseline test takes of different activities played one after the other ({} s of each at most, the second cross-faded in over {} frames and moved to go on where the first ends). Delay: frames from the first frame of the second activity until the online answer is it and holds for {} frames; also from the frame the second take's motion begins (a joint or End Site {}% of the figure's height from where it started, relative to the figure's root). {}.\n",
                 super::switch::PART_SECONDS,
                 super::switch::BLEND_FRAMES,
                 super::switch::HOLD_FRAMES,

@@ -8,10 +8,11 @@
 //! from the first frame labelled with the second activity until the answer
 //! is that activity and holds for [`HOLD_FRAMES`] frames.
 //!
-//! That frame starts the cross-fade, and a take starts standing: for a
-//! while nothing tells the new activity from the old, or from any other.
-//! So the delay is also counted from the frame the second take's motion
-//! begins ([`onset`]), which is what a person watching would count from.
+//! That frame starts the cross-fade, and a take may start standing: until
+//! it moves nothing tells the new activity from the old, or from any
+//! other. So the delay is also counted from the frame the second take's
+//! motion begins ([`onset`]), which is what a person watching would count
+//! from.
 
 use super::condition::{Condition, render};
 use super::run::{Sequence, track};
@@ -192,8 +193,9 @@ pub fn onset(bvh: &Bvh, up: Axis) -> Option<usize> {
         forward_kinematics_into(sk, frame, &mut pose);
         out.clear();
         let at = pose.positions.get(root).copied().unwrap_or_default();
-        // An origin marker above the root stays behind as the figure moves.
-        let joints = pose.positions.iter().skip(root.min(1));
+        // An origin marker (joint 0, above the root) stays behind as the
+        // figure moves.
+        let joints = pose.positions.iter().skip(usize::from(root != 0));
         out.extend(
             joints
                 .chain(pose.end_sites.iter().flatten())
