@@ -245,6 +245,13 @@ pub struct LearnSettings {
     /// performances); empty for none.
     #[arg(long, default_value = "")]
     pub augment: String,
+    /// Measure the angles of each joint that comes within 30 degrees of
+    /// gimbal lock (middle Euler angle +-90) from its mean rotation, so
+    /// that the latent space does not spend dimensions on Euler angles
+    /// trading against each other (recorded in primitives.json as
+    /// `joint_frames`).
+    #[arg(long)]
+    pub joint_frames: bool,
     /// The set's skeleton, from this BVH file; default the first take's.
     #[arg(long)]
     pub skeleton: Option<PathBuf>,
@@ -479,6 +486,7 @@ impl LearnSettings {
                 .ok_or_else(|| Error::invalid(format!("--up {:?}: expected x, y or z", self.up)))?,
             augment: crate::primitives::Augment::parse_list(&self.augment)
                 .map_err(|e| Error::invalid(format!("--{e}")))?,
+            joint_frames: self.joint_frames,
         })
     }
 }

@@ -72,6 +72,16 @@ struct PrimMeta {
     variance_kept: f64,
     provenance: ProvMeta,
     arrays: std::collections::BTreeMap<String, String>,
+    /// Joints whose vector angles are measured from a mean rotation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    joint_frames: Vec<JointFrameMeta>,
+}
+
+/// A joint frame: the joint's name and its mean rotation, row by row.
+#[derive(Serialize, Deserialize)]
+struct JointFrameMeta {
+    joint: String,
+    rotation: [[f64; 3]; 3],
 }
 
 #[derive(Serialize, Deserialize)]
@@ -386,6 +396,15 @@ impl PrimitiveSet {
                     trajectory_travel: pr.trajectory_travel.clone(),
                 },
                 arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
+                joint_frames: p
+                    .parts()
+                    .joint_frames
+                    .iter()
+                    .map(|f| JointFrameMeta {
+                        joint: skeleton.joints[f.joint].name.clone(),
+                        rotation: [0, 1, 2].map(|r| f.rotation.row(r).to_array()),
+                    })
+                    .collect(),
             });
         }
         let meta = SetMeta {
@@ -462,6 +481,25 @@ impl PrimitiveSet {
                 trajectory_turns: pv.trajectory_turns.clone(),
                 trajectory_travel: pv.trajectory_travel.clone(),
             };
+            let joint_frames = m
+                .joint_frames
+                .iter()
+                .map(|f| {
+                    let joint = skeleton.joint_index(&f.joint);
+                    let rotation = glam::DMat3::from_cols_array_2d(&f.rotation).transpose();
+                    joint
+                        .and_then(|j| super::joint_frames::frame_of(&skeleton, j, rotation))
+                        .ok_or_else(|| {
+                            Error::format(
+                                &path,
+                                format!(
+                                    "primitive {}: joint frame of {:?}, not a joint with three rotation channels",
+                                    m.activity, f.joint
+                                ),
+                            )
+                        })
+                })
+                .collect::<Result<Vec<_>>>()?;
             let parts = PrimitiveParts {
                 activity: m.activity.clone(),
                 skeleton: skeleton.clone(),
@@ -474,6 +512,7 @@ impl PrimitiveSet {
                 index: read_1(&arr("index")?, n)?,
                 directions: read_f64_2(&arr("directions")?, n, k)?,
                 provenance,
+                joint_frames,
             };
             let p =
                 Primitive::from_parts(parts).map_err(|e| Error::format(&path, e.to_string()))?;

@@ -12,6 +12,7 @@
 //! singular values keep [`LearnConfig::variance`] of `sum(S^2)`, or
 //! [`LearnConfig::dims`] when set. Latent points are `(x - mean) V_k`.
 
+use super::joint_frames;
 use super::trajectory::{AngleExtractor, Segmentation, cut, resample};
 use super::{Primitive, PrimitiveParts, PrimitiveSet, Provenance, directions_of};
 use crate::bvh::{Bvh, Skeleton};
@@ -43,6 +44,12 @@ pub struct LearnConfig {
     /// covers smaller and slower performances of its motion than its takes
     /// show. Default: none.
     pub augment: Vec<Augment>,
+    /// Measure the angles of the joints that come near gimbal lock from
+    /// their mean rotation ([`super::joint_frames`]). Default: off. It
+    /// takes the leading latent dimensions back from directions that hardly
+    /// move the body (a one-hand wave's shoulder), but the particle filters
+    /// follow walks worse in the latent spaces it gives.
+    pub joint_frames: bool,
 }
 
 /// A variant of a take: each limb angle's excursion from the take's first
@@ -116,6 +123,7 @@ impl Default for LearnConfig {
             points_per_trajectory: 100,
             up: Axis::Y,
             augment: Vec::new(),
+            joint_frames: false,
         }
     }
 }
@@ -393,7 +401,7 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         }
         base.push(v);
     }
-    let firsts: Vec<Vec<f64>> = if config.augment.iter().any(|a| a.amplitude != 1.0) {
+    let mut firsts: Vec<Vec<f64>> = if config.augment.iter().any(|a| a.amplitude != 1.0) {
         parts
             .iter()
             .map(|(m, _)| ex.vectors(skeleton, m, 0, 0, start_heading, reference.as_deref()))
@@ -401,6 +409,20 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
     } else {
         Vec::new()
     };
+    // Joints near gimbal lock are measured from their mean rotation, each
+    // part's first frame nearest it and the rest following on.
+    let frames = if config.joint_frames {
+        joint_frames::choose(skeleton, &base.concat(), d, ex.heading_chain())
+    } else {
+        Vec::new()
+    };
+    for v in base.iter_mut().chain(firsts.iter_mut()) {
+        let mut previous: Option<Vec<f64>> = None;
+        for row in v.chunks_exact_mut(d) {
+            joint_frames::to_frames(&frames, row, previous.as_deref());
+            previous = Some(row.to_vec());
+        }
+    }
     for (ti, &(j, a, _)) in order.iter().enumerate() {
         if a.amplitude != 1.0 {
             // About the take's first frame, in the same Euler branch.
@@ -462,6 +484,7 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
         trajectory,
         index,
         directions,
+        joint_frames: frames,
         provenance: Provenance {
             // A variant's trajectories name its take again.
             files: (0..=config.augment.len())

@@ -19,6 +19,7 @@
 
 mod format;
 mod index;
+pub mod joint_frames;
 mod learn;
 #[cfg(feature = "plot")]
 mod plot;
@@ -161,6 +162,10 @@ pub struct PrimitiveParts {
     pub directions: Vec<f64>,
     /// How it was made.
     pub provenance: Provenance,
+    /// The joints whose vector angles are measured from their mean
+    /// rotation ([`joint_frames`]); empty for sets written before they
+    /// were, whose vectors hold the file's angles throughout.
+    pub joint_frames: Vec<joint_frames::JointFrame>,
 }
 
 impl Primitive {
@@ -229,6 +234,19 @@ impl Primitive {
             }
             if let Some(l) = traj_len.last_mut() {
                 *l += 1;
+            }
+        }
+        for f in &p.joint_frames {
+            let want = joint_frames::frame_of(&p.skeleton, f.joint, f.rotation);
+            let orthonormal = (f.rotation.transpose() * f.rotation - glam::DMat3::IDENTITY)
+                .to_cols_array()
+                .iter()
+                .all(|e| e.abs() < 1e-6);
+            if want.as_ref() != Some(f) || !orthonormal {
+                return Err(bad(format!(
+                    "joint frame of joint {}: not a rotation of a joint with three rotation channels",
+                    f.joint
+                )));
             }
         }
         Ok(Primitive {
@@ -371,11 +389,20 @@ impl Primitive {
         if total > 0.0 { kept / total } else { 1.0 }
     }
 
-    /// Latent point `z` (`k`) to a joint-angle vector (`D`, radians):
-    /// `mean + V z`.
+    /// Latent point `z` (`k`) to the file's joint angles (`D`, radians):
+    /// the vector `mean + V z`, its joint frames' angles turned back into
+    /// the file's ([`joint_frames::to_file`]).
     pub fn decode_into(&self, z: &[f64], angles: &mut [f64]) {
+        self.decode_vector_into(z, angles);
+        joint_frames::to_file(&self.parts.joint_frames, angles, |c| c);
+    }
+
+    /// Latent point `z` (`k`) to the joint-angle vector as learned (`D`):
+    /// `mean + V z`, joint frames' angles measured from their mean
+    /// rotations.
+    pub fn decode_vector_into(&self, z: &[f64], vector: &mut [f64]) {
         let k = self.parts.dims;
-        for ((a, m), row) in angles
+        for ((a, m), row) in vector
             .iter_mut()
             .zip(&self.parts.mean)
             .zip(self.parts.basis.chunks_exact(k))
@@ -384,12 +411,23 @@ impl Primitive {
         }
     }
 
-    /// Joint-angle vector (`D`) to its latent point (`k`): `V^T (angles - mean)`,
-    /// the orthogonal projection onto the primitive's subspace.
+    /// The file's joint angles (`D`) as the primitive's vector: its joint
+    /// frames' angles re-expressed about their mean rotations, each the
+    /// solution nearest the mean vector's.
+    pub fn to_vector(&self, angles: &[f64]) -> Vec<f64> {
+        let mut v = angles.to_vec();
+        joint_frames::to_frames(&self.parts.joint_frames, &mut v, Some(&self.parts.mean));
+        v
+    }
+
+    /// The file's joint angles (`D`) to their latent point (`k`):
+    /// `V^T (vector - mean)` of [`Primitive::to_vector`], the orthogonal
+    /// projection onto the primitive's subspace.
     pub fn encode_into(&self, angles: &[f64], z: &mut [f64]) {
         let k = self.parts.dims;
         z[..k].fill(0.0);
-        for ((a, m), row) in angles
+        let v = self.to_vector(angles);
+        for ((a, m), row) in v
             .iter()
             .zip(&self.parts.mean)
             .zip(self.parts.basis.chunks_exact(k))
@@ -416,6 +454,8 @@ impl Primitive {
         {
             frame[c] = m + row.iter().zip(z).map(|(v, x)| v * x).sum::<f64>();
         }
+        let channel_of = &self.layout.channel_of;
+        joint_frames::to_file(&self.parts.joint_frames, frame, |c| channel_of[c]);
     }
 
     /// How fast the figure travels over the primitive's trajectories, in
@@ -434,6 +474,24 @@ impl Primitive {
         let height =
             crate::kinematics::figure_height(&self.parts.skeleton, &self.mean_frame(), pv.up);
         (seconds > 0.0 && height > 0.0).then(|| distance / seconds / height)
+    }
+
+    /// Names of the joints whose vector angles are measured from their mean
+    /// rotation ([`joint_frames`]), in skeleton order.
+    pub fn joint_frame_names(&self) -> Vec<&str> {
+        self.parts
+            .joint_frames
+            .iter()
+            .map(|f| self.parts.skeleton.joints[f.joint].name.as_str())
+            .collect()
+    }
+
+    /// The file's joint angles of the primitive's mean pose (latent
+    /// origin).
+    pub fn mean_angles(&self) -> Vec<f64> {
+        let mut a = vec![0.0; self.parts.mean.len()];
+        self.decode_into(&vec![0.0; self.parts.dims], &mut a);
+        a
     }
 
     /// The frame of the primitive's mean pose (latent origin), as

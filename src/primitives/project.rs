@@ -107,7 +107,7 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
         0,
         frames - 1,
         p.provenance().start_heading,
-        Some(p.mean()),
+        Some(&p.mean_angles()),
     );
     let rest = AngleLayout::rest_frame(p.skeleton());
     let mut z = vec![0.0; p.dims()];
@@ -119,12 +119,16 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
     for a in vectors.chunks_exact(d) {
         p.encode_into(a, &mut z);
         let (point, _) = p.nearest(&z);
-        p.decode_into(p.point(point), &mut decoded);
-        let sq: f64 = a
+        // The angle error in the primitive's own vector, where no joint
+        // sits near gimbal lock.
+        p.decode_vector_into(p.point(point), &mut decoded);
+        let sq: f64 = p
+            .to_vector(a)
             .iter()
             .zip(&decoded)
             .map(|(x, y)| wrap_angle(x - y).powi(2))
             .sum();
+        p.decode_into(p.point(point), &mut decoded);
         p.layout.write_channels(a, &mut frame_a);
         p.layout.write_channels(&decoded, &mut frame_b);
         forward_kinematics_into(p.skeleton(), &frame_a, &mut pose_a);

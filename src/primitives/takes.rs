@@ -94,6 +94,7 @@ pub fn describe(set: &PrimitiveSet) -> Vec<serde_json::Value> {
                 "segmentation": p.provenance().segmentation.to_string(),
                 "augment": super::Augment::list_to_string(&p.provenance().augment),
                 "files": p.provenance().files.len(),
+                "joint_frames": p.joint_frame_names(),
             })
         })
         .collect()

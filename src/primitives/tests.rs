@@ -666,3 +666,125 @@ fn augment_lists_parse_and_bad_ones_are_named() {
     };
     assert!(learn_set(&takes(), &config).is_err());
 }
+
+/// A take whose chest sits at gimbal lock (middle angle 90 degrees), its
+/// turn written as `split` on the first angle and the rest on the third:
+/// the same rotations whatever `split`.
+fn locked_chest(split: f64) -> Bvh {
+    let mut b = synth(0, 90, 0.0, 0.0);
+    let nc = b.skeleton.num_channels();
+    for (f, row) in b.motion.values.chunks_exact_mut(nc).enumerate() {
+        let t = f as f64 / 30.0 * std::f64::consts::TAU;
+        let turn = 0.4 * t.sin();
+        row[6] = turn - split;
+        row[7] = std::f64::consts::FRAC_PI_2;
+        row[8] = split;
+    }
+    b
+}
+
+#[test]
+fn a_joint_at_gimbal_lock_is_learned_from_its_rotations_not_its_euler_split() {
+    let takes: Vec<Take> = [0.0, 0.6]
+        .iter()
+        .map(|&s| Take {
+            activity: "a".into(),
+            source: format!("a_{s}"),
+            bvh: locked_chest(s),
+        })
+        .collect();
+    // Every variance kept and a point a frame: decoding gives the frames.
+    let config = LearnConfig {
+        segmentation: Segmentation::Whole,
+        variance: 1.0,
+        points_per_trajectory: 90,
+        joint_frames: true,
+        ..Default::default()
+    };
+    let set = learn_set(&takes, &config).unwrap();
+    let p = &set.primitives[0];
+    let chest = p.skeleton().joint_index("Chest").unwrap();
+    assert!(
+        p.parts().joint_frames.iter().any(|f| f.joint == chest),
+        "the chest gets a joint frame"
+    );
+    // The two takes hold the same rotations, so their trajectories are one.
+    assert_eq!(p.num_trajectories(), 2);
+    let n = p.trajectory_len(0);
+    let d = p.angle_dim();
+    let (mut a, mut b) = (vec![0.0; d], vec![0.0; d]);
+    for i in 0..n {
+        p.decode_vector_into(p.point(i), &mut a);
+        p.decode_vector_into(p.point(n + i), &mut b);
+        let gap = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-9, "point {i}: the takes' vectors differ by {gap}");
+    }
+    // Decoding gives the file's rotations back.
+    let zxy = EulerOrder::from_channels(&p.skeleton().joints[chest].channels).unwrap();
+    let mut frame = vec![0.0; p.skeleton().num_channels()];
+    let take = &takes[1].bvh.motion;
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        p.frame_from_latent(p.point(n + i), &mut frame);
+        let f = take.frame(i);
+        let want = euler_to_matrix(zxy, [f[6], f[7], f[8]]);
+        let got = euler_to_matrix(zxy, [frame[6], frame[7], frame[8]]);
+        worst = worst.max(
+            (want - got)
+                .abs()
+                .to_cols_array()
+                .into_iter()
+                .fold(0.0, f64::max),
+        );
+    }
+    assert!(worst < 1e-6, "decoded chest off by {worst}");
+    // The frames survive saving.
+    let tmp = tempfile::tempdir().unwrap();
+    set.save(&tmp.path().join("s")).unwrap();
+    let back = PrimitiveSet::load(&tmp.path().join("s")).unwrap();
+    let q = &back.primitives[0];
+    assert_eq!(q.parts().joint_frames.len(), p.parts().joint_frames.len());
+    for (x, y) in q.parts().joint_frames.iter().zip(&p.parts().joint_frames) {
+        assert_eq!((x.joint, x.order, x.comps), (y.joint, y.order, y.comps));
+        assert!(
+            (x.rotation - y.rotation)
+                .abs()
+                .to_cols_array()
+                .iter()
+                .all(|e| *e < 1e-12)
+        );
+    }
+    let (mut fa, mut fb) = (frame.clone(), frame.clone());
+    p.frame_from_latent(p.point(3), &mut fa);
+    q.frame_from_latent(q.point(3), &mut fb);
+    assert!(fa.iter().zip(&fb).all(|(x, y)| (x - y).abs() < 1e-9));
+    // A frame naming no joint, or holding no rotation, is refused by name.
+    let meta = tmp.path().join("s").join(SET_FILE);
+    let text = std::fs::read_to_string(&meta).unwrap();
+    let edits: [(&str, serde_json::Value, &str); 2] = [
+        ("joint", serde_json::json!("Nope"), "\"Nope\""),
+        (
+            "rotation",
+            serde_json::json!([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]),
+            "joint frame",
+        ),
+    ];
+    for (k, (field, value, says)) in edits.into_iter().enumerate() {
+        let bad = tmp.path().join(format!("bad{k}"));
+        std::fs::create_dir(&bad).unwrap();
+        for e in std::fs::read_dir(tmp.path().join("s")).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), bad.join(e.file_name())).unwrap();
+        }
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["primitives"][0]["joint_frames"][0][field] = value;
+        std::fs::write(bad.join(SET_FILE), v.to_string()).unwrap();
+        let err = PrimitiveSet::load(&bad).unwrap_err().to_string();
+        assert!(err.contains(says), "{err}");
+        assert!(err.contains(SET_FILE), "the error names the file: {err}");
+    }
+}

@@ -111,19 +111,14 @@ impl AngleExtractor {
     /// joint `heading_joint` (see [`AngleExtractor::choose_heading_joint`]).
     pub fn new(skeleton: &Skeleton, up: Axis, heading_joint: usize) -> Result<Self> {
         let layout = AngleLayout::new(skeleton);
-        let mut euler = Vec::new();
-        let mut comp = 0;
-        for (ji, j) in skeleton.joints.iter().enumerate() {
-            let n = j.channels.iter().filter(|c| c.is_rotation()).count();
-            if let Some(order) = EulerOrder::from_channels(&j.channels) {
-                euler.push(EulerJoint {
-                    joint: ji,
-                    order,
-                    comps: [comp, comp + 1, comp + 2],
-                });
-            }
-            comp += n;
-        }
+        let euler: Vec<EulerJoint> = super::joint_frames::euler_joints(skeleton)
+            .into_iter()
+            .map(|(joint, order, comps)| EulerJoint {
+                joint,
+                order,
+                comps,
+            })
+            .collect();
         let joint = skeleton.joints.get(heading_joint).ok_or_else(|| {
             Error::invalid(format!("heading joint {heading_joint}: no such joint"))
         })?;
@@ -188,6 +183,12 @@ impl AngleExtractor {
     /// Index of the heading joint in the skeleton.
     pub fn heading_joint(&self) -> usize {
         self.chain[self.chain.len() - 1]
+    }
+
+    /// The joints from the root down to the heading joint, inclusive: their
+    /// rotations are turned to the common start heading.
+    pub fn heading_chain(&self) -> &[usize] {
+        &self.chain
     }
 
     /// The layout of the vectors.

@@ -337,6 +337,9 @@ pub struct EvalArgs {
     /// --augment` takes them (e.g. `0.6:1.6`).
     #[arg(long, default_value = "", requires = "cv")]
     pub augment: String,
+    /// With --cv: every split's set learned as `learn --joint-frames` does.
+    #[arg(long, requires = "cv")]
+    pub joint_frames: bool,
     /// Held-out BVH takes, rendered and tracked under every condition.
     #[arg(long, num_args = 1..)]
     pub test: Vec<PathBuf>,

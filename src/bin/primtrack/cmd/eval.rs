@@ -43,6 +43,7 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
             learn: primtrack::primitives::LearnConfig {
                 augment: primtrack::primitives::Augment::parse_list(&a.augment)
                     .map_err(|e| anyhow::anyhow!("--{e}"))?,
+                joint_frames: a.joint_frames,
                 ..Default::default()
             },
         };

@@ -55,7 +55,7 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{:<22} {:>4} {:>8} {:>6} {:>6} {:>9} {:>8}",
+        "{:<22} {:>4} {:>8} {:>6} {:>6} {:>9} {:>8}  joint_frames",
         "activity", "dims", "variance", "trajs", "points", "rms_deg", "travel"
     );
     for p in &set.primitives {
@@ -63,15 +63,21 @@ pub fn run(a: PrimitivesArgs) -> anyhow::Result<()> {
         let travel = p
             .travel_speed()
             .map_or_else(|| "-".to_string(), |v| format!("{v:.2}"));
+        let frames = p.joint_frame_names();
         println!(
-            "{:<22} {:>4} {:>7.1}% {:>6} {:>6} {:>9.2} {:>8}",
+            "{:<22} {:>4} {:>7.1}% {:>6} {:>6} {:>9.2} {:>8}  {}",
             p.activity(),
             p.dims(),
             100.0 * p.variance_kept(),
             p.num_trajectories(),
             p.num_points(),
             primitives::own_reconstruction(p),
-            travel
+            travel,
+            if frames.is_empty() {
+                "-".to_string()
+            } else {
+                frames.join(",")
+            }
         );
     }
     if let Some(proj) = report.get("projection") {
