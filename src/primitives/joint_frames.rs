@@ -72,7 +72,7 @@ pub fn frame_of(skeleton: &Skeleton, joint: usize, rotation: DMat3) -> Option<Jo
 /// chain, whose angles the learner turns to a common heading and whose
 /// heading the tracker reads).
 pub fn choose(skeleton: &Skeleton, rows: &[f64], d: usize, keep: &[usize]) -> Vec<JointFrame> {
-    let limit = (90.0 - GIMBAL_MARGIN_DEG).to_radians();
+    let margin = GIMBAL_MARGIN_DEG.to_radians();
     let mut out = Vec::new();
     if d == 0 {
         return out;
@@ -85,7 +85,7 @@ pub fn choose(skeleton: &Skeleton, rows: &[f64], d: usize, keep: &[usize]) -> Ve
             let m = crate::math::wrap_angle(r[comps[1]]);
             // The middle angle's distance from +-90 degrees, whichever
             // branch it was written in.
-            (std::f64::consts::FRAC_PI_2 - m.abs()).abs() < std::f64::consts::FRAC_PI_2 - limit
+            (std::f64::consts::FRAC_PI_2 - m.abs()).abs() < margin
         };
         if !rows.chunks_exact(d).any(near) {
             continue;
