@@ -416,11 +416,13 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
     } else {
         Vec::new()
     };
-    for v in base.iter_mut().chain(firsts.iter_mut()) {
-        let mut previous: Option<Vec<f64>> = None;
-        for row in v.chunks_exact_mut(d) {
-            joint_frames::to_frames(&frames, row, previous.as_deref());
-            previous = Some(row.to_vec());
+    if !frames.is_empty() {
+        for v in base.iter_mut().chain(firsts.iter_mut()) {
+            let mut previous: Option<Vec<f64>> = None;
+            for row in v.chunks_exact_mut(d) {
+                joint_frames::to_frames(&frames, row, previous.as_deref());
+                previous = Some(row.to_vec());
+            }
         }
     }
     for (ti, &(j, a, _)) in order.iter().enumerate() {

@@ -128,7 +128,7 @@ fn project_one(p: &Primitive, skeleton: &Skeleton, motion: &Motion) -> Result<Pr
             .zip(&decoded)
             .map(|(x, y)| wrap_angle(x - y).powi(2))
             .sum();
-        p.decode_into(p.point(point), &mut decoded);
+        super::joint_frames::to_file(&p.parts().joint_frames, &mut decoded, |c| c);
         p.layout.write_channels(a, &mut frame_a);
         p.layout.write_channels(&decoded, &mut frame_b);
         forward_kinematics_into(p.skeleton(), &frame_a, &mut pose_a);
