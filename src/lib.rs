@@ -75,7 +75,9 @@
 //!   in each primitive's latent space (bending-cone motion, resampling).
 //! - [`activity`] turns the filters' likelihoods and progress into a
 //!   recognized activity per frame, by two methods.
-//! - [`tracker`] puts them together: silhouettes in, pose and activity out.
+//! - [`tracker`] puts them together: silhouettes in, pose and activity out;
+//!   [`smoothing`] gives the offline joints, each frame averaged with its
+//!   neighbours once the sequence has ended.
 //! - [`demo`] runs the whole job on generated motion and scores it.
 //! - [`eval`] measures it: held-out takes under several conditions, the
 //!   oracle (exhaustive search), particles against accuracy, real clips.
@@ -109,6 +111,7 @@ pub mod primitives;
 pub mod render;
 pub mod retarget;
 pub mod rng;
+pub mod smoothing;
 pub mod synth;
 pub mod tracker;
 pub mod video;

@@ -77,6 +77,7 @@ fn track_writes_frames_motion_and_plot() {
         "progress",
         "progress_activity",
         "joints",
+        "joints_offline",
         "likelihood",
         "unknown",
         "likelihood_activity",
@@ -139,6 +140,45 @@ fn track_writes_frames_motion_and_plot() {
             }
         }
     }
+    // The offline joints are the written joints through the smoother, and
+    // nearer the truth than each frame's own.
+    let point = |v: &serde_json::Value| {
+        let c: Vec<f64> = (0..3).map(|k| v[k].as_f64().unwrap()).collect();
+        glam::DVec3::new(c[0], c[1], c[2])
+    };
+    let joints = |f: &serde_json::Value, key: &str| -> Vec<glam::DVec3> {
+        f.get(key)
+            .and_then(|j| j.as_object())
+            .map_or(Vec::new(), |j| j.values().map(point).collect())
+    };
+    let tracked: Vec<Vec<glam::DVec3>> = frames.iter().map(|f| joints(f, "joints")).collect();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/run.json")).unwrap()).unwrap();
+    let fps = run["fps"].as_f64().unwrap();
+    let want = primtrack::smoothing::smooth_joints(&tracked, fps).unwrap();
+    let (mut online, mut offline) = (0.0, 0.0);
+    for ((f, w), t) in frames.iter().zip(&want).zip(&truth) {
+        let got = joints(f, "joints_offline");
+        assert_eq!(got.len(), w.len(), "{f}");
+        for (a, b) in got.iter().zip(w) {
+            assert!((*a - *b).length() < 1e-9, "{a} against {b}");
+        }
+        if got.is_empty() || f["frame"].as_u64().unwrap() < 30 {
+            continue;
+        }
+        // Hips-relative, by name, as the eval measures.
+        let error = |key: &str| {
+            let at = |name: &str| point(&f[key][name]);
+            let root = at(&t.joints[0].0);
+            t.joints
+                .iter()
+                .map(|(name, p)| ((*p - t.joints[0].1) - (at(name) - root)).length())
+                .sum::<f64>()
+        };
+        online += error("joints");
+        offline += error("joints_offline");
+    }
+    assert!(offline < online, "offline {offline}, online {online}");
     assert!(d.join("out/activity.png").is_file());
     assert!(d.join("out/overlays/000000.png").is_file());
 }

@@ -45,6 +45,9 @@ class Frame:
         unknown: probability that the motion is none of the primitives.
         joints: float64 array (J, 3) of joint positions, or None with nobody.
         joint_names: the J joints' names.
+        joints_offline: the joints averaged with the neighbouring frames',
+            as the whole sequence gives them (``track`` only; a ``Tracker``
+            fed frame by frame leaves it None), or None with nobody.
         progress: activity -> progress along its primitive (0 to 1).
         likelihood: the silhouette likelihood of the best pose, or None.
         record: the whole line as a dict.
@@ -58,6 +61,7 @@ class Frame:
         "unknown",
         "joints",
         "joint_names",
+        "joints_offline",
         "progress",
         "likelihood",
         "record",
@@ -79,6 +83,12 @@ class Frame:
         else:
             self.joint_names = list(joints.keys())
             self.joints = np.array([joints[n] for n in self.joint_names], dtype=np.float64)
+        smoothed = record.get("joints_offline")
+        self.joints_offline = (
+            None
+            if smoothed is None
+            else np.array([smoothed[n] for n in self.joint_names], dtype=np.float64)
+        )
 
     @classmethod
     def _from_line(cls, line: str, joint_names: Sequence[str] = ()) -> "Frame":

@@ -14,6 +14,7 @@ use primtrack::imgproc::Mask;
 use primtrack::options::{self, LearnSettings, OptionValue, TrackSettings, TrackerArgs};
 use primtrack::output::batch::{self, BatchItem, BatchSettings, Plan, PlanEntry};
 use primtrack::output::jsonl;
+use primtrack::output::offline_joints::with_joints_offline;
 use primtrack::output::track_folder::{CameraChoice, Observer, Provenance, TrackInput, TrackJob};
 use primtrack::primitives::{self, PrimitiveSet};
 use primtrack::tracker::{TrackFrame, Tracker};
@@ -422,6 +423,8 @@ struct Lines {
     names: Vec<String>,
     joint_names: Vec<String>,
     lines: Vec<String>,
+    /// Each frame's joints, empty with nobody, for the offline joints.
+    joints: Vec<Vec<glam::DVec3>>,
 }
 
 impl Observer for Lines {
@@ -437,6 +440,12 @@ impl Observer for Lines {
         }
         self.lines
             .push(jsonl::track_frame_line(t, &self.names, &self.joint_names));
+        self.joints.push(
+            t.estimate
+                .as_ref()
+                .map(|e| e.joints.clone())
+                .unwrap_or_default(),
+        );
         Ok(())
     }
 }
@@ -540,13 +549,27 @@ fn track(
                     names: Vec::new(),
                     joint_names: Vec::new(),
                     lines: Vec::new(),
+                    joints: Vec::new(),
                 };
                 let provenance = Provenance {
                     command: &command,
                     options: &opts,
                 };
                 let s = job.run(out.as_deref().map(|o| (o, force)), provenance, &mut lines)?;
-                Ok::<_, primtrack::Error>((s, lines.lines))
+                let smoothed = primtrack::smoothing::smooth_joints(&lines.joints, s.fps.0)?;
+                let lines: Vec<String> = lines
+                    .lines
+                    .iter()
+                    .zip(&smoothed)
+                    .map(|(l, j)| {
+                        if j.is_empty() {
+                            l.clone()
+                        } else {
+                            with_joints_offline(l, &s.joint_names, j)
+                        }
+                    })
+                    .collect();
+                Ok::<_, primtrack::Error>((s, lines))
             })
         })
         .map_err(py_err)?;

@@ -55,6 +55,8 @@ def test_track_equals_the_command_for_the_same_seed(demo, tmp_path):
             want = np.array([c["joints"][n] for n in f.joint_names])
             assert f.joints.dtype == np.float64 and f.joints.shape == (len(f.joint_names), 3)
             np.testing.assert_allclose(f.joints, want, rtol=0, atol=1e-9)
+            smoothed = np.array([c["joints_offline"][n] for n in f.joint_names])
+            np.testing.assert_allclose(f.joints_offline, smoothed, rtol=0, atol=1e-9)
     for name in ("frames.jsonl", "motion.bvh", "activity.png"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
 
@@ -78,6 +80,7 @@ def test_a_tracker_fed_frame_by_frame_equals_the_command(demo, tmp_path):
         assert (f.index, f.activity, f.probabilities, f.progress) == (
             c["frame"], c["activity"], c["probabilities"], c["progress"])
         assert (f.joints is None) == (c.get("joints") is None)
+        assert f.joints_offline is None
         if f.joints is not None:
             np.testing.assert_array_equal(f.joints, [c["joints"][n] for n in f.joint_names])
             assert f.likelihood == c["likelihood"]

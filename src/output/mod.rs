@@ -4,6 +4,7 @@
 //! one JSON object per line, `{"frame": i, ..., "joints": {"Hips": [x, y, z], ...}}`,
 //! joints in skeleton order, world coordinates in the BVH's units.
 //! `overlay` draws the tracker's estimate over the observed silhouette;
+//! `offline_joints` adds each frame's smoothed joints to its line;
 //! `track_writer` writes a tracked sequence's folder, and `run_record` its
 //! `run.json`; `silhouette_folder` and `synth_folder` write what
 //! `primtrack silhouette` and `primtrack synth` make.
@@ -12,6 +13,7 @@
 pub mod activity_plot;
 pub mod batch;
 pub mod jsonl;
+pub mod offline_joints;
 pub mod overlay;
 pub mod run_record;
 pub mod silhouette_folder;

@@ -1,14 +1,16 @@
 //! The tracker's output folder, written frame by frame: the one sink that
 //! `primtrack track`, the demo and batch runs write through.
 //!
-//! Each frame's line is spooled as soon as it is tracked and its pose goes
-//! to `motion.bvh`'s spool, so memory does not grow with the sequence (but
+//! Each frame's line is spooled once its offline joints are known (a few
+//! frames later, [`super::offline_joints`]) and its pose goes to
+//! `motion.bvh`'s spool as soon as it is tracked, so memory does not grow with the sequence (but
 //! for one row of probabilities per frame, for the plot). [`TrackWriter::finish`]
 //! then writes `frames.jsonl` with the offline answer added, `motion.bvh`
 //! and (feature `plot`) `activity.png`. Write into an
 //! [`crate::fsio::AtomicDir`] to have the folder whole or absent.
 
 use super::jsonl;
+use super::offline_joints::OfflineJointLines;
 use crate::activity::phase::Posterior;
 use crate::bvh::BvhStreamWriter;
 use crate::error::{Error, Result};
@@ -31,6 +33,7 @@ pub const OVERLAYS_DIR: &str = "overlays";
 pub struct TrackWriter {
     frames_path: PathBuf,
     spool: TempFile,
+    offline_joints: OfflineJointLines,
     motion: BvhStreamWriter,
     overlays: Option<PathBuf>,
     names: Vec<String>,
@@ -55,13 +58,15 @@ impl TrackWriter {
             None
         };
         let skeleton = tracker.skeleton();
+        let joint_names: Vec<String> = skeleton.joints.iter().map(|j| j.name.clone()).collect();
         Ok(TrackWriter {
+            offline_joints: OfflineJointLines::new(fps, &joint_names)?,
             spool: TempFile::create(&frames_path, "online")?,
             motion: BvhStreamWriter::create(&dir.join(MOTION_FILE), skeleton, 1.0 / fps)?,
             frames_path,
             overlays,
             names: tracker.activities().to_vec(),
-            joint_names: skeleton.joints.iter().map(|j| j.name.clone()).collect(),
+            joint_names,
             last_pose: Vec::new(),
             probabilities: Vec::new(),
             fps,
@@ -75,7 +80,10 @@ impl TrackWriter {
     /// `observed`.
     pub fn write(&mut self, tracker: &Tracker, t: &TrackFrame, observed: &Mask) -> Result<()> {
         let line = jsonl::track_frame_line(t, &self.names, &self.joint_names);
-        writeln!(self.spool, "{line}").map_err(|e| Error::io(&self.frames_path, e))?;
+        let joints = t.estimate.as_ref().map(|e| e.joints.as_slice());
+        if let Some(done) = self.offline_joints.push(line, joints) {
+            writeln!(self.spool, "{done}").map_err(|e| Error::io(&self.frames_path, e))?;
+        }
         if let Some(e) = &t.estimate {
             self.last_pose.clone_from(&e.channels);
         } else if self.last_pose.is_empty() {
@@ -103,6 +111,9 @@ impl TrackWriter {
     /// (`Tracker::offline` once the sequence has ended), `motion.bvh` and
     /// the plot, with `truth` (activity index per frame) drawn as a band.
     pub fn finish(mut self, offline: &[Posterior], truth: Option<&[Option<usize>]>) -> Result<()> {
+        for done in self.offline_joints.finish() {
+            writeln!(self.spool, "{done}").map_err(|e| Error::io(&self.frames_path, e))?;
+        }
         self.spool
             .finish_writing()
             .map_err(|e| Error::io(&self.frames_path, e))?;
