@@ -209,12 +209,13 @@ impl CvReport {
             if let Some(b) = sp.report.conditions.first() {
                 let _ = writeln!(
                     s,
-                    "{}: online {}, offline {}, method (a) {}, Procrustes {:.2} cm, {} frames{}",
+                    "{}: online {}, offline {}, method (a) {}, Procrustes {:.2} cm ({:.2} offline), {} frames{}",
                     sp.name,
                     pct(b.accuracy),
                     pct(b.accuracy_offline),
                     pct(b.accuracy_a),
                     b.procrustes_cm,
+                    b.procrustes_cm_offline,
                     b.frames,
                     sp.report
                         .switch
@@ -244,17 +245,17 @@ impl CvReport {
         );
         let _ = writeln!(
             m,
-            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm | switches followed in 10 frames | switch delay, median / longest | from the motion's start: in 10 frames, median |"
+            "| split | learned from | sequences | frames | online | offline | method (a) | method (b) | joint cm | Procrustes cm | Procrustes cm, offline joints | switches followed in 10 frames | switch delay, median / longest | from the motion's start: in 10 frames, median |"
         );
         let _ = writeln!(
             m,
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         );
         for sp in &self.splits {
             if let Some(b) = sp.report.conditions.first() {
                 let _ = writeln!(
                     m,
-                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {} |",
+                    "| {} | {} takes | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
                     sp.name,
                     sp.learned_from.len(),
                     b.sequences,
@@ -265,6 +266,7 @@ impl CvReport {
                     pct(b.accuracy_b),
                     b.joint_cm,
                     b.procrustes_cm,
+                    b.procrustes_cm_offline,
                     sp.report
                         .switch
                         .as_ref()

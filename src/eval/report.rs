@@ -148,6 +148,8 @@ pub struct Summary {
     pub joint_cm: f64,
     /// Mean joint error after rigid alignment.
     pub procrustes_cm: f64,
+    /// The same for the offline joints.
+    pub procrustes_cm_offline: f64,
     /// Mean image distance of the tracked hips from the true ones, over the
     /// figure's height in the image (frame-weighted).
     pub hips_image_offset: f64,
@@ -187,7 +189,7 @@ impl Summary {
         let mut co = Confusion::new(names);
         let mut cal = Calibration::default();
         let mut cal_off = Calibration::default();
-        let (mut jn, mut js, mut ps, mut lost) = (0usize, 0.0, 0.0, 0);
+        let (mut jn, mut js, mut ps, mut ps_off, mut lost) = (0usize, 0.0, 0.0, 0.0, 0);
         // Placement figures: (weighted sum, weight) each.
         let mut placed = [(0.0, 0.0); 3];
         let (mut sa, mut sb, mut sm) = (0usize, 0usize, 0usize);
@@ -206,6 +208,7 @@ impl Summary {
                 jn += r.joint_frames;
                 js += r.joint_cm * r.joint_frames as f64;
                 ps += r.procrustes_cm * r.joint_frames as f64;
+                ps_off += r.procrustes_cm_offline * r.joint_frames as f64;
                 let w = r.joint_frames as f64;
                 for (acc, v) in placed.iter_mut().zip([
                     r.hips_image_offset,
@@ -252,6 +255,7 @@ impl Summary {
             sequence_accuracy_b: ratio(sb, results.len()),
             joint_cm: if jn > 0 { js / jn as f64 } else { f64::NAN },
             procrustes_cm: if jn > 0 { ps / jn as f64 } else { f64::NAN },
+            procrustes_cm_offline: if jn > 0 { ps_off / jn as f64 } else { f64::NAN },
             hips_image_offset: weighted(placed[0]),
             hips_within_5: weighted(placed[1]),
             heading_error_deg: weighted(placed[2]),
@@ -476,13 +480,14 @@ impl EvalReport {
         if let Some(b) = self.conditions.first() {
             let _ = writeln!(
                 s,
-                "baseline: online {:.1}%, offline {:.1}%, method (a) {:.1}%, method (b) {:.1}%, joint error {:.2} cm ({:.2} after Procrustes), {} frames",
+                "baseline: online {:.1}%, offline {:.1}%, method (a) {:.1}%, method (b) {:.1}%, joint error {:.2} cm ({:.2} after Procrustes, {:.2} offline), {} frames",
                 100.0 * b.accuracy,
                 100.0 * b.accuracy_offline,
                 100.0 * b.accuracy_a,
                 100.0 * b.accuracy_b,
                 b.joint_cm,
                 b.procrustes_cm,
+                b.procrustes_cm_offline,
                 b.frames
             );
         }
@@ -795,16 +800,16 @@ fn weighted((sum, weight): (f64, f64)) -> f64 {
 fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
     let _ = writeln!(
         m,
-        "| {what} | what | sequences | frames | online | offline | unknown (online) | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm | hips off in image (of height) | hips within 5% | heading error deg |"
+        "| {what} | what | sequences | frames | online | offline | unknown (online) | accuracy (a) | accuracy (b) | sequences right (a) | sequences right (b) | joint cm | Procrustes cm | Procrustes cm, offline joints | hips off in image (of height) | hips within 5% | heading error deg |"
     );
     let _ = writeln!(
         m,
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for s in rows {
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {} | {} | {:.1} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {} | {} | {:.1} |",
             s.name,
             s.description,
             s.sequences,
@@ -818,6 +823,7 @@ fn summary_table(m: &mut String, what: &str, rows: &[Summary]) {
             pct(s.sequence_accuracy_b),
             s.joint_cm,
             s.procrustes_cm,
+            s.procrustes_cm_offline,
             pct(s.hips_image_offset),
             pct(s.hips_within_5),
             s.heading_error_deg

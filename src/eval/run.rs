@@ -11,6 +11,7 @@ use crate::camera::{Camera, View};
 use crate::error::{Error, Result};
 use crate::imgproc::Mask;
 use crate::primitives::PrimitiveSet;
+use crate::smoothing::smooth_joints;
 use crate::tracker::{CameraSearch, Tracker, TrackerConfig, estimate_camera};
 use glam::DVec3;
 use serde::Serialize;
@@ -197,6 +198,9 @@ pub struct Tracked {
     pub person: bool,
     /// World joint positions (empty without a person).
     pub joints: Vec<DVec3>,
+    /// The offline joints ([`crate::smoothing`]), once the sequence has
+    /// ended (empty without a person).
+    pub joints_offline: Vec<DVec3>,
     /// Best point of the filter of the watched primitive, if one is watched.
     pub watched_latent: Option<Vec<f64>>,
 }
@@ -272,8 +276,16 @@ pub fn track(
             progress_activity: f.activity.progress_activity,
             person: f.estimate.is_some(),
             joints: f.estimate.map(|e| e.joints).unwrap_or_default(),
+            joints_offline: Vec::new(),
             watched_latent,
         });
+    }
+    let joints: Vec<Vec<DVec3>> = frames.iter().map(|f| f.joints.clone()).collect();
+    for (o, j) in frames
+        .iter_mut()
+        .zip(smooth_joints(&joints, seq.rendered.fps)?)
+    {
+        o.joints_offline = j;
     }
     for (o, p) in frames.iter_mut().zip(t.offline()) {
         o.offline = p.decision();
@@ -345,6 +357,8 @@ pub struct TestResult {
     pub joint_cm: f64,
     /// Mean joint error after rigid alignment.
     pub procrustes_cm: f64,
+    /// The same for the offline joints.
+    pub procrustes_cm_offline: f64,
     /// Mean image distance between the true and the tracked hips, over the
     /// true figure's height in the image.
     pub hips_image_offset: f64,
@@ -399,7 +413,7 @@ impl TestResult {
         let mut cal_off = Calibration::default();
         let (mut unknown, mut unknown_off) = (0usize, 0usize);
         let (mut right_a, mut right_b, mut frames, mut lost) = (0, 0, 0, 0);
-        let (mut jsum, mut psum, mut jn) = (0.0, 0.0, 0usize);
+        let (mut jsum, mut psum, mut psum_off, mut jn) = (0.0, 0.0, 0.0, 0usize);
         let is = |k: Option<usize>, truth: &str| k.is_some_and(|k| names[k] == truth);
         for (i, o) in out.iter().enumerate().skip(seq.warmup) {
             let truth = &r.activities[i];
@@ -420,6 +434,7 @@ impl TestResult {
             } else if !r.joints[i].is_empty() {
                 jsum += joints.root_relative(&r.joints[i], &o.joints);
                 psum += joints.procrustes(&r.joints[i], &o.joints);
+                psum_off += joints.procrustes(&r.joints[i], &o.joints_offline);
                 jn += 1;
                 offsets.extend(placement.image_offset(&r.camera, &r.joints[i], &o.joints));
                 turns.extend(placement.heading_error_deg(&r.joints[i], &o.joints));
@@ -464,6 +479,7 @@ impl TestResult {
             joint_frames: jn,
             joint_cm: mean(jsum),
             procrustes_cm: mean(psum),
+            procrustes_cm_offline: mean(psum_off),
             hips_image_offset: average(&offsets),
             hips_within_5: average(&within),
             heading_error_deg: average(&turns),
