@@ -153,6 +153,14 @@ class Tracker:
         """The offline answer for every frame so far (forward-backward)."""
         return self._native.offline()
 
+    def offline_joints(self) -> list[np.ndarray | None]:
+        """The offline joints of every frame so far, as ``track`` gives them
+        in ``Frame.joints_offline``: float64 arrays (J, 3), None with nobody."""
+        return [
+            None if j is None else np.array(j, dtype=np.float64)
+            for j in self._native.offline_joints()
+        ]
+
     def camera_json(self) -> str:
         """The camera in use, in the JSON schema that ``synth`` writes."""
         return self._native.camera_json()

@@ -303,6 +303,10 @@ struct PyTracker {
     pool: rayon::ThreadPool,
     names: Vec<String>,
     joint_names: Vec<String>,
+    /// Each frame's joints so far (empty with nobody), for the offline
+    /// joints.
+    joints: Vec<Vec<glam::DVec3>>,
+    fps: f64,
 }
 
 #[pymethods]
@@ -345,8 +349,11 @@ impl PyTracker {
             .choice
             .resolve(&set, &body, camera.size)
             .map_err(py_err)?;
+        let fps = config.activity.motion.fps;
         let tracker = Tracker::new(set, body, cam, config).map_err(py_err)?;
         Ok(PyTracker {
+            joints: Vec::new(),
+            fps,
             names: tracker.activities().to_vec(),
             joint_names: skeleton.joints.iter().map(|j| j.name.clone()).collect(),
             tracker,
@@ -386,7 +393,25 @@ impl PyTracker {
         let t = py
             .detach(|| pool.install(|| tracker.process(Some(&mask))))
             .map_err(py_err)?;
+        self.joints.push(
+            t.estimate
+                .as_ref()
+                .map(|e| e.joints.clone())
+                .unwrap_or_default(),
+        );
         Ok(jsonl::track_frame_line(&t, &self.names, &self.joint_names))
+    }
+
+    /// The offline joints of every frame so far (each averaged with its
+    /// neighbours, as `track` gives them):
+    /// per frame, `[x, y, z]` per joint, or None with nobody.
+    fn offline_joints(&self) -> PyResult<Vec<Option<Vec<[f64; 3]>>>> {
+        let smoothed =
+            primtrack::smoothing::smooth_joints(&self.joints, self.fps).map_err(py_err)?;
+        Ok(smoothed
+            .iter()
+            .map(|f| (!f.is_empty()).then(|| f.iter().map(|p| p.to_array()).collect()))
+            .collect())
     }
 
     /// The offline answer (forward-backward over every frame so far) per

@@ -85,6 +85,11 @@ def test_a_tracker_fed_frame_by_frame_equals_the_command(demo, tmp_path):
             np.testing.assert_array_equal(f.joints, [c["joints"][n] for n in f.joint_names])
             assert f.likelihood == c["likelihood"]
     assert tracker.offline() == [c["activity_offline"] for c in cli]
+    for j, c in zip(tracker.offline_joints(), cli, strict=True):
+        assert (j is None) == (c.get("joints_offline") is None)
+        if j is not None:
+            np.testing.assert_allclose(
+                j, [c["joints_offline"][n] for n in tracker.joint_names], rtol=0, atol=1e-9)
 
 
 def test_bad_input_raises_a_python_exception_that_names_it(demo):
