@@ -3,11 +3,12 @@
 //!
 //! Each frame's line is spooled once its offline joints are known (a few
 //! frames later, [`super::offline_joints`]) and its pose goes to
-//! `motion.bvh`'s spool as soon as it is tracked, so memory does not grow with the sequence (but
-//! for one row of probabilities per frame, for the plot). [`TrackWriter::finish`]
-//! then writes `frames.jsonl` with the offline answer added, `motion.bvh`
-//! and (feature `plot`) `activity.png`. Write into an
-//! [`crate::fsio::AtomicDir`] to have the folder whole or absent.
+//! `motion.bvh`'s spool as soon as it is tracked, so memory does not grow
+//! with the sequence (but for one row of probabilities per frame, for the
+//! plot). [`TrackWriter::finish`] then writes `frames.jsonl` with the
+//! offline answer added, `motion.bvh` and (feature `plot`) `activity.png`.
+//! Write into an [`crate::fsio::AtomicDir`] to have the folder whole or
+//! absent.
 
 use super::jsonl;
 use super::offline_joints::OfflineJointLines;
