@@ -14,7 +14,7 @@ use primtrack::imgproc::Mask;
 use primtrack::options::{self, LearnSettings, OptionValue, TrackSettings, TrackerArgs};
 use primtrack::output::batch::{self, BatchItem, BatchSettings, Plan, PlanEntry};
 use primtrack::output::jsonl;
-use primtrack::output::offline_joints::with_joints_offline;
+use primtrack::output::offline_joints::OfflineJointLines;
 use primtrack::output::track_folder::{CameraChoice, Observer, Provenance, TrackInput, TrackJob};
 use primtrack::primitives::{self, PrimitiveSet};
 use primtrack::tracker::{TrackFrame, Tracker};
@@ -306,7 +306,6 @@ struct PyTracker {
     /// Each frame's joints so far (empty with nobody), for the offline
     /// joints.
     joints: Vec<Vec<glam::DVec3>>,
-    fps: f64,
 }
 
 #[pymethods]
@@ -349,11 +348,9 @@ impl PyTracker {
             .choice
             .resolve(&set, &body, camera.size)
             .map_err(py_err)?;
-        let fps = config.activity.motion.fps;
         let tracker = Tracker::new(set, body, cam, config).map_err(py_err)?;
         Ok(PyTracker {
             joints: Vec::new(),
-            fps,
             names: tracker.activities().to_vec(),
             joint_names: skeleton.joints.iter().map(|j| j.name.clone()).collect(),
             tracker,
@@ -406,8 +403,8 @@ impl PyTracker {
     /// neighbours, as `track` gives them):
     /// per frame, `[x, y, z]` per joint, or None with nobody.
     fn offline_joints(&self) -> PyResult<Vec<Option<Vec<[f64; 3]>>>> {
-        let smoothed =
-            primtrack::smoothing::smooth_joints(&self.joints, self.fps).map_err(py_err)?;
+        let smoothed = primtrack::smoothing::smooth_joints(&self.joints, self.tracker.fps())
+            .map_err(py_err)?;
         Ok(smoothed
             .iter()
             .map(|f| (!f.is_empty()).then(|| f.iter().map(|p| p.to_array()).collect()))
@@ -443,13 +440,13 @@ impl PyTracker {
     }
 }
 
-/// Collects each frame's line.
+/// Collects each frame's line, its offline joints added.
 struct Lines {
     names: Vec<String>,
     joint_names: Vec<String>,
     lines: Vec<String>,
-    /// Each frame's joints, empty with nobody, for the offline joints.
-    joints: Vec<Vec<glam::DVec3>>,
+    /// Holds back the last few lines until their offline joints are known.
+    offline: Option<OfflineJointLines>,
 }
 
 impl Observer for Lines {
@@ -463,14 +460,15 @@ impl Observer for Lines {
                 .map(|j| j.name.clone())
                 .collect();
         }
-        self.lines
-            .push(jsonl::track_frame_line(t, &self.names, &self.joint_names));
-        self.joints.push(
-            t.estimate
-                .as_ref()
-                .map(|e| e.joints.clone())
-                .unwrap_or_default(),
-        );
+        let offline = match &mut self.offline {
+            Some(o) => o,
+            None => self
+                .offline
+                .insert(OfflineJointLines::new(tracker.fps(), &self.joint_names)?),
+        };
+        let line = jsonl::track_frame_line(t, &self.names, &self.joint_names);
+        let joints = t.estimate.as_ref().map(|e| e.joints.as_slice());
+        self.lines.extend(offline.push(line, joints));
         Ok(())
     }
 }
@@ -574,27 +572,17 @@ fn track(
                     names: Vec::new(),
                     joint_names: Vec::new(),
                     lines: Vec::new(),
-                    joints: Vec::new(),
+                    offline: None,
                 };
                 let provenance = Provenance {
                     command: &command,
                     options: &opts,
                 };
                 let s = job.run(out.as_deref().map(|o| (o, force)), provenance, &mut lines)?;
-                let smoothed = primtrack::smoothing::smooth_joints(&lines.joints, s.fps.0)?;
-                let lines: Vec<String> = lines
-                    .lines
-                    .iter()
-                    .zip(&smoothed)
-                    .map(|(l, j)| {
-                        if j.is_empty() {
-                            l.clone()
-                        } else {
-                            with_joints_offline(l, &s.joint_names, j)
-                        }
-                    })
-                    .collect();
-                Ok::<_, primtrack::Error>((s, lines))
+                if let Some(o) = lines.offline.as_mut() {
+                    lines.lines.extend(o.finish());
+                }
+                Ok::<_, primtrack::Error>((s, lines.lines))
             })
         })
         .map_err(py_err)?;

@@ -59,7 +59,7 @@ impl OfflineJointLines {
 /// `line` (a [`super::jsonl::track_line`]) with `"joints_offline": {...}`
 /// before its closing brace. A frame with nobody has none, as it has no
 /// `joints`: leave its line as it is.
-pub fn with_joints_offline(line: &str, joint_names: &[String], joints: &[DVec3]) -> String {
+fn with_joints_offline(line: &str, joint_names: &[String], joints: &[DVec3]) -> String {
     let body = line.trim_end();
     let body = body.strip_suffix('}').unwrap_or(body);
     let mut s = String::with_capacity(line.len() + 24 + joint_names.len() * 64);

@@ -439,6 +439,11 @@ impl Tracker {
         &self.skeleton
     }
 
+    /// Frames a second of the input, as the motion model reads it.
+    pub fn fps(&self) -> f64 {
+        self.config.activity.motion.fps
+    }
+
     /// The camera.
     pub fn camera(&self) -> &Camera {
         &self.camera
