@@ -71,6 +71,14 @@
 //! so reach only tells the vocabulary from what is outside it. The tracker
 //! measures it only for a set none of whose primitives travel.
 //!
+//! A sixth is the root's **bounce** ([`super::root_motion::Rates::bounce`]):
+//! how far the tracked figure's height spread over the last second. A
+//! standing vocabulary fits a jump, a bend to the floor or a squat by
+//! raising and sinking its figure. Unknown gains
+//! [`PhaseConfig::bounce_weight`] `* max(0, b / h -`
+//! [`PhaseConfig::bounce_free`]`)^2` per frame for the spread `b` and the
+//! figure's height `h`; as with reach, the primitives pay nothing.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
@@ -184,7 +192,20 @@ pub struct PhaseConfig {
     /// primitive's reach without giving unknown anything. Default 0.06: a
     /// real silhouette's waves at 64x64 leave up to 0.09 unexplained.
     pub reach_free: f64,
+    /// Log-likelihood the unknown state gains per frame per (share of the
+    /// figure's height)^2 that its height spread over the last second,
+    /// beyond [`PhaseConfig::bounce_free`]. 0 leaves bounce out.
+    pub bounce_weight: f64,
+    /// Spread of the figure's height over a second, as a share of the
+    /// height, that gives unknown nothing: what the tracked placement
+    /// wavers by on a figure that stands.
+    pub bounce_free: f64,
 }
+
+/// Default [`PhaseConfig::bounce_weight`].
+pub const DEFAULT_BOUNCE_WEIGHT: f64 = 4000.0;
+/// Default [`PhaseConfig::bounce_free`].
+pub const DEFAULT_BOUNCE_FREE: f64 = 0.05;
 
 impl Default for PhaseConfig {
     fn default() -> Self {
@@ -207,6 +228,8 @@ impl Default for PhaseConfig {
             travel_weight: 2.0,
             reach_weight: 400.0,
             reach_free: 0.06,
+            bounce_weight: DEFAULT_BOUNCE_WEIGHT,
+            bounce_free: DEFAULT_BOUNCE_FREE,
         }
     }
 }
@@ -278,6 +301,14 @@ impl PhaseConfig {
             (
                 (0.0..=1.0).contains(&self.reach_free),
                 "reach_free must be in [0, 1]",
+            ),
+            (
+                self.bounce_weight.is_finite() && self.bounce_weight >= 0.0,
+                "bounce_weight must be finite and >= 0",
+            ),
+            (
+                (0.0..=1.0).contains(&self.bounce_free),
+                "bounce_free must be in [0, 1]",
             ),
         ];
         match checks.iter().find(|(ok, _)| !ok) {
@@ -442,6 +473,9 @@ pub struct Cues {
     /// The least share of the silhouette's area, over the primitives, that
     /// changed outside a primitive's reach ([`super::reach::unexplained`]).
     pub unexplained: f64,
+    /// How far the figure's height spread over the last second (file
+    /// units), likewise.
+    pub bounce: f64,
 }
 
 impl Cues {
@@ -453,6 +487,7 @@ impl Cues {
         turn: f64::NAN,
         travel: [f64::NAN; 2],
         unexplained: f64::NAN,
+        bounce: f64::NAN,
     };
 }
 
@@ -679,6 +714,11 @@ impl PhaseModel {
         Ok(())
     }
 
+    /// The figure's height the distances are measured against (file units).
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
     /// Number of primitives.
     pub fn primitives(&self) -> usize {
         self.chains.len()
@@ -691,7 +731,7 @@ impl PhaseModel {
 
     /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 7
+        self.dim + 8
     }
 
     /// The joints on either side of the body.
@@ -779,6 +819,7 @@ impl PhaseModel {
         out.push(cues.turn);
         out.extend_from_slice(&cues.travel);
         out.push(cues.unexplained);
+        out.push(cues.bounce);
     }
 
     /// Log-likelihood the unknown state gains from the change outside
@@ -788,6 +829,19 @@ impl PhaseModel {
         match unexplained {
             Some(u) if u.is_finite() && w > 0.0 => {
                 let beyond = (u - free).max(0.0);
+                w * beyond * beyond
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Log-likelihood the unknown state gains from the figure's height
+    /// spreading over the last second; 0 when not measured or left out.
+    fn bounce_term(&self, bounce: Option<f64>) -> f64 {
+        let (w, free) = (self.config.bounce_weight, self.config.bounce_free);
+        match bounce {
+            Some(b) if b.is_finite() && w > 0.0 => {
+                let beyond = (b / self.height - free).max(0.0);
                 w * beyond * beyond
             }
             _ => 0.0,
@@ -894,6 +948,8 @@ impl PhaseModel {
         // has begun would hold the answer on the primitive whose takes reach
         // widest.
         unknown += self.reach_term(rest.get(6).copied());
+        // Likewise a figure that rises and sinks: the primitives' takes stand.
+        unknown += self.bounce_term(rest.get(7).copied());
         // Unknown explains any side as well as the primitive that explains
         // it best: laterality alone never leaves the vocabulary.
         if let Some(best) = sides.iter().copied().reduce(f64::max) {

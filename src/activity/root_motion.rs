@@ -1,5 +1,5 @@
 //! Root motion: how fast the tracked figure turns about the vertical and
-//! travels in its own frame.
+//! travels in its own frame, and how much it rises and sinks.
 //!
 //! The primitives leave the root out (a walk that turns left and one
 //! straight on, or a walk forward and one backward, pass through much the
@@ -9,6 +9,12 @@
 //! [`crate::primitives::Provenance::trajectory_travel`]); the tracker
 //! measures the same of the tracked pose over the last [`WINDOW_S`] and the
 //! motion model compares the rates ([`super::phase`]).
+//!
+//! A person waving or raising an arm stands: over a second their hips keep
+//! their height to a centimetre or two. One who jumps, bends to the floor
+//! or squats does not, and a standing vocabulary fits them by raising and
+//! sinking its figure, so the spread of the tracked height ([`Rates::bounce`])
+//! tells such a motion from the vocabulary where the fitted pose cannot.
 
 use crate::math::{Axis, in_heading_frame, wrap_angle};
 use glam::DVec3;
@@ -27,6 +33,9 @@ pub struct Rates {
     /// File units a second, in the figure's own frame
     /// ([`in_heading_frame`] of each frame's step).
     pub travel: [f64; 2],
+    /// Standard deviation of the heading joint's height over the window
+    /// (file units).
+    pub bounce: f64,
 }
 
 impl Rates {
@@ -34,6 +43,7 @@ impl Rates {
     pub const NONE: Rates = Rates {
         turn: f64::NAN,
         travel: [f64::NAN; 2],
+        bounce: f64::NAN,
     };
 }
 
@@ -92,9 +102,18 @@ impl RootMotion {
             travel[0] += step[0] * per_s;
             travel[1] += step[1] * per_s;
         }
+        let up = self.up.index();
+        let mean = self.places.iter().map(|p| p.1[up]).sum::<f64>() / n as f64;
+        let var = self
+            .places
+            .iter()
+            .map(|p| (p.1[up] - mean).powi(2))
+            .sum::<f64>()
+            / n as f64;
         Rates {
             turn: (self.places[n - 1].0 - self.places[0].0) * per_s,
             travel,
+            bounce: var.sqrt(),
         }
     }
 }
@@ -117,6 +136,7 @@ mod tests {
             } else {
                 assert!((last.turn - rate).abs() < 1e-9, "frame {i}: {last:?}");
                 assert_eq!(last.travel, [0.0, 0.0]);
+                assert_eq!(last.bounce, 0.0);
             }
         }
         // Turning the other way, seen only over the window.
@@ -159,5 +179,34 @@ mod tests {
         assert!(last.turn.abs() < 1e-9, "{last:?}");
         assert!(t.push(f64::NAN, DVec3::ZERO).turn.is_nan());
         assert!(t.push(0.0, DVec3::ZERO).turn.is_nan());
+    }
+
+    #[test]
+    fn bounce_is_the_spread_of_the_height_over_the_window_whatever_the_travel() {
+        // A jump of amplitude a at 2 Hz reads a / sqrt(2) over whole
+        // periods; a walk along z at constant height reads 0; the up axis
+        // is the one given.
+        let a = 12.0;
+        for up in [Axis::Y, Axis::Z] {
+            let mut t = RootMotion::new(30.0, up);
+            let mut last = Rates::NONE;
+            for i in 0..=90 {
+                let s = a * (2.0 * PI * 2.0 * i as f64 / 30.0).sin();
+                let mut p = DVec3::new(3.0 * i as f64, 0.0, 0.0);
+                p[up.index()] = 100.0 + s;
+                last = t.push(0.0, p);
+            }
+            // 31 samples span two periods and one more point, at a zero crossing.
+            assert!(
+                (last.bounce - a / 2f64.sqrt()).abs() < 0.02 * a,
+                "{up:?}: {last:?}"
+            );
+        }
+        let mut t = RootMotion::new(30.0, Axis::Y);
+        let mut last = Rates::NONE;
+        for i in 0..40 {
+            last = t.push(0.4, DVec3::new(0.0, 95.0, 4.0 * i as f64));
+        }
+        assert!(last.bounce.abs() < 1e-9, "{last:?}");
     }
 }

@@ -147,6 +147,16 @@ pub struct TrackerArgs {
     /// every primitive's reach without giving unknown anything.
     #[arg(long, value_parser = values::share, default_value_t = 0.06)]
     pub reach_free: f64,
+    /// Motion model: log-likelihood unknown gains per frame per (share of
+    /// the figure's height)^2 that its tracked height spread over the last
+    /// second, beyond --bounce-free: a standing vocabulary fits a jump or a
+    /// bend by raising and sinking its figure. 0 leaves bounce out.
+    #[arg(long, value_parser = values::non_negative, default_value_t = crate::activity::phase::DEFAULT_BOUNCE_WEIGHT)]
+    pub bounce_weight: f64,
+    /// Motion model: spread of the figure's tracked height over a second, as
+    /// a share of its height, that gives unknown nothing.
+    #[arg(long, value_parser = values::share, default_value_t = crate::activity::phase::DEFAULT_BOUNCE_FREE)]
+    pub bounce_free: f64,
 }
 
 /// How silhouettes are extracted from frames, shared by `primtrack
@@ -381,6 +391,8 @@ impl TrackerArgs {
         m.travel_weight = self.travel_weight;
         m.reach_weight = self.reach_weight;
         m.reach_free = self.reach_free;
+        m.bounce_weight = self.bounce_weight;
+        m.bounce_free = self.bounce_free;
         c.activity.validate()?;
         Ok(c)
     }

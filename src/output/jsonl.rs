@@ -119,9 +119,9 @@ pub fn read_activities(path: &Path, names: &[String]) -> Result<Vec<Option<usize
 /// pose, method (a) and method (b); 2 added `unknown`, the motion model's
 /// answer as `activity`, `likelihood_activity`, `fit`, `outline_distance`
 /// and the offline fields; 3 added `rhythm`; 4 added `laterality`; 5 added
-/// `unexplained`. Fields are only ever added; a new version means one was
-/// added.
-pub const FRAMES_SCHEMA_VERSION: u32 = 5;
+/// `unexplained`; 6 added `bounce`. Fields are only ever added; a new
+/// version means one was added.
+pub const FRAMES_SCHEMA_VERSION: u32 = 6;
 
 /// What one line of the tracker's `frames.jsonl` holds; see [`track_line`].
 #[derive(Debug, Clone, Copy)]
@@ -167,6 +167,10 @@ pub struct TrackLine<'a> {
     /// ([`crate::tracker::Estimate::unexplained`]); `None` with no person,
     /// with reach off, and before a change was measured.
     pub unexplained: Option<f64>,
+    /// The spread of the figure's height over the last second
+    /// ([`crate::tracker::Estimate::bounce`]); `None` with no person and in
+    /// the first half second after one appeared.
+    pub bounce: Option<f64>,
 }
 
 /// A number as JSON: the shortest round-trip text, `null` when not finite.
@@ -227,13 +231,14 @@ pub fn track_line(l: &TrackLine<'_>) -> String {
     let null = || "null".to_string();
     let _ = write!(
         s,
-        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}, \"laterality\": {}, \"unexplained\": {}}}",
+        ", \"likelihood\": {}, \"fit\": {}, \"outline_distance\": {}, \"rhythm\": {}, \"laterality\": {}, \"unexplained\": {}, \"bounce\": {}}}",
         l.likelihood.map(json_num).unwrap_or_else(null),
         l.fit.map(json_num).unwrap_or_else(null),
         l.outline_distance.map(json_num).unwrap_or_else(null),
         l.rhythm.map(json_num).unwrap_or_else(null),
         l.laterality.map(json_num).unwrap_or_else(null),
-        l.unexplained.map(json_num).unwrap_or_else(null)
+        l.unexplained.map(json_num).unwrap_or_else(null),
+        l.bounce.map(json_num).unwrap_or_else(null)
     );
     s
 }
@@ -294,6 +299,7 @@ pub fn track_frame_line(
         rhythm: t.estimate.as_ref().and_then(|e| e.rhythm),
         laterality: t.estimate.as_ref().and_then(|e| e.laterality),
         unexplained: t.estimate.as_ref().and_then(|e| e.unexplained),
+        bounce: t.estimate.as_ref().and_then(|e| e.bounce),
     })
 }
 

@@ -245,6 +245,10 @@ pub struct Estimate {
     /// reaches everywhere the silhouette changed; `None` when reach is off
     /// or not yet measured.
     pub unexplained: Option<f64>,
+    /// How far the figure's height spread over the last second
+    /// ([`crate::activity::root_motion::Rates::bounce`]), as a share of the
+    /// primitives' figure height; `None` until half a second was seen.
+    pub bounce: Option<f64>,
     /// The placement used.
     pub placement: Placement,
 }
@@ -630,6 +634,7 @@ impl Tracker {
         forward_kinematics_into(&self.skeleton, &channels, &mut pose);
         let mut features = Vec::new();
         let mut balance = None;
+        let mut bounce = None;
         let unexplained = self.unexplained();
         if let Some(m) = self.recognizer.motion_model() {
             let laterality = match change {
@@ -654,7 +659,9 @@ impl Tracker {
                 turn: root.turn,
                 travel: root.travel,
                 unexplained: unexplained.unwrap_or(f64::NAN),
+                bounce: root.bounce,
             };
+            bounce = Some(root.bounce / m.height()).filter(|b| b.is_finite());
             m.features(&unplaced_pose, cues, &mut features);
         }
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
@@ -684,6 +691,7 @@ impl Tracker {
                 rhythm: rhythm.is_finite().then_some(rhythm),
                 laterality: balance,
                 unexplained,
+                bounce,
                 placement,
             }),
             log_likelihoods,

@@ -408,14 +408,8 @@ fn stepping(masks: &[Option<Mask>], period: usize) -> Vec<Option<Mask>> {
         .map(|(i, m)| {
             let mut m = m.clone()?;
             if (i / period) % 2 == 1 {
-                let rows: Vec<usize> = (0..m.height)
-                    .filter(|&y| {
-                        m.data[y * m.width..(y + 1) * m.width]
-                            .iter()
-                            .any(|&v| v != 0)
-                    })
-                    .collect();
-                let (top, bottom) = (rows[0], *rows.last().unwrap());
+                let (top, end) = placement::moments(&m).unwrap().rows;
+                let bottom = end - 1;
                 let h = (bottom - top) as f64;
                 let row = &m.data[bottom * m.width..(bottom + 1) * m.width];
                 let right = row.iter().rposition(|&v| v != 0).unwrap();
@@ -464,4 +458,65 @@ fn change_where_no_primitive_moves_is_unexplained_and_unknown() {
     );
     let unknown = share(&out, &|o| o.activity.activity.is_none());
     assert!(unknown > 0.8, "{unknown}");
+}
+
+/// `masks` moved up by a jump of `0.25` of the figure's height every
+/// `period` frames (the height of each jump a half sine), the image's
+/// bottom rows left empty.
+fn jumping(masks: &[Option<Mask>], period: usize) -> Vec<Option<Mask>> {
+    masks
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let m = m.as_ref()?;
+            let (top, end) = placement::moments(m).unwrap().rows;
+            let h = (end - 1 - top) as f64;
+            let phase = std::f64::consts::PI * (i % period) as f64 / period as f64;
+            let up = (0.25 * h * phase.sin()).round() as usize;
+            let mut out = Mask::new(m.width, m.height);
+            for y in up..m.height {
+                for x in 0..m.width {
+                    out.set(x, y - up, m.get(x, y));
+                }
+            }
+            Some(out)
+        })
+        .collect()
+}
+
+#[test]
+fn a_figure_that_jumps_bounces_and_is_unknown() {
+    let s = scenario(false).first(90);
+    let mut cfg = config();
+    // Reach would see the jump too; this is the bounce alone.
+    cfg.activity.motion.reach_weight = 0.0;
+    let share = |out: &[TrackFrame], f: &dyn Fn(&TrackFrame) -> bool| {
+        let late = &out[40..];
+        late.iter().filter(|o| f(o)).count() as f64 / late.len() as f64
+    };
+    let bounce = |o: &TrackFrame| o.estimate.as_ref().and_then(|e| e.bounce);
+    let plain = run(&s, cfg.clone());
+    assert!(plain[..10].iter().all(|o| bounce(o).is_none()));
+    let bs: Vec<f64> = plain[40..].iter().filter_map(bounce).collect();
+    assert!(
+        share(&plain, &|o| bounce(o).is_some_and(|b| b < 0.03)) > 0.9,
+        "{bs:?}"
+    );
+    assert!(share(&plain, &|o| o.activity.activity.is_none()) < 0.1);
+    let jumps = Scenario {
+        masks: jumping(&s.masks, 15),
+        ..s
+    };
+    let out = run(&jumps, cfg.clone());
+    let bs: Vec<f64> = out[40..].iter().filter_map(bounce).collect();
+    assert!(
+        share(&out, &|o| bounce(o).is_some_and(|b| b > 0.06)) > 0.9,
+        "{bs:?}"
+    );
+    let unknown = share(&out, &|o| o.activity.activity.is_none());
+    assert!(unknown > 0.8, "{unknown}");
+    cfg.activity.motion.bounce_weight = 0.0;
+    let out = run(&jumps, cfg);
+    let unknown = share(&out, &|o| o.activity.activity.is_none());
+    assert!(unknown < 0.5, "{unknown}");
 }

@@ -581,6 +581,33 @@ fn pieces_of_work_give_each_state_its_own_data_whatever_the_threads() {
     }
 }
 
+/// Checks that the cue at `at` of the features `x` (a frame of `model`'s)
+/// moves every primitive state alike and unknown by `gain` more, for each
+/// of `values` against the same frame with the cue unmeasured.
+fn cue_raises_unknown_alone(
+    model: &PhaseModel,
+    x: &[f64],
+    at: usize,
+    values: &[f64],
+    gain: impl Fn(f64) -> f64,
+) {
+    let none = observed_with(model, x, at, f64::NAN);
+    let u = model.states;
+    for &v in values {
+        let seen = observed_with(model, x, at, v);
+        // Ratios up to the shared scale.
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        let scale = moved(0);
+        for c in &model.chains {
+            let (b, e) = (c.bounds[0], *c.bounds.last().unwrap());
+            for s in [b, e - 1] {
+                assert!((moved(s) - scale).abs() < 1e-8, "{v}, state {s}");
+            }
+        }
+        assert!((moved(u) - scale - gain(v)).abs() < 1e-8, "{v}");
+    }
+}
+
 #[test]
 fn change_outside_every_reach_raises_unknown_alone() {
     let set = set_of(&[Activity::WaveLeftHand, Activity::WaveBothHands]);
@@ -597,27 +624,9 @@ fn change_outside_every_reach_raises_unknown_alone() {
     assert_eq!(x.len(), model.feature_dim());
     // Not measured.
     assert!(x[model.dim + 6].is_nan());
-    let none = observed_with(&model, &x, 6, f64::NAN);
-    let u = model.states;
-    for share in [0.0, 0.03, 0.05, 0.1, 0.3, 0.8] {
-        let seen = observed_with(&model, &x, 6, share);
-        let gain = 40.0 * (share - 0.05f64).max(0.0).powi(2);
-        // Ratios against the same frame unmeasured, up to the shared
-        // scale: every state of every primitive moves alike, unknown by the
-        // gain more.
-        let moved = |s: usize| (seen[s] / none[s]).ln();
-        let scale = moved(0);
-        for k in 0..2 {
-            let (b, e) = (
-                model.chains[k].bounds[0],
-                *model.chains[k].bounds.last().unwrap(),
-            );
-            for s in [b, e - 1] {
-                assert!((moved(s) - scale).abs() < 1e-8, "{share}, state {s}");
-            }
-        }
-        assert!((moved(u) - scale - gain).abs() < 1e-8, "{share}");
-    }
+    cue_raises_unknown_alone(&model, &x, 6, &[0.0, 0.03, 0.05, 0.1, 0.3, 0.8], |share| {
+        40.0 * (share - 0.05f64).max(0.0).powi(2)
+    });
     // Left out (weight 0), the share changes nothing.
     let off = model_of(
         &set,
@@ -629,5 +638,40 @@ fn change_outside_every_reach_raises_unknown_alone() {
     assert_eq!(
         observed_with(&off, &x, 6, 0.5),
         observed_with(&off, &x, 6, f64::NAN)
+    );
+}
+
+#[test]
+fn a_figure_that_rises_and_sinks_raises_unknown_alone() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let model = model_of(
+        &set,
+        PhaseConfig {
+            bounce_weight: 900.0,
+            bounce_free: 0.04,
+            ..Default::default()
+        },
+    );
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    assert_eq!(x.len(), model.feature_dim());
+    assert!(x[model.dim + 7].is_nan());
+    // The spread is in file units, the free share in heights.
+    let h = model.height();
+    assert!(h > 100.0 && h < 250.0, "{h}");
+    let spreads = [0.0, 0.02 * h, 0.04 * h, 0.06 * h, 0.2 * h];
+    cue_raises_unknown_alone(&model, &x, 7, &spreads, |b| {
+        900.0 * (b / h - 0.04f64).max(0.0).powi(2)
+    });
+    let off = model_of(
+        &set,
+        PhaseConfig {
+            bounce_weight: 0.0,
+            ..Default::default()
+        },
+    );
+    assert_eq!(
+        observed_with(&off, &x, 7, 0.3 * h),
+        observed_with(&off, &x, 7, f64::NAN)
     );
 }

@@ -540,6 +540,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
                     turn: 0.4,
                     travel: [60.0, 10.0],
                     unexplained: 0.1,
+                    bounce: 12.0,
                 },
                 &mut x,
             );
