@@ -70,6 +70,11 @@ pub struct TrackerArgs {
     /// heading found when the person appears).
     #[arg(long, value_parser = values::degrees, default_value_t = 8.0)]
     pub refine_heading: f64,
+    /// Placement search: log-prior lost per (log of the depth's ratio to
+    /// where the figure has stood over the last seconds)^2, for a set none
+    /// of whose primitives travel. 0 leaves the depth free.
+    #[arg(long, value_parser = values::non_negative, default_value_t = 0.0)]
+    pub depth_prior: f64,
     /// Placement search: the moves tried around the best placement, every
     /// combination of a step on the three axes (cube, 26) or one axis at
     /// a time (axes, 6).
@@ -370,6 +375,7 @@ impl TrackerArgs {
             ));
         }
         c.positioning.refine_heading_deg = self.refine_heading;
+        c.positioning.depth_prior = self.depth_prior;
         c.positioning.neighbourhood = match self.placement_moves.as_str() {
             "axes" => crate::tracker::placement::Neighbourhood::Axes,
             _ => crate::tracker::placement::Neighbourhood::Cube,

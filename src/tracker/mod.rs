@@ -134,6 +134,15 @@ pub struct TrackerConfig {
 /// standing (waves, raises, bows, punches) stay under 0.06.
 pub const TRAVEL_SPEED: f64 = 0.25;
 
+/// Seconds over which the depth a figure has stood at is averaged
+/// ([`crate::tracker::placement::PositioningConfig::depth_prior`]).
+pub const STOOD_DEPTH_S: f64 = 2.0;
+
+/// Seconds after the figure appears that its depth stays free: the first
+/// placement is a guess from the silhouette's size, and the search is
+/// still converging.
+pub const STOOD_DEPTH_FREE_S: f64 = 1.0;
+
 /// Default [`ParticleBudget::total`].
 pub const DEFAULT_BANK_PARTICLES: usize = 800;
 
@@ -318,6 +327,13 @@ pub struct Tracker {
     /// when reach is off.
     reaches: Vec<Vec<Vec<bool>>>,
     cells: Vec<f64>,
+    /// Whether the depth prior applies: on, and no primitive travels.
+    depth_prior_on: bool,
+    /// The log of the root's depth where the figure has stood (an
+    /// exponential average since it appeared).
+    stood_depth: Option<f64>,
+    /// Frames the depth has been averaged over since the figure appeared.
+    stood_frames: usize,
 }
 
 impl Tracker {
@@ -402,6 +418,8 @@ impl Tracker {
         let rhythm = Rhythm::new(config.activity.motion.fps);
         let laterality = Laterality::for_fps(config.activity.motion.fps);
         let root_motion = RootMotion::new(config.activity.motion.fps, up);
+        let depth_prior_on =
+            config.positioning.depth_prior > 0.0 && !refs.iter().any(|p| travels(p));
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -430,6 +448,9 @@ impl Tracker {
             right_sign,
             reaches,
             cells: Vec::new(),
+            depth_prior_on,
+            stood_depth: None,
+            stood_frames: 0,
         })
     }
 
@@ -556,6 +577,8 @@ impl Tracker {
             self.rhythm.reset();
             self.laterality.reset();
             self.root_motion.reset();
+            self.stood_depth = None;
+            self.stood_frames = 0;
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
         }
         // The likelihood's distance transform and the silhouette's own
@@ -620,6 +643,15 @@ impl Tracker {
         };
         self.placement = Some(placement);
         self.previous = Some(unplaced.clone());
+        if self.depth_prior_on {
+            let d = self.camera.to_camera(placement.position).z.max(1e-9).ln();
+            let a = 1.0 / (STOOD_DEPTH_S * self.config.activity.motion.fps).max(1.0);
+            self.stood_frames += 1;
+            self.stood_depth = Some(match self.stood_depth {
+                Some(s) => s + a * (d - s),
+                None => d,
+            });
+        }
 
         let cost = ((-log_l).exp() - self.config.likelihood.eps).max(0.0);
         let height = (moments.rows.1 - moments.rows.0).max(1) as f64;
@@ -749,10 +781,20 @@ impl Tracker {
         if work.len() < threads {
             work.resize_with(threads, Hypothesis::new);
         }
-        let r = self.positioner(obs, &mut work[..threads]).search(
+        let settled =
+            self.stood_frames as f64 >= STOOD_DEPTH_FREE_S * self.config.activity.motion.fps;
+        let prior = self
+            .stood_depth
+            .filter(|_| settled)
+            .map(|d| placement::DepthPrior {
+                depth: d.exp(),
+                weight: self.config.positioning.depth_prior,
+            });
+        let r = self.positioner(obs, &mut work[..threads]).search_near(
             unplaced,
             start,
             &self.config.positioning,
+            prior,
         );
         self.work = work;
         r

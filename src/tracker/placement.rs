@@ -136,6 +136,10 @@ pub struct PositioningConfig {
     /// The moves tried around the best placement at each step. Default
     /// [`Neighbourhood::Cube`].
     pub neighbourhood: Neighbourhood,
+    /// Log-prior lost per (log of the depth's ratio to where the figure
+    /// has stood)^2, for a set none of whose primitives travel. 0 leaves
+    /// the depth free.
+    pub depth_prior: f64,
 }
 
 /// The moves the placement search tries around its best placement, in
@@ -168,6 +172,7 @@ impl Default for PositioningConfig {
             heading_step_deg: 15.0,
             refine_heading_deg: 8.0,
             neighbourhood: Neighbourhood::Cube,
+            depth_prior: 0.0,
         }
     }
 }
@@ -294,11 +299,29 @@ impl Positioner<'_> {
         start: Placement,
         cfg: &PositioningConfig,
     ) -> (Placement, f64) {
+        self.search_near(unplaced, start, cfg, None)
+    }
+
+    /// [`Positioner::search`], choosing among placements by their
+    /// log-likelihood plus `prior`'s log-prior of their depth; the score
+    /// returned is the log-likelihood alone.
+    pub fn search_near(
+        &mut self,
+        unplaced: &[f64],
+        start: Placement,
+        cfg: &PositioningConfig,
+        prior: Option<DepthPrior>,
+    ) -> (Placement, f64) {
+        let camera = self.camera;
+        let log_prior = |p: &Placement| match prior {
+            Some(d) => d.log_prior(camera.to_camera(p.position).z),
+            None => 0.0,
+        };
         let coarse = self.observation.row_step();
         let rows_for = |step_px: f64| if step_px >= coarse as f64 { coarse } else { 1 };
         let mut rows = rows_for(cfg.step_px);
         let mut best = start;
-        let mut best_score = self.score_rows(unplaced, &best, rows);
+        let mut best_score = self.score_rows(unplaced, &best, rows) + log_prior(&best);
         let moves = cfg.neighbourhood.moves();
         let mut cands = Vec::with_capacity(moves.len());
         let mut scores = Vec::with_capacity(moves.len());
@@ -312,7 +335,7 @@ impl Positioner<'_> {
             if rows_for(step_px) != rows {
                 // Scores at two row steps do not compare.
                 rows = rows_for(step_px);
-                best_score = self.score_rows(unplaced, &best, rows);
+                best_score = self.score_rows(unplaced, &best, rows) + log_prior(&best);
             }
             let mut improved = true;
             let mut guard = 0;
@@ -338,6 +361,7 @@ impl Positioner<'_> {
                 }
                 self.score_moves(unplaced, &centre, &cands, &mut scores, rows);
                 for (cand, &sc) in cands.iter().zip(&scores) {
+                    let sc = sc + log_prior(cand);
                     if sc > best_score {
                         best_score = sc;
                         best = *cand;
@@ -369,10 +393,30 @@ impl Positioner<'_> {
             step_s /= 2.0;
             step_h /= 2.0;
         }
-        if rows != 1 {
+        if rows != 1 || prior.is_some() {
             best_score = self.score(unplaced, &best);
         }
         (best, best_score)
+    }
+}
+
+/// A Gaussian prior on the log of the root's depth from the camera, around
+/// where the figure has stood: a standing person's size in the image
+/// does not change, though a pose that misses their arms' reach can fit
+/// better nearer or farther.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepthPrior {
+    /// The depth the prior centres on (world units along the camera's axis).
+    pub depth: f64,
+    /// Log-prior lost per (log of the depth ratio)^2.
+    pub weight: f64,
+}
+
+impl DepthPrior {
+    /// Log-prior of a root at `depth`.
+    pub fn log_prior(&self, depth: f64) -> f64 {
+        let r = (depth.max(1e-9) / self.depth.max(1e-9)).ln();
+        -self.weight * r * r
     }
 }
 
@@ -726,18 +770,18 @@ mod tests {
             heading: 0.0,
         };
         let mut hypotheses = vec![Hypothesis::new(), Hypothesis::new()];
+        let mut p = Positioner {
+            skeleton: sk,
+            root: &root,
+            body: &body,
+            camera: &camera,
+            observation: &observation,
+            hypotheses: &mut hypotheses,
+        };
         let settings = [1, 3]
             .into_iter()
             .flat_map(|rounds| [Neighbourhood::Cube, Neighbourhood::Axes].map(|n| (rounds, n)));
         for (rounds, neighbourhood) in settings {
-            let mut p = Positioner {
-                skeleton: sk,
-                root: &root,
-                body: &body,
-                camera: &camera,
-                observation: &observation,
-                hypotheses: &mut hypotheses,
-            };
             let cfg = PositioningConfig {
                 rounds,
                 neighbourhood,
@@ -751,6 +795,25 @@ mod tests {
                 assert!(off < 1.0, "{what}: found {off:.2} px from the truth");
             }
         }
+        // A prior at the truth's depth keeps the search there; a strong one
+        // 10% nearer pulls the depth toward it, and the score is still the
+        // log-likelihood alone.
+        let cfg = PositioningConfig::default();
+        let at = |depth: f64, weight: f64| Some(DepthPrior { depth, weight });
+        let (found, score) = p.search_near(&frame, start, &cfg, at(depth, 20.0));
+        assert_eq!(score, p.score(&frame, &found));
+        assert!((found.position - truth.position).length() / px < 1.0);
+        let near = 0.9 * depth;
+        let (found, score) = p.search_near(&frame, start, &cfg, at(near, 1e4));
+        assert_eq!(score, p.score(&frame, &found));
+        let got = camera.to_camera(found.position).z;
+        assert!(
+            (got / near).ln().abs() < 0.5 * (depth / near).ln(),
+            "{got} {near} {depth}"
+        );
+        assert_eq!(at(near, 3.0).unwrap().log_prior(near), 0.0);
+        let r = (depth / near).ln();
+        assert!((at(near, 3.0).unwrap().log_prior(depth) + 3.0 * r * r).abs() < 1e-12);
     }
 
     #[test]

@@ -383,6 +383,7 @@ fn primitives_whose_figure_travels_get_the_travelling_spread() {
     let mut cfg = config();
     cfg.filter.motion.cross_scale = 2.0;
     cfg.travelling_cross_scale = 0.7;
+    cfg.positioning.depth_prior = 5.0;
     let names: Vec<String> = set
         .primitives
         .iter()
@@ -396,6 +397,11 @@ fn primitives_whose_figure_travels_get_the_travelling_spread() {
     // Rendered in place, the takes would not show the travel: no reach.
     assert!(t.config.activity.motion.reach_weight > 0.0);
     assert!(t.reaches.is_empty());
+    // A walker's depth changes: no depth prior either, where a standing
+    // set has one.
+    assert!(!t.depth_prior_on);
+    let standing = Tracker::new(primitives(), s.body.clone(), s.camera, t.config.clone()).unwrap();
+    assert!(standing.depth_prior_on);
 }
 
 /// `masks` with a leg that kicks out sideways every other `period` frames:
@@ -519,4 +525,32 @@ fn a_figure_that_jumps_bounces_and_is_unknown() {
     let out = run(&jumps, cfg);
     let unknown = share(&out, &|o| o.activity.activity.is_none());
     assert!(unknown < 0.5, "{unknown}");
+}
+
+#[test]
+fn the_stood_depth_follows_the_figure_and_starts_afresh_when_it_returns() {
+    let s = scenario(false).first(60);
+    let mut cfg = config();
+    cfg.positioning.depth_prior = 20.0;
+    let fps = cfg.activity.motion.fps;
+    let mut t = Tracker::new(primitives(), s.body.clone(), s.camera, cfg).unwrap();
+    let mut depths = Vec::new();
+    for (i, m) in s.masks.iter().enumerate() {
+        let o = t.process(m.as_ref()).unwrap();
+        assert_eq!(t.stood_frames, i + 1);
+        let e = o.estimate.unwrap();
+        depths.push(t.camera.to_camera(e.placement.position).z);
+    }
+    assert!((t.stood_frames as f64) > STOOD_DEPTH_FREE_S * fps);
+    // The average of the log depths, against the truth's root.
+    let truth = s.truth[59].as_ref().unwrap().1[0];
+    let want = t.camera.to_camera(truth).z;
+    let stood = t.stood_depth.unwrap().exp();
+    assert!((stood / want - 1.0).abs() < 0.05, "{stood} against {want}");
+    let last = depths[depths.len() - 1];
+    assert!((last / want - 1.0).abs() < 0.05, "{last} against {want}");
+    // The person leaves: the average starts afresh.
+    t.process(None).unwrap();
+    t.process(s.masks[0].as_ref()).unwrap();
+    assert_eq!(t.stood_frames, 1);
 }
