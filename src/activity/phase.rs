@@ -524,6 +524,19 @@ fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
 /// four lanes so that the loop vectorizes: the motion model's observation
 /// is this over every state's features, most of a step's cost.
 #[inline]
+/// `weight * max(0, x - free)^2`, 0 when `x` is not measured (absent or
+/// not finite) or the weight is 0: what unknown gains from a cue that no
+/// primitive's takes show.
+fn beyond_free(x: Option<f64>, weight: f64, free: f64) -> f64 {
+    match x {
+        Some(x) if x.is_finite() && weight > 0.0 => {
+            let beyond = (x - free).max(0.0);
+            weight * beyond * beyond
+        }
+        _ => 0.0,
+    }
+}
+
 fn squared_distance(a: &[f32], b: &[f64]) -> f64 {
     let mut lanes = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -825,27 +838,18 @@ impl PhaseModel {
     /// Log-likelihood the unknown state gains from the change outside
     /// every primitive's reach; 0 when not measured or left out.
     fn reach_term(&self, unexplained: Option<f64>) -> f64 {
-        let (w, free) = (self.config.reach_weight, self.config.reach_free);
-        match unexplained {
-            Some(u) if u.is_finite() && w > 0.0 => {
-                let beyond = (u - free).max(0.0);
-                w * beyond * beyond
-            }
-            _ => 0.0,
-        }
+        beyond_free(
+            unexplained,
+            self.config.reach_weight,
+            self.config.reach_free,
+        )
     }
 
     /// Log-likelihood the unknown state gains from the figure's height
     /// spreading over the last second; 0 when not measured or left out.
     fn bounce_term(&self, bounce: Option<f64>) -> f64 {
-        let (w, free) = (self.config.bounce_weight, self.config.bounce_free);
-        match bounce {
-            Some(b) if b.is_finite() && w > 0.0 => {
-                let beyond = (b / self.height - free).max(0.0);
-                w * beyond * beyond
-            }
-            _ => 0.0,
-        }
+        let share = bounce.map(|b| b / self.height);
+        beyond_free(share, self.config.bounce_weight, self.config.bounce_free)
     }
 
     /// Log-likelihood terms of a laterality balance, per primitive, into
@@ -948,7 +952,8 @@ impl PhaseModel {
         // has begun would hold the answer on the primitive whose takes reach
         // widest.
         unknown += self.reach_term(rest.get(6).copied());
-        // Likewise a figure that rises and sinks: the primitives' takes stand.
+        // Likewise a figure that rises and sinks beyond the placement's own
+        // wavering.
         unknown += self.bounce_term(rest.get(7).copied());
         // Unknown explains any side as well as the primitive that explains
         // it best: laterality alone never leaves the vocabulary.
