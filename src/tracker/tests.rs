@@ -431,6 +431,13 @@ fn stepping(masks: &[Option<Mask>], period: usize) -> Vec<Option<Mask>> {
         .collect()
 }
 
+/// Share of the frames after the first 40 (once the cues' windows are
+/// full) for which `f` holds.
+fn share(out: &[TrackFrame], f: &dyn Fn(&TrackFrame) -> bool) -> f64 {
+    let late = &out[40..];
+    late.iter().filter(|o| f(o)).count() as f64 / late.len() as f64
+}
+
 #[test]
 fn change_where_no_primitive_moves_is_unexplained_and_unknown() {
     let s = scenario(false).first(90);
@@ -444,10 +451,6 @@ fn change_where_no_primitive_moves_is_unexplained_and_unknown() {
             assert!(m[..reach::COLS].iter().all(|&r| !r), "{m:?}");
         }
     }
-    let share = |out: &[TrackFrame], f: &dyn Fn(&TrackFrame) -> bool| {
-        let late = &out[40..];
-        late.iter().filter(|o| f(o)).count() as f64 / late.len() as f64
-    };
     let unexplained = |o: &TrackFrame| o.estimate.as_ref().and_then(|e| e.unexplained);
     let plain = run(&s, cfg.clone());
     assert!(share(&plain, &|o| unexplained(o).is_some_and(|u| u < 0.02)) > 0.9);
@@ -496,10 +499,6 @@ fn a_figure_that_jumps_bounces_and_is_unknown() {
     let mut cfg = config();
     // Reach would see the jump too; this is the bounce alone.
     cfg.activity.motion.reach_weight = 0.0;
-    let share = |out: &[TrackFrame], f: &dyn Fn(&TrackFrame) -> bool| {
-        let late = &out[40..];
-        late.iter().filter(|o| f(o)).count() as f64 / late.len() as f64
-    };
     let bounce = |o: &TrackFrame| o.estimate.as_ref().and_then(|e| e.bounce);
     let plain = run(&s, cfg.clone());
     assert!(plain[..10].iter().all(|o| bounce(o).is_none()));
