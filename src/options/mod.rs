@@ -75,6 +75,15 @@ pub struct TrackerArgs {
     /// of whose primitives travel. 0 leaves the depth free.
     #[arg(long, value_parser = values::non_negative, default_value_t = 0.0)]
     pub depth_prior: f64,
+    /// Placement search with the last frame's pose before the particles
+    /// are weighed: on every frame (always), never, or when the figure
+    /// moves (moving: every frame for a set with a primitive whose figure
+    /// travels, else after the tracked root bounced or travelled over the
+    /// last second). Weighed where it stood, a standing figure's tracked
+    /// pose does not lag a frame; with --no-alternate the search is always
+    /// made.
+    #[arg(long, default_value = "always", value_parser = ["always", "moving", "never"])]
+    pub pre_place: String,
     /// Placement search: the moves tried around the best placement, every
     /// combination of a step on the three axes (cube, 26) or one axis at
     /// a time (axes, 6).
@@ -376,6 +385,11 @@ impl TrackerArgs {
         }
         c.positioning.refine_heading_deg = self.refine_heading;
         c.positioning.depth_prior = self.depth_prior;
+        c.positioning.pre_place = match self.pre_place.as_str() {
+            "always" => crate::tracker::placement::PrePlace::Always,
+            "never" => crate::tracker::placement::PrePlace::Never,
+            _ => crate::tracker::placement::PrePlace::Moving,
+        };
         c.positioning.neighbourhood = match self.placement_moves.as_str() {
             "axes" => crate::tracker::placement::Neighbourhood::Axes,
             _ => crate::tracker::placement::Neighbourhood::Cube,

@@ -30,6 +30,14 @@ fn no_pairs_give_the_library_defaults() {
         axes.config().unwrap().positioning.neighbourhood,
         crate::tracker::placement::Neighbourhood::Axes
     );
+    for (name, want) in [
+        ("always", crate::tracker::placement::PrePlace::Always),
+        ("never", crate::tracker::placement::PrePlace::Never),
+        ("moving", crate::tracker::placement::PrePlace::Moving),
+    ] {
+        let t: TrackerArgs = parse(&pairs(&[("pre-place", text(name))])).unwrap();
+        assert_eq!(t.config().unwrap().positioning.pre_place, want);
+    }
     let e: ExtractArgs = parse(&[]).unwrap();
     assert_eq!(e.options().unwrap(), ExtractOptions::default());
     let l: LearnSettings = parse(&[]).unwrap();

@@ -134,6 +134,14 @@ pub struct TrackerConfig {
 /// standing (waves, raises, bows, punches) stay under 0.06.
 pub const TRAVEL_SPEED: f64 = 0.25;
 
+/// Spread of the tracked root's height over the last second, as a share of
+/// the figure's height, beyond which a standing set's figure counts as
+/// moving ([`placement::PrePlace::Moving`]). Weighed where it stood, a
+/// standing figure's root spreads by 0.6-1.0% (median over the synthetic
+/// Bandai arm takes) and a Weizmann wave's by about 2%; a jumping jack's
+/// by 5%, and it jumps out of the placement that it stood at.
+pub const PRE_PLACE_BOUNCE: f64 = 0.035;
+
 /// Seconds over which the depth a figure has stood at is averaged
 /// ([`crate::tracker::placement::PositioningConfig::depth_prior`]).
 pub const STOOD_DEPTH_S: f64 = 2.0;
@@ -329,6 +337,16 @@ pub struct Tracker {
     cells: Vec<f64>,
     /// Whether the depth prior applies: on, and no primitive travels.
     depth_prior_on: bool,
+    /// Whether the last pose is placed before the weighing
+    /// ([`placement::PrePlace`]).
+    pre_place: bool,
+    /// Whether [`placement::PrePlace::Moving`] is on.
+    moving: bool,
+    /// Whether the tracked root bounced or travelled over the last second
+    /// ([`PRE_PLACE_BOUNCE`], [`TRAVEL_SPEED`]), so that the figure has
+    /// moved since the last frame's placement; with
+    /// [`placement::PrePlace::Moving`] the last pose is then placed first.
+    moved: bool,
     /// The log of the root's depth where the figure has stood (an
     /// exponential average since it appeared).
     stood_depth: Option<f64>,
@@ -418,8 +436,15 @@ impl Tracker {
         let rhythm = Rhythm::new(config.activity.motion.fps);
         let laterality = Laterality::for_fps(config.activity.motion.fps);
         let root_motion = RootMotion::new(config.activity.motion.fps, up);
-        let depth_prior_on =
-            config.positioning.depth_prior > 0.0 && !refs.iter().any(|p| travels(p));
+        let any_travels = refs.iter().any(|p| travels(p));
+        let depth_prior_on = config.positioning.depth_prior > 0.0 && !any_travels;
+        let pre_place = !config.alternate
+            || match config.positioning.pre_place {
+                placement::PrePlace::Always => true,
+                placement::PrePlace::Moving => any_travels,
+                placement::PrePlace::Never => false,
+            };
+        let moving = config.positioning.pre_place == placement::PrePlace::Moving;
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -449,6 +474,9 @@ impl Tracker {
             reaches,
             cells: Vec::new(),
             depth_prior_on,
+            pre_place,
+            moving,
+            moved: false,
             stood_depth: None,
             stood_frames: 0,
         })
@@ -577,6 +605,7 @@ impl Tracker {
             self.rhythm.reset();
             self.laterality.reset();
             self.root_motion.reset();
+            self.moved = false;
             self.stood_depth = None;
             self.stood_frames = 0;
             self.rhythm_height = (moments.rows.1 - moments.rows.0) as f64;
@@ -599,21 +628,24 @@ impl Tracker {
         );
         let obs = obs?;
 
-        // 1. Positioning with the previous best pose (or a reference pose).
-        let reference = match (&self.previous, reacquire) {
-            (Some(p), false) => p.clone(),
-            _ => self.reference_pose(),
-        };
-        let placement = if reacquire {
-            share_particles(&mut self.bank, self.budget, None)?;
-            self.bank.init_uniform();
-            self.acquire(&obs, &moments, &reference)?
-        } else {
-            let start = self.placement.unwrap_or(Placement {
-                position: DVec3::ZERO,
-                heading: 0.0,
-            });
-            self.position(&obs, &reference, start).0
+        // 1. Positioning: from scratch with a reference pose when the
+        // person appears, else the last frame's, searched again with the
+        // last pose when the figure may have moved (placement::PrePlace).
+        let placement = match (self.placement, &self.previous) {
+            (Some(last), Some(previous)) if !reacquire => {
+                if self.pre_place || self.moved {
+                    let previous = previous.clone();
+                    self.position(&obs, &previous, last).0
+                } else {
+                    last
+                }
+            }
+            _ => {
+                share_particles(&mut self.bank, self.budget, None)?;
+                self.bank.init_uniform();
+                let reference = self.reference_pose();
+                self.acquire(&obs, &moments, &reference)?
+            }
         };
 
         // 2. Particle filters at that placement.
@@ -693,7 +725,11 @@ impl Tracker {
                 unexplained: unexplained.unwrap_or(f64::NAN),
                 bounce: root.bounce,
             };
-            bounce = Some(root.bounce / m.height()).filter(|b| b.is_finite());
+            let h = m.height();
+            bounce = Some(root.bounce / h).filter(|b| b.is_finite());
+            let speed = root.travel[0].hypot(root.travel[1]) / h;
+            self.moved =
+                self.moving && (root.bounce / h > PRE_PLACE_BOUNCE || speed >= TRAVEL_SPEED);
             m.features(&unplaced_pose, cues, &mut features);
         }
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();

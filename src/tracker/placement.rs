@@ -140,6 +140,34 @@ pub struct PositioningConfig {
     /// has stood)^2, for a set none of whose primitives travel. 0 leaves
     /// the depth free.
     pub depth_prior: f64,
+    /// When the last frame's pose is placed on the new frame before the
+    /// particles are weighed. Default [`PrePlace::Always`].
+    pub pre_place: PrePlace,
+}
+
+/// When the tracker searches the placement with the last frame's pose
+/// before it weighs the particles (the search after the weighing, with the
+/// new best pose, is [`crate::tracker::TrackerConfig::alternate`]).
+///
+/// That search fits the old pose to the new silhouette: to cover an arm
+/// that rose since, it lifts and scales the whole figure, and the particles
+/// weighed there are then favoured the nearer they are to the old pose.
+/// The tracked arm lagged a frame behind the truth. A figure that stands
+/// has not moved since the last frame's placement, so weighing there
+/// removes the lag; a figure that travels or jumps has, and needs the
+/// search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PrePlace {
+    /// On every frame.
+    Always,
+    /// On every frame for a set with a primitive whose figure travels
+    /// ([`crate::tracker::TRAVEL_SPEED`]); for another set, on the frames
+    /// after the tracked root bounced or travelled over the last second
+    /// ([`crate::tracker::PRE_PLACE_BOUNCE`]).
+    Moving,
+    /// Never (with `alternate` off the search is made all the same, or the
+    /// placement would never move).
+    Never,
 }
 
 /// The moves the placement search tries around its best placement, in
@@ -173,6 +201,7 @@ impl Default for PositioningConfig {
             refine_heading_deg: 8.0,
             neighbourhood: Neighbourhood::Cube,
             depth_prior: 0.0,
+            pre_place: PrePlace::Always,
         }
     }
 }

@@ -384,6 +384,7 @@ fn primitives_whose_figure_travels_get_the_travelling_spread() {
     cfg.filter.motion.cross_scale = 2.0;
     cfg.travelling_cross_scale = 0.7;
     cfg.positioning.depth_prior = 5.0;
+    cfg.positioning.pre_place = placement::PrePlace::Moving;
     let names: Vec<String> = set
         .primitives
         .iter()
@@ -400,8 +401,54 @@ fn primitives_whose_figure_travels_get_the_travelling_spread() {
     // A walker's depth changes: no depth prior either, where a standing
     // set has one.
     assert!(!t.depth_prior_on);
+    // A walker has moved since the last frame: its last pose is placed
+    // before the weighing, where a standing figure's is not (until it
+    // moves).
+    assert!(t.pre_place);
     let standing = Tracker::new(primitives(), s.body.clone(), s.camera, t.config.clone()).unwrap();
     assert!(standing.depth_prior_on);
+    assert!(!standing.pre_place);
+    let mut fixed = t.config.clone();
+    fixed.alternate = false;
+    let fixed = Tracker::new(primitives(), s.body.clone(), s.camera, fixed).unwrap();
+    assert!(fixed.pre_place, "the placement must move once a frame");
+}
+
+/// Mean over frames of the root-relative joint error between the tracked
+/// pose of frame `i + lag` and the true pose of frame `i`.
+fn lagged_error(s: &Scenario, out: &[TrackFrame], lag: usize) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (t, o) in s.truth.iter().zip(&out[lag..]) {
+        let (Some((_, truth)), Some(e)) = (t, &o.estimate) else {
+            continue;
+        };
+        let (r0, r1) = (truth[0], e.joints[0]);
+        for (a, b) in truth.iter().zip(&e.joints) {
+            sum += ((*a - r0) - (*b - r1)).length();
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+#[test]
+fn a_standing_figure_is_weighed_where_it_stood_and_its_pose_does_not_lag() {
+    let s = scenario(false);
+    let mut cfg = config();
+    cfg.positioning.pre_place = placement::PrePlace::Always;
+    let searched = run(&s, cfg.clone());
+    cfg.positioning.pre_place = placement::PrePlace::Moving;
+    let held = run(&s, cfg);
+    let (s0, s1) = (
+        lagged_error(&s, &searched, 0),
+        lagged_error(&s, &searched, 1),
+    );
+    let (h0, h1) = (lagged_error(&s, &held, 0), lagged_error(&s, &held, 1));
+    // Placing the last pose first, the tracked pose is nearer the truth a
+    // frame before than the truth of its own frame.
+    assert!(s1 < s0, "placed first: {s0} on time, {s1} a frame late");
+    assert!(h0 < h1, "weighed in place: {h0} on time, {h1} a frame late");
+    assert!(h0 < s0, "weighed in place {h0}, placed first {s0}");
 }
 
 /// `masks` with a leg that kicks out sideways every other `period` frames:
@@ -524,6 +571,32 @@ fn a_figure_that_jumps_bounces_and_is_unknown() {
     let out = run(&jumps, cfg);
     let unknown = share(&out, &|o| o.activity.activity.is_none());
     assert!(unknown < 0.5, "{unknown}");
+}
+
+#[test]
+fn a_standing_set_places_a_jumping_figure_first_and_a_standing_one_not() {
+    let s = scenario(false).first(90);
+    let mut cfg = config();
+    cfg.positioning.pre_place = placement::PrePlace::Moving;
+    let moved = |masks: &[Option<Mask>]| {
+        let mut t = Tracker::new(primitives(), s.body.clone(), s.camera, cfg.clone()).unwrap();
+        assert!(!t.pre_place);
+        let flags: Vec<bool> = masks
+            .iter()
+            .map(|m| {
+                t.process(m.as_ref()).unwrap();
+                t.moved
+            })
+            .collect();
+        flags[40..].iter().filter(|&&m| m).count() as f64 / (flags.len() - 40) as f64
+    };
+    let standing = moved(&s.masks);
+    let jumping = moved(&jumping(&s.masks, 15));
+    assert!(
+        standing < 0.05,
+        "standing figure placed first on {standing}"
+    );
+    assert!(jumping > 0.9, "jumping figure placed first on {jumping}");
 }
 
 #[test]
