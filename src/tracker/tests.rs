@@ -95,17 +95,7 @@ fn run_with(s: &Scenario, cfg: TrackerConfig, set: PrimitiveSet) -> Vec<TrackFra
 
 /// Mean root-relative joint error (world units) over frames with a person.
 fn joint_error(s: &Scenario, out: &[TrackFrame]) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (o, t) in out.iter().zip(&s.truth) {
-        let Some((_, truth)) = t else { continue };
-        let Some(e) = &o.estimate else { continue };
-        let (r0, r1) = (truth[0], e.joints[0]);
-        for (a, b) in truth.iter().zip(&e.joints) {
-            sum += ((*a - r0) - (*b - r1)).length();
-            n += 1;
-        }
-    }
-    sum / n as f64
+    lagged_error(s, out, 0)
 }
 
 /// [`joint_error`] of a "tracker" that answers the first true pose on every
