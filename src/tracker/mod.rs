@@ -340,8 +340,6 @@ pub struct Tracker {
     /// Whether the last pose is placed before the weighing
     /// ([`placement::PrePlace`]).
     pre_place: bool,
-    /// Whether [`placement::PrePlace::Moving`] is on.
-    moving: bool,
     /// Whether the tracked root bounced or travelled over the last second
     /// ([`PRE_PLACE_BOUNCE`], [`TRAVEL_SPEED`]), so that the figure has
     /// moved since the last frame's placement; with
@@ -444,7 +442,6 @@ impl Tracker {
                 placement::PrePlace::Moving => any_travels,
                 placement::PrePlace::Never => false,
             };
-        let moving = config.positioning.pre_place == placement::PrePlace::Moving;
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -475,7 +472,6 @@ impl Tracker {
             cells: Vec::new(),
             depth_prior_on,
             pre_place,
-            moving,
             moved: false,
             stood_depth: None,
             stood_frames: 0,
@@ -728,8 +724,8 @@ impl Tracker {
             let h = m.height();
             bounce = Some(root.bounce / h).filter(|b| b.is_finite());
             let speed = root.travel[0].hypot(root.travel[1]) / h;
-            self.moved =
-                self.moving && (root.bounce / h > PRE_PLACE_BOUNCE || speed >= TRAVEL_SPEED);
+            self.moved = self.config.positioning.pre_place == placement::PrePlace::Moving
+                && (root.bounce / h > PRE_PLACE_BOUNCE || speed >= TRAVEL_SPEED);
             m.features(&unplaced_pose, cues, &mut features);
         }
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
