@@ -520,10 +520,6 @@ fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
     }
 }
 
-/// Squared Euclidean distance of `a` and `b` (equal lengths), summed in
-/// four lanes so that the loop vectorizes: the motion model's observation
-/// is this over every state's features, most of a step's cost.
-#[inline]
 /// `weight * max(0, x - free)^2`, 0 when `x` is not measured (absent or
 /// not finite) or the weight is 0: what unknown gains from a cue that no
 /// primitive's takes show.
@@ -537,6 +533,10 @@ fn beyond_free(x: Option<f64>, weight: f64, free: f64) -> f64 {
     }
 }
 
+/// Squared Euclidean distance of `a` and `b` (equal lengths), summed in
+/// four lanes so that the loop vectorizes: the motion model's observation
+/// is this over every state's features, most of a step's cost.
+#[inline]
 fn squared_distance(a: &[f32], b: &[f64]) -> f64 {
     let mut lanes = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
