@@ -628,7 +628,7 @@ impl Tracker {
         // person appears, else the last frame's, searched again with the
         // last pose when the figure may have moved (placement::PrePlace).
         let placement = match (self.placement, &self.previous) {
-            (Some(last), Some(previous)) if !reacquire => {
+            (Some(last), Some(previous)) => {
                 if self.pre_place || self.moved {
                     let previous = previous.clone();
                     self.position(&obs, &previous, last).0
@@ -725,7 +725,7 @@ impl Tracker {
             bounce = Some(root.bounce / h).filter(|b| b.is_finite());
             let speed = root.travel[0].hypot(root.travel[1]) / h;
             self.moved = self.config.positioning.pre_place == placement::PrePlace::Moving
-                && (root.bounce / h > PRE_PLACE_BOUNCE || speed >= TRAVEL_SPEED);
+                && (bounce.is_some_and(|b| b > PRE_PLACE_BOUNCE) || speed >= TRAVEL_SPEED);
             m.features(&unplaced_pose, cues, &mut features);
         }
         let log_likelihoods: Vec<f64> = self.bank.best_log_likelihoods().collect();
