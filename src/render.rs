@@ -93,6 +93,8 @@ struct RowShape {
     ymax: f64,
     /// Leftmost x of the shape.
     xmin: f64,
+    /// Rightmost x of the shape.
+    xmax: f64,
 }
 
 impl RowShape {
@@ -106,6 +108,7 @@ impl RowShape {
             ymin: (c.c0.y - c.r0).min(c.c1.y - c.r1),
             ymax: (c.c0.y + c.r0).max(c.c1.y + c.r1),
             xmin: (c.c0.x - c.r0).min(c.c1.x - c.r1),
+            xmax: (c.c0.x + c.r0).max(c.c1.x + c.r1),
             ..Default::default()
         };
         let d = c.c1 - c.c0;
@@ -172,6 +175,30 @@ impl RowShape {
         if active == 2 {
             return Some((lo, hi));
         }
+        self.with_discs(y, lo, hi)
+    }
+
+    /// [`RowShape::interval`] on a line `above` the band or below it, for
+    /// a shape with a non-empty band: there a tangent meets the line when
+    /// the line is below its top (above its bottom), as the band lies
+    /// within every tangent's range.
+    #[inline(always)]
+    fn interval_beside(&self, y: f64, above: bool) -> Option<(f64, f64)> {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for &(a, b, y0, y1) in &self.edges {
+            if (above && y >= y0) || (!above && y <= y1) {
+                let x = a + b * y;
+                lo = lower(lo, x);
+                hi = higher(hi, x);
+            }
+        }
+        self.with_discs(y, lo, hi)
+    }
+
+    /// `[lo, hi]` widened by the discs' chords on the line `y`, if not empty.
+    #[inline(always)]
+    fn with_discs(&self, y: f64, mut lo: f64, mut hi: f64) -> Option<(f64, f64)> {
         for (c, r) in [(self.c0, self.r0), (self.c1, self.r1)] {
             let dy = y - c.y;
             let h2 = r * r - dy * dy;
@@ -269,10 +296,18 @@ impl Renderer {
             return Err(Error::invalid("the renderer's row step must be at least 1"));
         }
         body.capsules_into(pose, &mut self.capsules)?;
-        if let Some(i) = self
+        // Any infinite or NaN value makes the probe NaN (so may a finite
+        // sum that overflows, which the exact test then clears).
+        let probe: f64 = self
             .capsules
             .iter()
-            .position(|c| !(c.a.is_finite() && c.b.is_finite() && c.radius.is_finite()))
+            .map(|c| (c.a.x + c.a.y + c.a.z + c.b.x + c.b.y + c.b.z + c.radius) * 0.0)
+            .sum();
+        if probe.is_nan()
+            && let Some(i) = self
+                .capsules
+                .iter()
+                .position(|c| !(c.a.is_finite() && c.b.is_finite() && c.radius.is_finite()))
         {
             return Err(Error::invalid(format!(
                 "pose gives capsule {i} a non-finite position"
@@ -379,26 +414,20 @@ impl Renderer {
             } else {
                 b0
             };
-            let (e0, e1) = (shape.edges[0], shape.edges[1]);
-            let mut j = first_row(j0, step);
-            while j < b0 {
-                if let Some(span) = shape.interval(row_centre(j)) {
-                    push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
-                }
-                j += step;
-            }
-            while j < b1 {
-                let y = row_centre(j);
-                let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
-                let span = (lower(xa, xb), higher(xa, xb));
-                push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
-                j += step;
-            }
-            while j < end {
-                if let Some(span) = shape.interval(row_centre(j)) {
-                    push_span(&mut self.spans, &mut self.counts, self.stride, j, span, wf);
-                }
-                j += step;
+            let rows = Rows {
+                first: first_row(j0, step),
+                band: (b0, b1),
+                end,
+                step,
+            };
+            // A shape a pixel or more inside the image's sides has its span
+            // ends inside them (rounding moves a tangent's x by far less
+            // than the pixel of margin), so they need no clamping.
+            let spans = (&mut self.spans[..], &mut self.counts[..], self.stride);
+            if shape.xmin >= 1.0 && shape.xmax <= wf - 1.0 {
+                draw_rows::<false>(shape, rows, spans, wf);
+            } else {
+                draw_rows::<true>(shape, rows, spans, wf);
             }
             self.row_lo = self.row_lo.min(j0);
             self.row_hi = self.row_hi.max(end);
@@ -570,9 +599,67 @@ pub(crate) fn is_drawn_row(j: usize, step: usize) -> bool {
     }
 }
 
-/// Adds to row `j` the pixels whose centres lie in `[lo, hi]` (pixels).
+/// The rows of one shape that are drawn: from `first` by `step` to `end`,
+/// those in `band` met by both tangents.
+#[derive(Debug, Clone, Copy)]
+struct Rows {
+    first: usize,
+    band: (usize, usize),
+    end: usize,
+    step: usize,
+}
+
+/// Pushes `shape`'s span on each of its `rows` into `(spans, counts,
+/// stride)`; `CLAMP` clamps the span ends to the image's `[0, wf]`.
+#[inline(always)]
+fn draw_rows<const CLAMP: bool>(
+    shape: &RowShape,
+    rows: Rows,
+    (spans, counts, stride): (&mut [Span], &mut [u32], usize),
+    wf: f64,
+) {
+    let Rows {
+        first,
+        band: (b0, b1),
+        end,
+        step,
+    } = rows;
+    let (e0, e1) = (shape.edges[0], shape.edges[1]);
+    let mut push = |j: usize, span| push_span::<CLAMP>(spans, counts, stride, j, span, wf);
+    // Row j's centre line, stepped: integers plus a half add exactly.
+    let (mut j, mut y) = (first, row_centre(first));
+    let dy = f64::from(step as u32);
+    // Beside a band, at most one tangent meets a row, and which one only
+    // its range's top (above) or bottom (below) tells.
+    let beside = b0 < b1;
+    let outside = |y, above| match beside {
+        true => shape.interval_beside(y, above),
+        false => shape.interval(y),
+    };
+    while j < b0 {
+        if let Some(span) = outside(y, true) {
+            push(j, span);
+        }
+        (j, y) = (j + step, y + dy);
+    }
+    while j < b1 {
+        let (xa, xb) = (e0.0 + e0.1 * y, e1.0 + e1.1 * y);
+        push(j, (lower(xa, xb), higher(xa, xb)));
+        (j, y) = (j + step, y + dy);
+    }
+    while j < end {
+        if let Some(span) = outside(y, false) {
+            push(j, span);
+        }
+        (j, y) = (j + step, y + dy);
+    }
+}
+
+/// Adds to row `j` the pixels whose centres lie in `[lo, hi]` (pixels),
+/// clamped to the image's `[0, wf]` under `CLAMP` (without, both must lie
+/// inside it).
 #[inline]
-fn push_span(
+fn push_span<const CLAMP: bool>(
     spans: &mut [Span],
     counts: &mut [u32],
     stride: usize,
@@ -582,8 +669,11 @@ fn push_span(
 ) {
     // Pixels i with lo <= i + 0.5 <= hi: from round(lo) to round(hi)
     // exclusive (ties, measure zero, may go either way).
-    let x0 = round_clamped(lo, wf);
-    let x1 = round_clamped(hi, wf);
+    let (x0, x1) = if CLAMP {
+        (round_clamped(lo, wf), round_clamped(hi, wf))
+    } else {
+        (round_inside(lo), round_inside(hi))
+    };
     if x0 < x1 {
         let k = counts[j] as usize;
         spans[j * stride + k] = Span { x0, x1 };
@@ -607,14 +697,19 @@ fn higher(a: f64, b: f64) -> f64 {
 
 /// `v` rounded to the nearest integer and clamped to `0..=w`, branch-free
 /// and without a libm call or a float-to-integer conversion (baseline
-/// x86-64 has no rounding instruction): adding 1.5 * 2^52 leaves the
-/// rounded integer in the low bits of the sum's mantissa.
+/// x86-64 has no rounding instruction).
 #[inline]
 fn round_clamped(v: f64, w: f64) -> u32 {
-    const MAGIC: f64 = 6_755_399_441_055_744.0;
     // NaN becomes 0 (higher keeps its first operand then).
-    let v = lower(w, higher(0.0, v));
-    // 0 <= v <= w < 2^31: the low 32 bits hold round(v) exactly.
+    round_inside(lower(w, higher(0.0, v)))
+}
+
+/// `v`, which lies in `0..=w` for some `w < 2^31`, rounded to the nearest
+/// integer: adding 1.5 * 2^52 leaves the rounded integer in the low bits
+/// of the sum's mantissa.
+#[inline]
+fn round_inside(v: f64) -> u32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
     (v + MAGIC).to_bits() as u32
 }
 

@@ -279,9 +279,18 @@ fn figure_behind_the_camera_is_empty_and_nan_is_an_error() {
     .unwrap();
     let m = r.render(&body, &pose, &near).unwrap();
     assert!(m.count() > 0);
-    pose.positions[7].x = f64::NAN;
-    let err = r.render(&body, &pose, &cam).unwrap_err().to_string();
-    assert!(err.contains("non-finite"), "{err}");
+    // Finite coordinates whose sum overflows are not an error (the quick
+    // probe for non-finite ones overflows with them).
+    let mut far = pose.clone();
+    for p in &mut far.positions {
+        *p += glam::DVec3::splat(1e308);
+    }
+    assert!(r.render(&body, &far, &cam).is_ok());
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        pose.positions[7].x = bad;
+        let err = r.render(&body, &pose, &cam).unwrap_err().to_string();
+        assert!(err.contains("non-finite"), "{err}");
+    }
     let mut wrong = Mask::new(10, 10);
     assert!(
         r.render_into(
@@ -373,6 +382,9 @@ fn rounding_through_the_mantissa_is_round_half_even_clamped() {
     values.extend((0..700).map(|i| i as f64 * 0.5 - 10.0));
     for v in values {
         assert_eq!(round_clamped(v, w), reference(v), "{v}");
+        if (0.0..=w).contains(&v) {
+            assert_eq!(round_inside(v), reference(v), "{v}");
+        }
     }
 }
 
