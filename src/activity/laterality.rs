@@ -13,7 +13,8 @@
 //! Over the last frames (a window the caller sets, a few seconds in the
 //! tracker), each cell's range (its largest occupancy less its smallest) is
 //! the change there: summed on the image's left half and on its right half,
-//! as shares of the silhouette's area. A window, not the first silhouette,
+//! as shares of the silhouette's area, a cell within [`MIDLINE_COLS`] of the
+//! centre half to each. A window, not the first silhouette,
 //! is the reference, so the measure holds wherever the sequence starts (in
 //! the middle of a wave) and forgets an activity once the next has gone on
 //! for a while. The motion model turns the two halves into the person's
@@ -35,6 +36,12 @@ const SHAPE: GridShape = GridShape {
 /// Share of the figure's height, from its lowest row up, whose pixels
 /// centre the grid: the legs, below where hanging hands reach.
 const LEGS: f64 = 0.35;
+/// Columns on each side of the legs' centre whose change counts half to
+/// each side: 0.1 heights, about half the trunk's width. A change in front
+/// of the trunk does not say which hand made it (an older performer raises
+/// both hands in front of the face, a little to one side of the centre),
+/// and counted to the side it falls on it read as a one-hand raise.
+pub const MIDLINE_COLS: usize = 2;
 /// Seconds a tracked sequence's change is measured over: most of a slow
 /// performer's raise (about 2 s from the hands' start to the top), and
 /// short enough to forget the activity before (2.5 s recognized the same
@@ -181,7 +188,11 @@ impl Laterality {
         let (mut left, mut right) = (0.0, 0.0);
         for (i, (lo, hi)) in self.low.iter().zip(&self.high).enumerate() {
             let d = hi - lo;
-            if i % GRID_COLS < half {
+            let c = i % GRID_COLS;
+            if (half - MIDLINE_COLS..half + MIDLINE_COLS).contains(&c) {
+                left += 0.5 * d;
+                right += 0.5 * d;
+            } else if c < half {
                 left += d;
             } else {
                 right += d;

@@ -45,8 +45,8 @@
 //! another only the arm), so a frame's balance `b` costs primitive `k`
 //! [`PhaseConfig::laterality_weight`] `* (b - s b_t)^2` for `b_t` the
 //! nearest of its takes' and `s` the share of it, from
-//! [`LATERALITY_SHRINK`] to 1, that comes nearest `b` (a performer's
-//! balance is weaker than a clean render's). This is what tells a
+//! [`LATERALITY_SHRINK`] to its inverse, that comes nearest `b` (a
+//! performer's balance is weaker or stronger than a clean render's). This is what tells a
 //! raise of both hands from one of a single hand when the hands stay in
 //! front of the chest, where the silhouette hides them.
 //!
@@ -100,12 +100,17 @@ use crate::primitives::Primitive;
 pub type Decode<'a> = dyn Fn(usize, &[f64], &mut [f64]) + 'a;
 
 /// The least share of a take's laterality balance a performer's frames
-/// are expected to show. A take's balance comes from clean renders of its
-/// poses; a performer sways, moves the other arm a little, or swings wider
-/// (across the head), which all pull the balance seen towards 0. A frame
-/// is not charged for that shrink down to half; a balance on the other
-/// side, or one that a two-hand motion (balance 0) explains better than
-/// half of a one-hand take's, still costs.
+/// are expected to show, and the inverse of the largest. A take's balance
+/// comes from clean renders of its poses; a performer sways, moves the
+/// other arm a little, or swings wider (across the head), which all pull
+/// the balance seen towards 0, and one who keeps the other side stiller
+/// than the take's performer, or a hand out of the trunk's width, pushes
+/// it further from 0. A frame is not charged for a balance from half to
+/// twice its take's (when two primitives of the same side differ only in
+/// how far from 0 their takes' balances lie, that is not what tells them
+/// apart); a balance on the other side, or one that a two-hand motion
+/// (balance 0) explains better than half of a one-hand take's, still
+/// costs.
 pub const LATERALITY_SHRINK: f64 = 0.5;
 
 /// Radians a second of turn rate that cost nothing: a trajectory's rate is
@@ -167,7 +172,7 @@ pub struct PhaseConfig {
     /// lead-in, before the swinging starts, costs less than its swings gain.
     pub rhythm_penalty: f64,
     /// Log-likelihood lost per frame per unit of squared difference between
-    /// the laterality balance seen and a primitive's (shrunk as
+    /// the laterality balance seen and a primitive's (shrunk or grown as
     /// [`LATERALITY_SHRINK`] allows). 0 leaves laterality out. Default 6.
     pub laterality_weight: f64,
     /// Change of the silhouette, as a share of its area, below which its
@@ -785,8 +790,8 @@ impl PhaseModel {
 
     /// The laterality cost of balance `b` to primitive `k`, before the
     /// weight: the squared difference to the nearest of its takes', each
-    /// shrunk towards 0 by as much as [`LATERALITY_SHRINK`] allows if that
-    /// brings it nearer; 0 when none has one.
+    /// shrunk towards 0 or grown by as much as [`LATERALITY_SHRINK`] allows
+    /// if that brings it nearer; 0 when none has one.
     fn laterality_cost(&self, k: usize, b: f64) -> f64 {
         self.chains[k]
             .balances
@@ -794,7 +799,7 @@ impl PhaseModel {
             .filter(|x| x.is_finite())
             .map(|&x| {
                 let keep = if x != 0.0 {
-                    (b / x).clamp(LATERALITY_SHRINK, 1.0)
+                    (b / x).clamp(LATERALITY_SHRINK, 1.0 / LATERALITY_SHRINK)
                 } else {
                     1.0
                 };

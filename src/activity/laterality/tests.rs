@@ -1,7 +1,7 @@
 use super::*;
 
-/// A figure 100 pixels tall standing at column `x0`: a 16-pixel trunk and
-/// legs, and an arm on each side whose hand is at (dx, dy) pixels from its
+/// A figure 100 pixels tall standing at column `x0`: a 24-pixel trunk and
+/// legs (a person's shoulders are about a quarter of their height apart), and an arm on each side whose hand is at (dx, dy) pixels from its
 /// shoulder (`left` on the image's left, its dx pointing outwards).
 fn figure(x0: usize, left: (f64, f64), right: (f64, f64)) -> Mask {
     let (w, h) = (240, 140);
@@ -12,12 +12,12 @@ fn figure(x0: usize, left: (f64, f64), right: (f64, f64)) -> Mask {
         }
     };
     for y in 30..130 {
-        for x in x0..x0 + 16 {
+        for x in x0..x0 + 24 {
             set(x as isize, y);
         }
     }
     let x0 = x0 as f64;
-    for (sx, (dx, dy)) in [(x0 - 1.0, (-left.0, left.1)), (x0 + 16.0, right)] {
+    for (sx, (dx, dy)) in [(x0 - 1.0, (-left.0, left.1)), (x0 + 24.0, right)] {
         for s in 0..=40 {
             let u = s as f64 / 40.0;
             let (cx, cy) = (sx + u * dx, 45.0 + u * dy);
@@ -58,6 +58,29 @@ fn both_raised_arms_balance() {
     let c = change_of(&[figure(100, DOWN, DOWN), figure(100, UP, UP)]);
     assert!(c.left > 0.1 && c.right > 0.1, "{c:?}");
     assert!(balance(c.right, c.left, 0.05).abs() < 0.1, "{c:?}");
+}
+
+/// `m` with the pixels of columns `xs` and rows `ys` set.
+fn with_block(mut m: Mask, xs: std::ops::Range<usize>, ys: std::ops::Range<usize>) -> Mask {
+    for y in ys {
+        for x in xs.clone() {
+            m.data[y * m.width + x] = 1;
+        }
+    }
+    m
+}
+
+#[test]
+fn a_change_near_the_centre_counts_half_to_each_side() {
+    // The legs centre the grid at x = 111.5 and a cell is 5 pixels wide,
+    // so MIDLINE_COLS = 2 spans x 101.5 to 121.5. A block appearing above the
+    // trunk inside that span, right of the centre, is split evenly; one
+    // just outside it counts to its side alone.
+    let still = figure(100, DOWN, DOWN);
+    let c = change_of(&[still.clone(), with_block(still.clone(), 113..120, 20..28)]);
+    assert!(c.right > 0.005 && (c.left - c.right).abs() < 1e-12, "{c:?}");
+    let c = change_of(&[still.clone(), with_block(still, 123..130, 20..28)]);
+    assert!(c.right > 0.005 && c.left < 1e-12, "{c:?}");
 }
 
 #[test]

@@ -349,7 +349,8 @@ fn laterality_costs_each_primitive_its_squared_difference() {
     for b in [-1.0, -0.3, 0.0, 0.4, 1.0] {
         let seen = with(b);
         // Brute force over the shares of each take's balance a frame may
-        // show, from LATERALITY_SHRINK to all of it.
+        // show, from LATERALITY_SHRINK to its inverse.
+        let (lo, hi) = (LATERALITY_SHRINK, 1.0 / LATERALITY_SHRINK);
         let cost = |k: usize| {
             let steps = 100_000;
             let nearest = model
@@ -357,8 +358,7 @@ fn laterality_costs_each_primitive_its_squared_difference() {
                 .iter()
                 .flat_map(|x| {
                     (0..=steps).map(move |i| {
-                        let keep =
-                            LATERALITY_SHRINK + (1.0 - LATERALITY_SHRINK) * i as f64 / steps as f64;
+                        let keep = lo + (hi - lo) * i as f64 / steps as f64;
                         (b - keep * x).powi(2)
                     })
                 })
