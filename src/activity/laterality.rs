@@ -14,10 +14,10 @@
 //! tracker), each cell's range (its largest occupancy less its smallest) is
 //! the change there: summed on the image's left half and on its right half,
 //! as shares of the silhouette's area, a cell within [`MIDLINE_COLS`] of the
-//! centre half to each. A window, not the first silhouette,
-//! is the reference, so the measure holds wherever the sequence starts (in
-//! the middle of a wave) and forgets an activity once the next has gone on
-//! for a while. The motion model turns the two halves into the person's
+//! centre half to each. A window, not the first silhouette, is the
+//! reference, so the measure holds wherever the sequence starts (in the
+//! middle of a wave) and forgets an activity once the next has gone on for
+//! a while. The motion model turns the two halves into the person's
 //! sides with the tracked placement, and compares their balance with each
 //! primitive's ([`super::phase`]).
 

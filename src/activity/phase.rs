@@ -46,9 +46,9 @@
 //! [`PhaseConfig::laterality_weight`] `* (b - s b_t)^2` for `b_t` the
 //! nearest of its takes' and `s` the share of it, from
 //! [`LATERALITY_SHRINK`] to its inverse, that comes nearest `b` (a
-//! performer's balance is weaker or stronger than a clean render's). This is what tells a
-//! raise of both hands from one of a single hand when the hands stay in
-//! front of the chest, where the silhouette hides them.
+//! performer's balance is weaker or stronger than a clean render's). This
+//! is what tells a raise of both hands from one of a single hand when the
+//! hands stay in front of the chest, where the silhouette hides them.
 //!
 //! A fourth observation is the **root's motion** ([`super::root_motion`]):
 //! how fast the tracked figure turned about the vertical and travelled in

@@ -1,7 +1,8 @@
 use super::*;
 
 /// A figure 100 pixels tall standing at column `x0`: a 24-pixel trunk and
-/// legs (a person's shoulders are about a quarter of their height apart), and an arm on each side whose hand is at (dx, dy) pixels from its
+/// legs (a person's shoulders are about a quarter of their height apart),
+/// and an arm on each side whose hand is at (dx, dy) pixels from its
 /// shoulder (`left` on the image's left, its dx pointing outwards).
 fn figure(x0: usize, left: (f64, f64), right: (f64, f64)) -> Mask {
     let (w, h) = (240, 140);
