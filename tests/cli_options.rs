@@ -159,6 +159,33 @@ fn track_without_alternation_or_heading_refinement_still_tracks() {
 }
 
 #[test]
+fn refining_the_arms_moves_the_joints_and_no_answer() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    track_setup(d);
+    let base = track(d, "base", &[]);
+    let off = track(d, "off", &["--refine-arms", "0"]);
+    let mut moved = 0;
+    for (a, b) in base.iter().zip(&off) {
+        for key in [
+            "activity",
+            "probabilities",
+            "activity_offline",
+            "likelihood",
+        ] {
+            assert_eq!(a[key], b[key], "frame {}: {key}", a["frame"]);
+        }
+        moved += usize::from(a["joints"] != b["joints"]);
+    }
+    assert!(moved > base.len() / 2, "joints moved on {moved} frames");
+    let (e_on, e_off) = (joint_error(d, &base), joint_error(d, &off));
+    // Takes of the primitives' own style: the refinement must not make
+    // their joints worse (2.87 against 2.92 cm when written).
+    assert!(e_on <= e_off, "refined {e_on} cm, unrefined {e_off} cm");
+    assert!(track_refused(d, "bad", &["--refine-arms=101"]).contains("refine-arms"));
+}
+
+#[test]
 fn track_seed_particles_and_resampling_change_the_draws() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();

@@ -70,6 +70,10 @@ pub struct TrackerArgs {
     /// heading found when the person appears).
     #[arg(long, value_parser = values::degrees, default_value_t = 8.0)]
     pub refine_heading: f64,
+    /// Passes of the search that refines the reported pose's arms off the
+    /// primitive to fit the silhouette (0: report the best particle's pose).
+    #[arg(long, value_parser = values::passes, default_value_t = crate::tracker::refine::RefineConfig::default().passes)]
+    pub refine_arms: usize,
     /// Placement search: log-prior lost per (log of the depth's ratio to
     /// where the figure has stood over the last seconds)^2, for a set none
     /// of whose primitives travel. 0 leaves the depth free.
@@ -384,6 +388,7 @@ impl TrackerArgs {
             ));
         }
         c.positioning.refine_heading_deg = self.refine_heading;
+        c.refine.passes = self.refine_arms;
         c.positioning.depth_prior = self.depth_prior;
         c.positioning.pre_place = match self.pre_place.as_str() {
             "always" => crate::tracker::placement::PrePlace::Always,

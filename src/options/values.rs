@@ -121,6 +121,11 @@ pub fn frames_or_none(s: &str) -> Result<usize, String> {
     count(s, 0, 100_000_000)
 }
 
+/// Passes of a search, 0..=100 (0: no search).
+pub fn passes(s: &str) -> Result<usize, String> {
+    count(s, 0, 100)
+}
+
 /// A filter or border size in pixels, 0..=999.
 pub fn pixels(s: &str) -> Result<usize, String> {
     count(s, 0, 999)

@@ -29,6 +29,7 @@
 
 mod camera_search;
 pub mod placement;
+pub mod refine;
 mod sides;
 
 pub use camera_search::{CameraEstimate, CameraSearch, estimate_camera};
@@ -125,6 +126,9 @@ pub struct TrackerConfig {
     /// 0.5, the original's: a walker's placement carries the travel, and a
     /// wide spread over its poses lets the filters turn the walker round.
     pub travelling_cross_scale: f64,
+    /// The arms of the reported pose refined off the primitive
+    /// ([`refine`]).
+    pub refine: refine::RefineConfig,
 }
 
 /// Figure heights per second from which a primitive travels
@@ -206,6 +210,7 @@ impl Default for TrackerConfig {
             largest_component: true,
             seed: 0,
             travelling_cross_scale: 0.5,
+            refine: refine::RefineConfig::default(),
         }
     }
 }
@@ -350,6 +355,8 @@ pub struct Tracker {
     stood_depth: Option<f64>,
     /// Frames the depth has been averaged over since the figure appeared.
     stood_frames: usize,
+    /// The channels [`refine::refine_arms`] moves.
+    arm_joints: Vec<refine::ArmJoint>,
 }
 
 impl Tracker {
@@ -407,6 +414,7 @@ impl Tracker {
         if let Some(b) = config.budget {
             b.validate()?;
         }
+        config.refine.validate()?;
         let budget = config
             .budget
             .filter(|b| b.total < primitives.len().saturating_mul(config.filter.particles));
@@ -442,6 +450,7 @@ impl Tracker {
                 placement::PrePlace::Moving => any_travels,
                 placement::PrePlace::Never => false,
             };
+        let arm_joints = refine::arm_joints(&skeleton);
         Ok(Tracker {
             primitives,
             heading_offsets,
@@ -475,6 +484,7 @@ impl Tracker {
             moved: false,
             stood_depth: None,
             stood_frames: 0,
+            arm_joints,
         })
     }
 
@@ -687,11 +697,30 @@ impl Tracker {
         let fit = (mean_distance - FIT_ALLOWANCE_PX).max(0.0) / height;
         let outline_distance = mean_distance / height;
 
-        // 4. Activity, with the motion model seeing the unplaced pose.
-        let mut pose = Pose::default();
-        let mut channels = unplaced.clone();
+        // 4. The reported pose: the arms refined off the primitive.
+        let mut refined = unplaced.clone();
+        if self.config.refine.passes > 0 && !self.arm_joints.is_empty() {
+            let mut work = std::mem::take(&mut self.work);
+            refine::refine_arms(
+                &self.config.refine,
+                &self.arm_joints,
+                &mut self.positioner(&obs, &mut work[..1]),
+                &mut refined,
+                &placement,
+            );
+            self.work = work;
+        }
+        let mut channels = refined;
         self.root.apply(&placement, &mut channels);
-        forward_kinematics_into(&self.skeleton, &channels, &mut pose);
+        let mut reported = Pose::default();
+        forward_kinematics_into(&self.skeleton, &channels, &mut reported);
+
+        // 5. Activity, the motion model seeing the particle's pose: its
+        // states hold the primitives' poses, not refined ones.
+        let mut pose = Pose::default();
+        let mut placed = unplaced.clone();
+        self.root.apply(&placement, &mut placed);
+        forward_kinematics_into(&self.skeleton, &placed, &mut pose);
         let mut features = Vec::new();
         let mut balance = None;
         let mut bounce = None;
@@ -748,7 +777,7 @@ impl Tracker {
                 primitive: best_k,
                 latent,
                 channels,
-                joints: pose.positions,
+                joints: reported.positions,
                 likelihood: log_l.exp(),
                 fit,
                 outline_distance,

@@ -231,7 +231,12 @@ impl Positioner<'_> {
     }
 
     /// [`Positioner::score`] on every `step`-th row.
-    fn score_rows(&mut self, unplaced: &[f64], placement: &Placement, step: usize) -> f64 {
+    pub(crate) fn score_rows(
+        &mut self,
+        unplaced: &[f64],
+        placement: &Placement,
+        step: usize,
+    ) -> f64 {
         let h = &mut self.hypotheses[0];
         h.place_frame(self.skeleton, self.root, unplaced, placement);
         h.score_rows(self.observation, self.body, self.camera, step)
