@@ -701,10 +701,14 @@ impl Tracker {
         let mut refined = unplaced.clone();
         if self.config.refine.passes > 0 && !self.arm_joints.is_empty() {
             let mut work = std::mem::take(&mut self.work);
+            let threads = crate::parallel::threads();
+            if work.len() < threads {
+                work.resize_with(threads, Hypothesis::new);
+            }
             refine::refine_arms(
                 &self.config.refine,
                 &self.arm_joints,
-                &mut self.positioner(&obs, &mut work[..1]),
+                &mut self.positioner(&obs, &mut work[..threads]),
                 &mut refined,
                 &placement,
             );

@@ -281,29 +281,55 @@ impl Positioner<'_> {
         out: &mut Vec<f64>,
         step: usize,
     ) {
+        let (skeleton, root) = (self.skeleton, self.root);
+        self.score_candidates(placements, out, step, |h, c| match base {
+            Some((centre, pose)) if centre.heading == c.heading => {
+                h.place_moved(pose, c.position - centre.position);
+            }
+            _ => {
+                h.place_frame(skeleton, root, unplaced, c);
+            }
+        });
+    }
+
+    /// The log-likelihoods of `frames` (unplaced frames of the skeleton),
+    /// each at `placement`, in their order, split between the scratch
+    /// hypotheses as [`Positioner::score_all`] splits its placements.
+    pub fn score_frames(
+        &mut self,
+        frames: &[Vec<f64>],
+        placement: &Placement,
+        out: &mut Vec<f64>,
+        step: usize,
+    ) {
+        let (skeleton, root) = (self.skeleton, self.root);
+        self.score_candidates(frames, out, step, |h, f| {
+            h.place_frame(skeleton, root, f, placement);
+        });
+    }
+
+    /// Scores each of `candidates`, placed on a scratch hypothesis by
+    /// `place`, into `out` in their order: the candidates are split between
+    /// the hypotheses, which score their shares in parallel (feature
+    /// `rayon`). Each score depends on its candidate alone, so the result is
+    /// the same for any split.
+    fn score_candidates<C: Sync>(
+        &mut self,
+        candidates: &[C],
+        out: &mut Vec<f64>,
+        step: usize,
+        place: impl Fn(&mut Hypothesis, &C) + Sync,
+    ) {
         out.clear();
-        out.resize(placements.len(), f64::NEG_INFINITY);
-        let share = placements
+        out.resize(candidates.len(), f64::NEG_INFINITY);
+        let share = candidates
             .len()
             .div_ceil(self.hypotheses.len().max(1))
             .max(1);
-        let (skeleton, root, body, camera, observation) = (
-            self.skeleton,
-            self.root,
-            self.body,
-            self.camera,
-            self.observation,
-        );
-        let run = |(h, (cands, scores)): (&mut Hypothesis, (&[Placement], &mut [f64]))| {
+        let (body, camera, observation) = (self.body, self.camera, self.observation);
+        let run = |(h, (cands, scores)): (&mut Hypothesis, (&[C], &mut [f64]))| {
             for (c, s) in cands.iter().zip(scores.iter_mut()) {
-                match base {
-                    Some((centre, pose)) if centre.heading == c.heading => {
-                        h.place_moved(pose, c.position - centre.position);
-                    }
-                    _ => {
-                        h.place_frame(skeleton, root, unplaced, c);
-                    }
-                }
+                place(h, c);
                 *s = h.score_rows(observation, body, camera, step);
             }
         };
@@ -312,7 +338,7 @@ impl Positioner<'_> {
         let jobs = self
             .hypotheses
             .iter_mut()
-            .zip(placements.chunks(share).zip(out.chunks_mut(share)));
+            .zip(candidates.chunks(share).zip(out.chunks_mut(share)));
         #[cfg(feature = "rayon")]
         if several {
             use rayon::prelude::*;
@@ -768,8 +794,32 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_search_at_coarse_rows_finds_the_placement_and_scores_it_on_every_row() {
+    /// The standard figure's first frame where it stands, rendered through
+    /// a front camera of `width` x `height`.
+    struct Standing {
+        skeleton: Skeleton,
+        body: BodyModel,
+        root: RootChannels,
+        frame: Vec<f64>,
+        camera: Camera,
+        truth: Placement,
+        observation: FastObservation,
+    }
+
+    impl Standing {
+        fn positioner<'a>(&'a self, hypotheses: &'a mut [Hypothesis]) -> Positioner<'a> {
+            Positioner {
+                skeleton: &self.skeleton,
+                root: &self.root,
+                body: &self.body,
+                camera: &self.camera,
+                observation: &self.observation,
+                hypotheses,
+            }
+        }
+    }
+
+    fn standing(width: usize, height: usize) -> Standing {
         let fig = crate::body::standard_figure().unwrap();
         let sk = &fig.skeleton;
         let body = BodyModel::new(sk);
@@ -781,7 +831,7 @@ mod tests {
             forward: DVec3::Z,
             up: DVec3::Y,
         };
-        let camera = Camera::preset(crate::camera::Preset::Front, &subject, 320, 240).unwrap();
+        let camera = Camera::preset(crate::camera::Preset::Front, &subject, width, height).unwrap();
         let truth = Placement {
             position: root.position(&frame),
             heading: 0.0,
@@ -792,6 +842,27 @@ mod tests {
             .render(&body, h.pose(), &camera)
             .unwrap();
         let observation = FastObservation::new(&observed).unwrap();
+        Standing {
+            skeleton: fig.skeleton.clone(),
+            body,
+            root,
+            frame,
+            camera,
+            truth,
+            observation,
+        }
+    }
+
+    #[test]
+    fn a_search_at_coarse_rows_finds_the_placement_and_scores_it_on_every_row() {
+        let st = standing(320, 240);
+        let Standing {
+            frame,
+            camera,
+            truth,
+            observation,
+            ..
+        } = &st;
         assert_eq!(observation.row_step(), 2);
         // 6 px right and 5 px down, and 3% farther.
         let depth = camera.to_camera(truth.position).z;
@@ -804,14 +875,7 @@ mod tests {
             heading: 0.0,
         };
         let mut hypotheses = vec![Hypothesis::new(), Hypothesis::new()];
-        let mut p = Positioner {
-            skeleton: sk,
-            root: &root,
-            body: &body,
-            camera: &camera,
-            observation: &observation,
-            hypotheses: &mut hypotheses,
-        };
+        let mut p = st.positioner(&mut hypotheses);
         let settings = [1, 3]
             .into_iter()
             .flat_map(|rounds| [Neighbourhood::Cube, Neighbourhood::Axes].map(|n| (rounds, n)));
@@ -821,9 +885,9 @@ mod tests {
                 neighbourhood,
                 ..PositioningConfig::default()
             };
-            let (found, score) = p.search(&frame, start, &cfg);
+            let (found, score) = p.search(frame, start, &cfg);
             let what = format!("{rounds} rounds, {neighbourhood:?}");
-            assert_eq!(score, p.score(&frame, &found), "{what}");
+            assert_eq!(score, p.score(frame, &found), "{what}");
             if rounds == 3 {
                 let off = (found.position - truth.position).length() / px;
                 assert!(off < 1.0, "{what}: found {off:.2} px from the truth");
@@ -834,12 +898,12 @@ mod tests {
         // log-likelihood alone.
         let cfg = PositioningConfig::default();
         let at = |depth: f64, weight: f64| Some(DepthPrior { depth, weight });
-        let (found, score) = p.search_near(&frame, start, &cfg, at(depth, 20.0));
-        assert_eq!(score, p.score(&frame, &found));
+        let (found, score) = p.search_near(frame, start, &cfg, at(depth, 20.0));
+        assert_eq!(score, p.score(frame, &found));
         assert!((found.position - truth.position).length() / px < 1.0);
         let near = 0.9 * depth;
-        let (found, score) = p.search_near(&frame, start, &cfg, at(near, 1e4));
-        assert_eq!(score, p.score(&frame, &found));
+        let (found, score) = p.search_near(frame, start, &cfg, at(near, 1e4));
+        assert_eq!(score, p.score(frame, &found));
         let got = camera.to_camera(found.position).z;
         assert!(
             (got / near).ln().abs() < 0.5 * (depth / near).ln(),
@@ -848,6 +912,31 @@ mod tests {
         assert_eq!(at(near, 3.0).unwrap().log_prior(near), 0.0);
         let r = (depth / near).ln();
         assert!((at(near, 3.0).unwrap().log_prior(depth) + 3.0 * r * r).abs() < 1e-12);
+    }
+
+    #[test]
+    fn frames_scored_together_score_as_each_alone_whatever_the_split() {
+        let st = standing(160, 120);
+        let Standing {
+            frame, truth: at, ..
+        } = &st;
+        // Each frame a different channel turned by a different amount.
+        let frames: Vec<Vec<f64>> = (0..7)
+            .map(|i| {
+                let mut f = frame.clone();
+                let c = (6 + 5 * i) % f.len();
+                f[c] += 0.1 * (i + 1) as f64;
+                f
+            })
+            .collect();
+        for threads in 1..=3 {
+            let mut hypotheses = vec![Hypothesis::new(); threads];
+            let mut p = st.positioner(&mut hypotheses);
+            let mut together = Vec::new();
+            p.score_frames(&frames, at, &mut together, 2);
+            let alone: Vec<f64> = frames.iter().map(|f| p.score_rows(f, at, 2)).collect();
+            assert_eq!(together, alone, "{threads} hypotheses");
+        }
     }
 
     #[test]

@@ -148,34 +148,35 @@ pub fn refine_arms(
             }
         }
     };
-    let mut objective = |moves: &[f64], frame: &mut [f64]| {
-        set(moves, frame);
-        let prior: f64 = moves.iter().map(|m| (m * inv).powi(2)).sum();
-        let step = positioner.observation.row_step();
-        positioner.score_rows(frame, placement, step) - config.prior_weight * prior
-    };
+    let prior =
+        |moves: &[f64]| config.prior_weight * moves.iter().map(|m| (m * inv).powi(2)).sum::<f64>();
+    let rows = positioner.observation.row_step();
     let mut moves = vec![0.0; 3 * joints.len()];
-    let mut best = objective(&moves, unplaced);
+    let mut best = positioner.score_rows(unplaced, placement, rows);
+    // One candidate per axis and way: scored together, spread over the
+    // threads.
+    let mut candidates = vec![unplaced.to_vec(); 2 * moves.len()];
+    let mut tried = vec![Vec::new(); candidates.len()];
+    let mut scores = Vec::new();
     let mut step = config.step_deg.to_radians();
     for _ in 0..config.passes {
-        // The move that gains most, of one step along each axis each way.
-        let mut pick: Option<(usize, f64, f64)> = None;
-        for i in 0..moves.len() {
-            let start = moves[i];
-            for sign in [1.0, -1.0] {
-                moves[i] = start + sign * step;
-                let s = objective(&moves, unplaced);
-                if s > pick.map_or(best, |p| p.2) {
-                    pick = Some((i, moves[i], s));
-                }
+        for (k, (frame, m)) in candidates.iter_mut().zip(&mut tried).enumerate() {
+            m.clone_from(&moves);
+            m[k / 2] += if k % 2 == 0 { step } else { -step };
+            set(m, frame);
+        }
+        positioner.score_frames(&candidates, placement, &mut scores, rows);
+        // The move that gains most (the first of equals).
+        let mut pick = None;
+        for (k, (&score, m)) in scores.iter().zip(&tried).enumerate() {
+            let s = score - prior(m);
+            if s > best {
+                best = s;
+                pick = Some(k);
             }
-            moves[i] = start;
         }
         match pick {
-            Some((i, m, s)) => {
-                moves[i] = m;
-                best = s;
-            }
+            Some(k) => moves.clone_from(&tried[k]),
             None => step *= 0.5,
         }
     }
