@@ -180,13 +180,9 @@ pub fn refine_arms(
             None => step *= 0.5,
         }
     }
-    if moves.iter().all(|&m| m == 0.0) {
-        for (j, (a, _)) in joints.iter().zip(&base) {
-            for (&c, &v) in j.channels.iter().zip(a) {
-                unplaced[c] = v;
-            }
-        }
-    } else {
+    // Unturned, the frame keeps its own angles (not their round trip
+    // through a rotation).
+    if moves.iter().any(|&m| m != 0.0) {
         set(&moves, unplaced);
     }
     best
