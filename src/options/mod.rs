@@ -70,7 +70,7 @@ pub struct TrackerArgs {
     /// heading found when the person appears).
     #[arg(long, value_parser = values::degrees, default_value_t = 8.0)]
     pub refine_heading: f64,
-    /// Passes of the search that refines the reported pose's arms off the
+    /// Steps of the search that turns the reported pose's arms off the
     /// primitive to fit the silhouette (0: report the best particle's pose).
     #[arg(long, value_parser = values::passes, default_value_t = crate::tracker::refine::RefineConfig::default().passes)]
     pub refine_arms: usize,

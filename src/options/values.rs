@@ -121,7 +121,7 @@ pub fn frames_or_none(s: &str) -> Result<usize, String> {
     count(s, 0, 100_000_000)
 }
 
-/// Passes of a search, 0..=100 (0: no search).
+/// Steps of a search, 0..=100 (0: no search).
 pub fn passes(s: &str) -> Result<usize, String> {
     count(s, 0, 100)
 }

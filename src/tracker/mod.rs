@@ -355,7 +355,7 @@ pub struct Tracker {
     stood_depth: Option<f64>,
     /// Frames the depth has been averaged over since the figure appeared.
     stood_frames: usize,
-    /// The channels [`refine::refine_arms`] moves.
+    /// The joints [`refine::refine_arms`] turns.
     arm_joints: Vec<refine::ArmJoint>,
 }
 
@@ -700,11 +700,7 @@ impl Tracker {
         // 4. The reported pose: the arms refined off the primitive.
         let mut refined = unplaced.clone();
         if self.config.refine.passes > 0 && !self.arm_joints.is_empty() {
-            let mut work = std::mem::take(&mut self.work);
-            let threads = crate::parallel::threads();
-            if work.len() < threads {
-                work.resize_with(threads, Hypothesis::new);
-            }
+            let (mut work, threads) = self.take_work();
             refine::refine_arms(
                 &self.config.refine,
                 &self.arm_joints,
@@ -820,6 +816,18 @@ impl Tracker {
         self.primitives[0].mean_frame()
     }
 
+    /// The per-filter scratch taken out to score placements or poses with,
+    /// at least one per thread, and the thread count; it goes back into
+    /// `self.work` after.
+    fn take_work(&mut self) -> (Vec<Hypothesis>, usize) {
+        let mut work = std::mem::take(&mut self.work);
+        let threads = crate::parallel::threads();
+        if work.len() < threads {
+            work.resize_with(threads, Hypothesis::new);
+        }
+        (work, threads)
+    }
+
     fn positioner<'a>(
         &'a self,
         obs: &'a FastObservation,
@@ -841,11 +849,7 @@ impl Tracker {
         unplaced: &[f64],
         start: Placement,
     ) -> (Placement, f64) {
-        let mut work = std::mem::take(&mut self.work);
-        let threads = crate::parallel::threads();
-        if work.len() < threads {
-            work.resize_with(threads, Hypothesis::new);
-        }
+        let (mut work, threads) = self.take_work();
         let settled =
             self.stood_frames as f64 >= STOOD_DEPTH_FREE_S * self.config.activity.motion.fps;
         let prior = self
