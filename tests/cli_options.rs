@@ -183,6 +183,7 @@ fn refining_the_arms_moves_the_joints_and_no_answer() {
     // their joints worse (2.87 against 2.92 cm when written).
     assert!(e_on <= e_off, "refined {e_on} cm, unrefined {e_off} cm");
     assert!(track_refused(d, "bad", &["--refine-arms=101"]).contains("refine-arms"));
+    assert!(track_refused(d, "bad", &["--max-turn=-5"]).contains("max-turn"));
 }
 
 #[test]

@@ -74,6 +74,10 @@ pub struct TrackerArgs {
     /// primitive to fit the silhouette (0: report the best particle's pose).
     #[arg(long, value_parser = values::passes, default_value_t = crate::tracker::refine::RefineConfig::default().passes)]
     pub refine_arms: usize,
+    /// Placement search: fastest turn of the heading from one frame to the
+    /// next (degrees per second; 0: no limit).
+    #[arg(long, value_parser = values::non_negative, default_value_t = crate::tracker::placement::DEFAULT_MAX_TURN_DEG_PER_S)]
+    pub max_turn: f64,
     /// Placement search: log-prior lost per (log of the depth's ratio to
     /// where the figure has stood over the last seconds)^2, for a set none
     /// of whose primitives travel. 0 leaves the depth free.
@@ -390,6 +394,7 @@ impl TrackerArgs {
         c.positioning.refine_heading_deg = self.refine_heading;
         c.refine.passes = self.refine_arms;
         c.positioning.depth_prior = self.depth_prior;
+        c.positioning.max_turn_deg_per_s = self.max_turn;
         c.positioning.pre_place = match self.pre_place.as_str() {
             "always" => crate::tracker::placement::PrePlace::Always,
             "never" => crate::tracker::placement::PrePlace::Never,

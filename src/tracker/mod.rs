@@ -355,6 +355,10 @@ pub struct Tracker {
     stood_depth: Option<f64>,
     /// Frames the depth has been averaged over since the figure appeared.
     stood_frames: usize,
+    /// The last frame's heading while the person stays in view: this
+    /// frame's searches turn from it at most
+    /// [`placement::PositioningConfig::max_turn_deg_per_s`].
+    turn_from: Option<f64>,
     /// The joints [`refine::refine_arms`] turns.
     arm_joints: Vec<refine::ArmJoint>,
 }
@@ -415,6 +419,7 @@ impl Tracker {
             b.validate()?;
         }
         config.refine.validate()?;
+        config.positioning.validate()?;
         let budget = config
             .budget
             .filter(|b| b.total < primitives.len().saturating_mul(config.filter.particles));
@@ -484,6 +489,7 @@ impl Tracker {
             moved: false,
             stood_depth: None,
             stood_frames: 0,
+            turn_from: None,
             arm_joints,
         })
     }
@@ -607,6 +613,7 @@ impl Tracker {
             });
         };
         let reacquire = self.placement.is_none();
+        self.turn_from = self.placement.map(|p| p.heading);
         if reacquire {
             self.rhythm.reset();
             self.laterality.reset();
@@ -649,8 +656,8 @@ impl Tracker {
             _ => {
                 share_particles(&mut self.bank, self.budget, None)?;
                 self.bank.init_uniform();
-                let reference = self.reference_pose();
-                self.acquire(&obs, &moments, &reference)?
+                let references = self.reference_poses();
+                self.acquire(&obs, &moments, &references)?
             }
         };
 
@@ -812,8 +819,15 @@ impl Tracker {
 
     /// The pose used to place the body when tracking (re)starts: the first
     /// primitive's mean pose.
-    fn reference_pose(&self) -> Vec<f64> {
-        self.primitives[0].mean_frame()
+    /// Each primitive's mean pose, turned as its particles are.
+    fn reference_poses(&self) -> Vec<Vec<f64>> {
+        (0..self.primitives.len())
+            .map(|k| {
+                let mut frame = vec![0.0; self.skeleton.num_channels()];
+                self.decode(k, &vec![0.0; self.primitives[k].dims()], &mut frame);
+                frame
+            })
+            .collect()
     }
 
     /// The per-filter scratch taken out to score placements or poses with,
@@ -859,23 +873,34 @@ impl Tracker {
                 depth: d.exp(),
                 weight: self.config.positioning.depth_prior,
             });
+        let max = self.config.positioning.max_turn_deg_per_s.to_radians()
+            / self.config.activity.motion.fps;
+        let turn = self
+            .turn_from
+            .filter(|_| max > 0.0)
+            .map(|centre| placement::TurnLimit { centre, max });
         let r = self.positioner(obs, &mut work[..threads]).search_near(
             unplaced,
             start,
             &self.config.positioning,
             prior,
+            turn,
         );
         self.work = work;
         r
     }
 
-    /// Placement from scratch: centre of mass and height for each heading
-    /// around facing the camera, each refined; the best is kept.
+    /// Placement from scratch: centre of mass and height for each of the
+    /// primitives' mean poses and each heading around facing the camera,
+    /// each refined; the best is kept. One reference pose was not enough:
+    /// the first primitive's mean pose with a hand raised, matched to the
+    /// height of a figure whose hands hang, is placed too low and small,
+    /// and the tracker took 90 frames to recover from it.
     fn acquire(
         &mut self,
         obs: &FastObservation,
         moments: &placement::Moments,
-        unplaced: &[f64],
+        references: &[Vec<f64>],
     ) -> Result<Placement> {
         let cfg = self.config.positioning.clone();
         let steps = if cfg.heading_step_deg > 0.0 {
@@ -884,22 +909,24 @@ impl Tracker {
             0
         };
         let mut best: Option<(Placement, f64)> = None;
-        for s in -steps..=steps {
-            let h = (s as f64 * cfg.heading_step_deg).to_radians();
-            let start = initial_placement(
-                &self.skeleton,
-                &self.root,
-                &self.body,
-                &self.camera,
-                unplaced,
-                moments,
-                h,
-                &mut self.renderer,
-                &mut self.scratch_mask,
-            )?;
-            let (p, score) = self.position(obs, unplaced, start);
-            if best.is_none_or(|(_, b)| score > b) {
-                best = Some((p, score));
+        for unplaced in references {
+            for s in -steps..=steps {
+                let h = (s as f64 * cfg.heading_step_deg).to_radians();
+                let start = initial_placement(
+                    &self.skeleton,
+                    &self.root,
+                    &self.body,
+                    &self.camera,
+                    unplaced,
+                    moments,
+                    h,
+                    &mut self.renderer,
+                    &mut self.scratch_mask,
+                )?;
+                let (p, score) = self.position(obs, unplaced, start);
+                if best.is_none_or(|(_, b)| score > b) {
+                    best = Some((p, score));
+                }
             }
         }
         best.map(|(p, _)| p)

@@ -143,6 +143,47 @@ pub struct PositioningConfig {
     /// When the last frame's pose is placed on the new frame before the
     /// particles are weighed. Default [`PrePlace::Always`].
     pub pre_place: PrePlace,
+    /// Fastest turn of the heading between one frame and the next while
+    /// the person stays in view (degrees per second; 0: no limit).
+    /// Default [`DEFAULT_MAX_TURN_DEG_PER_S`].
+    pub max_turn_deg_per_s: f64,
+}
+
+/// Default [`PositioningConfig::max_turn_deg_per_s`]: a person turns
+/// about as fast as a half turn in half a second. Without a limit the
+/// search could turn the heading by 50 degrees a frame, and a figure
+/// facing the camera seen from the front fits as well facing away, its
+/// left arm then the right: on one `active` right-hand wave the heading
+/// turned 186 degrees in ten frames, the rest of the take a left-hand
+/// wave.
+pub const DEFAULT_MAX_TURN_DEG_PER_S: f64 = 360.0;
+
+impl PositioningConfig {
+    /// Checks the settings that have no range of their own elsewhere.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.max_turn_deg_per_s >= 0.0 && self.max_turn_deg_per_s.is_finite()) {
+            return Err(Error::invalid(format!(
+                "positioning: max_turn_deg_per_s must be a finite number, 0 or more (0: no limit), got {}",
+                self.max_turn_deg_per_s
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The headings a search may reach: within `max` radians of `centre`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnLimit {
+    /// Heading the turn is measured from (radians).
+    pub centre: f64,
+    /// Largest turn either way (radians).
+    pub max: f64,
+}
+
+impl TurnLimit {
+    fn clamp(&self, heading: f64) -> f64 {
+        heading.clamp(self.centre - self.max, self.centre + self.max)
+    }
 }
 
 /// When the tracker searches the placement with the last frame's pose
@@ -202,6 +243,7 @@ impl Default for PositioningConfig {
             neighbourhood: Neighbourhood::Cube,
             depth_prior: 0.0,
             pre_place: PrePlace::Always,
+            max_turn_deg_per_s: DEFAULT_MAX_TURN_DEG_PER_S,
         }
     }
 }
@@ -359,7 +401,7 @@ impl Positioner<'_> {
         start: Placement,
         cfg: &PositioningConfig,
     ) -> (Placement, f64) {
-        self.search_near(unplaced, start, cfg, None)
+        self.search_near(unplaced, start, cfg, None, None)
     }
 
     /// [`Positioner::search`], choosing among placements by their
@@ -371,8 +413,10 @@ impl Positioner<'_> {
         start: Placement,
         cfg: &PositioningConfig,
         prior: Option<DepthPrior>,
+        turn: Option<TurnLimit>,
     ) -> (Placement, f64) {
         let camera = self.camera;
+        let turned = |h: f64| turn.map_or(h, |t| t.clamp(h));
         let log_prior = |p: &Placement| match prior {
             Some(d) => d.log_prior(camera.to_camera(p.position).z),
             None => 0.0,
@@ -435,7 +479,7 @@ impl Positioner<'_> {
                 let centre = best;
                 cands.clear();
                 cands.extend([-1.0, 1.0].map(|sign| Placement {
-                    heading: centre.heading + sign * step_h,
+                    heading: turned(centre.heading + sign * step_h),
                     ..centre
                 }));
                 self.score_all(unplaced, &cands, &mut scores, rows);
@@ -898,11 +942,11 @@ mod tests {
         // log-likelihood alone.
         let cfg = PositioningConfig::default();
         let at = |depth: f64, weight: f64| Some(DepthPrior { depth, weight });
-        let (found, score) = p.search_near(frame, start, &cfg, at(depth, 20.0));
+        let (found, score) = p.search_near(frame, start, &cfg, at(depth, 20.0), None);
         assert_eq!(score, p.score(frame, &found));
         assert!((found.position - truth.position).length() / px < 1.0);
         let near = 0.9 * depth;
-        let (found, score) = p.search_near(frame, start, &cfg, at(near, 1e4));
+        let (found, score) = p.search_near(frame, start, &cfg, at(near, 1e4), None);
         assert_eq!(score, p.score(frame, &found));
         let got = camera.to_camera(found.position).z;
         assert!(
@@ -912,6 +956,54 @@ mod tests {
         assert_eq!(at(near, 3.0).unwrap().log_prior(near), 0.0);
         let r = (depth / near).ln();
         assert!((at(near, 3.0).unwrap().log_prior(depth) + 3.0 * r * r).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_turn_limit_holds_the_heading_within_it_and_only_there() {
+        let st = standing(320, 240);
+        let Standing { frame, truth, .. } = &st;
+        let start = Placement {
+            heading: 0.5,
+            ..*truth
+        };
+        let mut hypotheses = vec![Hypothesis::new(); 2];
+        let mut p = st.positioner(&mut hypotheses);
+        let cfg = PositioningConfig::default();
+        let (free, _) = p.search_near(frame, start, &cfg, None, None);
+        assert!(free.heading.abs() < 0.2, "{}", free.heading);
+        let limit = TurnLimit {
+            centre: 0.5,
+            max: 0.1,
+        };
+        let (held, _) = p.search_near(frame, start, &cfg, None, Some(limit));
+        assert!((0.4..=0.6).contains(&held.heading), "{}", held.heading);
+        // The limit stops the turn, not the search: it still turns as far
+        // toward the truth as it may.
+        assert!(held.heading < 0.45, "{}", held.heading);
+        let wide = TurnLimit {
+            centre: 0.5,
+            max: 1.0,
+        };
+        let (within, _) = p.search_near(frame, start, &cfg, None, Some(wide));
+        assert_eq!(within, free);
+    }
+
+    #[test]
+    fn a_turn_limit_below_0_or_not_a_number_is_refused() {
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let cfg = PositioningConfig {
+                max_turn_deg_per_s: bad,
+                ..PositioningConfig::default()
+            };
+            assert!(cfg.validate().is_err(), "{bad}");
+        }
+        for good in [0.0, DEFAULT_MAX_TURN_DEG_PER_S] {
+            let cfg = PositioningConfig {
+                max_turn_deg_per_s: good,
+                ..PositioningConfig::default()
+            };
+            assert!(cfg.validate().is_ok(), "{good}");
+        }
     }
 
     #[test]

@@ -616,3 +616,69 @@ fn the_stood_depth_follows_the_figure_and_starts_afresh_when_it_returns() {
     t.process(s.masks[0].as_ref()).unwrap();
     assert_eq!(t.stood_frames, 1);
 }
+
+#[test]
+fn the_heading_turns_no_faster_than_the_limit() {
+    let s = scenario(false).first(50);
+    let turns = |max_turn: f64| -> Vec<f64> {
+        let mut cfg = config();
+        cfg.positioning.max_turn_deg_per_s = max_turn;
+        let headings: Vec<f64> = run(&s, cfg)
+            .iter()
+            .map(|o| o.estimate.as_ref().unwrap().placement.heading)
+            .collect();
+        headings.windows(2).map(|w| (w[1] - w[0]).abs()).collect()
+    };
+    let per_frame = (30.0 / config().activity.motion.fps).to_radians();
+    let held = turns(30.0);
+    let fastest = held.iter().copied().fold(0.0, f64::max);
+    assert!(fastest <= per_frame + 1e-12, "{fastest} > {per_frame}");
+    let unheld = turns(0.0);
+    let fastest = unheld.iter().copied().fold(0.0, f64::max);
+    assert!(
+        fastest > per_frame,
+        "no turn above the limit to hold: {fastest}"
+    );
+}
+
+#[test]
+fn a_figure_with_its_arms_down_is_acquired_at_its_own_size() {
+    // The set's first primitive waves with both hands overhead; the figure
+    // stands with its arms at its hips, as a raise begins.
+    let acts = [Activity::WaveBothHands, Activity::RaiseArms];
+    let takes = crate::fixtures::parametric::learning_takes(&acts, 4, 5.0, 11).unwrap();
+    let set = learn_set(&takes, &LearnConfig::default()).unwrap();
+    let bvh = take(Activity::RaiseArms, 200, 1.0, 11).unwrap();
+    let sk = &bvh.skeleton;
+    let body = BodyModel::new(sk);
+    let pose = crate::kinematics::forward_kinematics(sk, bvh.motion.frame(0));
+    let subject = crate::camera::subject_of(sk, &body, &pose).unwrap();
+    let camera = Camera::preset(crate::camera::Preset::Front, &subject, 160, 120).unwrap();
+    let mask = Renderer::new().render(&body, &pose, &camera).unwrap();
+    let mut t = Tracker::new(set, body, camera, config()).unwrap();
+    let e = t.process(Some(&mask)).unwrap().estimate.unwrap();
+    // Where the root is in the image, over the figure's height there, and
+    // how far along the ray.
+    let image = |p: DVec3| camera.project(p).unwrap();
+    let truth = pose.positions[0];
+    let top = pose
+        .positions
+        .iter()
+        .map(|p| image(*p).y)
+        .fold(f64::INFINITY, f64::min);
+    let bottom = pose
+        .positions
+        .iter()
+        .map(|p| image(*p).y)
+        .fold(0.0, f64::max);
+    let off = (image(e.placement.position) - image(truth)).length() / (bottom - top);
+    let depth = camera.to_camera(e.placement.position).z / camera.to_camera(truth).z;
+    assert!(
+        off < 0.03,
+        "root {off:.3} of the figure's height from the truth"
+    );
+    assert!(
+        (depth - 1.0).abs() < 0.05,
+        "depth {depth:.3} of the truth's"
+    );
+}
