@@ -150,12 +150,11 @@ pub struct PositioningConfig {
 }
 
 /// Default [`PositioningConfig::max_turn_deg_per_s`]: a person turns
-/// about as fast as a half turn in half a second. Without a limit the
-/// search could turn the heading by 50 degrees a frame, and a figure
-/// facing the camera seen from the front fits as well facing away, its
-/// left arm then the right: on one `active` right-hand wave the heading
-/// turned 186 degrees in ten frames, the rest of the take a left-hand
-/// wave.
+/// about as fast as a half turn in half a second. Seen from the front, a
+/// figure facing the camera fits as well facing away, its left arm then
+/// the right: without a limit, on one `active` right-hand wave the search
+/// turned the heading by up to 40 degrees a frame, 186 degrees in ten
+/// frames, and the rest of the take was a left-hand wave.
 pub const DEFAULT_MAX_TURN_DEG_PER_S: f64 = 360.0;
 
 impl PositioningConfig {
