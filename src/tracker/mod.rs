@@ -355,10 +355,6 @@ pub struct Tracker {
     stood_depth: Option<f64>,
     /// Frames the depth has been averaged over since the figure appeared.
     stood_frames: usize,
-    /// The last frame's heading while the person stays in view: this
-    /// frame's searches turn from it at most
-    /// [`placement::PositioningConfig::max_turn_deg_per_s`].
-    turn_from: Option<f64>,
     /// The joints [`refine::refine_arms`] turns.
     arm_joints: Vec<refine::ArmJoint>,
 }
@@ -489,7 +485,6 @@ impl Tracker {
             moved: false,
             stood_depth: None,
             stood_frames: 0,
-            turn_from: None,
             arm_joints,
         })
     }
@@ -613,7 +608,6 @@ impl Tracker {
             });
         };
         let reacquire = self.placement.is_none();
-        self.turn_from = self.placement.map(|p| p.heading);
         if reacquire {
             self.rhythm.reset();
             self.laterality.reset();
@@ -817,9 +811,8 @@ impl Tracker {
             .filter(|u| u.is_finite())
     }
 
-    /// The pose used to place the body when tracking (re)starts: the first
-    /// primitive's mean pose.
-    /// Each primitive's mean pose, turned as its particles are.
+    /// Each primitive's mean pose, turned as its particles are: the poses
+    /// that place the body when tracking (re)starts.
     fn reference_poses(&self) -> Vec<Vec<f64>> {
         (0..self.primitives.len())
             .map(|k| {
@@ -873,12 +866,17 @@ impl Tracker {
                 depth: d.exp(),
                 weight: self.config.positioning.depth_prior,
             });
+        // Until this frame's searches are done, `self.placement` is the
+        // last frame's, and `None` while the person is acquired.
         let max = self.config.positioning.max_turn_deg_per_s.to_radians()
             / self.config.activity.motion.fps;
         let turn = self
-            .turn_from
+            .placement
             .filter(|_| max > 0.0)
-            .map(|centre| placement::TurnLimit { centre, max });
+            .map(|last| placement::TurnLimit {
+                centre: last.heading,
+                max,
+            });
         let r = self.positioner(obs, &mut work[..threads]).search_near(
             unplaced,
             start,
