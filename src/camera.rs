@@ -226,7 +226,11 @@ impl Camera {
         check_size(width, height)?;
         view.validate()?;
         let up = subject.up.normalize_or_zero();
-        let fwd = (subject.forward - up * subject.forward.dot(up)).normalize_or_zero();
+        let forward = match view.azimuth_deg {
+            Some(a) => world_forward(up, a),
+            None => subject.forward,
+        };
+        let fwd = (forward - up * forward.dot(up)).normalize_or_zero();
         if up == DVec3::ZERO || fwd == DVec3::ZERO || !subject.centre.is_finite() {
             return Err(Error::invalid(
                 "subject for a camera preset needs a finite centre and non-parallel up and forward",
@@ -296,6 +300,12 @@ pub struct View {
     /// The optical axis' angle below the horizontal (degrees, under 90
     /// either way); default looking at the person's centre.
     pub pitch_deg: Option<f64>,
+    /// Where the preset's front is, fixed in the world instead of the
+    /// way the person faces: degrees about the vertical from the world's
+    /// forward axis (+z when y is up, +y when z is up), counter-clockwise
+    /// seen from above. A camera set up in a room stays put while a person
+    /// walks across it, and one who walks to their left is seen side on.
+    pub azimuth_deg: Option<f64>,
 }
 
 impl View {
@@ -303,12 +313,28 @@ impl View {
     pub fn raised(elevation_deg: f64) -> View {
         View {
             elevation_deg: Some(elevation_deg),
-            pitch_deg: None,
+            ..View::default()
         }
     }
 
-    /// Refuses angles that are not finite or reach 90 degrees.
+    /// This view raised `elevation_deg` instead, its azimuth kept.
+    pub fn raised_by(self, elevation_deg: f64) -> View {
+        View {
+            azimuth_deg: self.azimuth_deg,
+            ..View::raised(elevation_deg)
+        }
+    }
+
+    /// Refuses angles that are not finite or reach 90 degrees, and an
+    /// azimuth that is not finite.
     pub fn validate(&self) -> Result<()> {
+        if let Some(a) = self.azimuth_deg
+            && !a.is_finite()
+        {
+            return Err(Error::invalid(format!(
+                "camera azimuth must be finite, got {a}"
+            )));
+        }
         for (name, v) in [("elevation", self.elevation_deg), ("pitch", self.pitch_deg)] {
             if let Some(v) = v
                 && !(v.is_finite() && v.abs() < 90.0)
@@ -320,6 +346,33 @@ impl View {
         }
         Ok(())
     }
+}
+
+/// The horizontal direction `azimuth_deg` degrees about `up` from the
+/// world's forward axis (+z, or +y when `up` is nearer z than y).
+pub fn world_forward(up: DVec3, azimuth_deg: f64) -> DVec3 {
+    let up = up.normalize_or_zero();
+    let axis = if up.z.abs() > up.y.abs() {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let level = (axis - up * axis.dot(up)).normalize_or_zero();
+    glam::DQuat::from_axis_angle(up, azimuth_deg.to_radians()) * level
+}
+
+/// The angle of `direction`'s horizontal part about `up` from the world's
+/// forward axis (radians in (-pi, pi], counter-clockwise seen from above):
+/// the inverse of [`world_forward`]. NaN for a vertical or zero direction.
+pub fn azimuth_of(direction: DVec3, up: DVec3) -> f64 {
+    let up = up.normalize_or_zero();
+    let level = direction - up * direction.dot(up);
+    // NaN components fail this too.
+    if level.length_squared().partial_cmp(&1e-18) != Some(std::cmp::Ordering::Greater) {
+        return f64::NAN;
+    }
+    let zero = world_forward(up, 0.0);
+    zero.cross(level).dot(up).atan2(zero.dot(level))
 }
 
 /// Focal length of preset cameras, in image heights (a 23 degree vertical field of view).
@@ -470,6 +523,51 @@ mod tests {
     }
 
     #[test]
+    fn an_azimuth_places_the_preset_from_the_world_whichever_way_the_person_faces() {
+        for (up, forward) in [(DVec3::Y, DVec3::X), (DVec3::Z, DVec3::new(1.0, -1.0, 0.0))] {
+            let s = Subject {
+                centre: DVec3::new(10.0, 5.0, -5.0) + up * 90.0,
+                height: 170.0,
+                forward,
+                up,
+            };
+            let zero = if up == DVec3::Y { DVec3::Z } else { DVec3::Y };
+            let level = Camera::preset(Preset::Front, &s, 320, 240).unwrap();
+            for a in [0.0, 90.0, -135.0, 400.0] {
+                let view = View {
+                    azimuth_deg: Some(a),
+                    ..View::default()
+                };
+                let c = Camera::preset_view(Preset::Front, view, &s, 320, 240).unwrap();
+                let dir = (c.position() - s.centre).normalize();
+                // Turned counter-clockwise about up from the world's forward axis.
+                let want = glam::DQuat::from_axis_angle(up, f64::to_radians(a)) * zero;
+                assert!((dir - want).length() < 1e-9, "{up} {a}: {dir}");
+                assert!(
+                    (azimuth_of(dir, up) - crate::math::wrap_angle(a.to_radians())).abs() < 1e-9
+                );
+                // As far away, and raised as asked.
+                let dist = |c: &Camera| (c.position() - s.centre).length();
+                assert!((dist(&c) - dist(&level)).abs() < 1e-9);
+                let raised =
+                    Camera::preset_view(Preset::Front, view.raised_by(20.0), &s, 320, 240).unwrap();
+                let rdir = (raised.position() - s.centre).normalize();
+                assert!((rdir.dot(up) - 20f64.to_radians().sin()).abs() < 1e-9);
+                assert!(
+                    crate::math::wrap_angle(azimuth_of(rdir, up) - azimuth_of(dir, up)).abs()
+                        < 1e-9
+                );
+            }
+        }
+        assert!(azimuth_of(DVec3::Y, DVec3::Y).is_nan());
+        let bad = View {
+            azimuth_deg: Some(f64::NAN),
+            ..View::default()
+        };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
     fn a_raised_preset_looks_down_at_its_elevation_or_its_pitch() {
         let s = Subject {
             centre: DVec3::new(10.0, 90.0, -5.0),
@@ -491,10 +589,7 @@ mod tests {
             (Preset::Side, -10.0),
             (Preset::Top, 5.0),
         ] {
-            let view = View {
-                elevation_deg: Some(e),
-                pitch_deg: None,
-            };
+            let view = View::raised(e);
             let c = Camera::preset_view(preset, view, &s, 320, 240).unwrap();
             let rel = c.position() - s.centre;
             // Same distance, raised by the elevation, centre still in the middle.
@@ -507,6 +602,7 @@ mod tests {
         let tilted = View {
             elevation_deg: Some(25.0),
             pitch_deg: Some(15.0),
+            azimuth_deg: None,
         };
         let c = Camera::preset_view(Preset::Front, tilted, &s, 320, 240).unwrap();
         assert!((c.pitch_deg(DVec3::Y) - 15.0).abs() < 1e-9);
@@ -514,13 +610,10 @@ mod tests {
         assert!(c.project(s.centre).unwrap().y > 120.0);
         for bad in [90.0, -90.0, f64::NAN, 120.0] {
             for view in [
+                View::raised(bad),
                 View {
-                    elevation_deg: Some(bad),
-                    pitch_deg: None,
-                },
-                View {
-                    elevation_deg: None,
                     pitch_deg: Some(bad),
+                    ..View::default()
                 },
             ] {
                 assert!(Camera::preset_view(Preset::Front, view, &s, 320, 240).is_err());

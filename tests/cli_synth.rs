@@ -118,14 +118,48 @@ fn noise_is_reproducible_by_seed() {
 }
 
 #[test]
+fn an_azimuth_places_the_camera_from_the_world_whichever_way_the_take_faces() {
+    let d = tempfile::tempdir().unwrap();
+    let a = fixture(d.path(), "wave-left-hand_normal_001.bvh");
+    let mut dirs = Vec::new();
+    for az in ["0", "90", "-90"] {
+        let out = format!("az{az}");
+        let o = primtrack(
+            d.path(),
+            &[
+                "synth",
+                &a,
+                "--azimuth",
+                az,
+                "--size",
+                "96x72",
+                "--out",
+                &out,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let cam = Camera::read(&d.path().join(out).join("camera.json")).unwrap();
+        dirs.push(-cam.forward());
+    }
+    // Counter-clockwise about +y from +z: +z, +x, -x.
+    for (dir, want) in dirs
+        .iter()
+        .zip([glam::DVec3::Z, glam::DVec3::X, glam::DVec3::NEG_X])
+    {
+        assert!((*dir - want).length() < 1e-9, "{dir} against {want}");
+    }
+}
+
+#[test]
 fn bad_input_fails_cleanly_and_leaves_no_folder() {
     let d = tempfile::tempdir().unwrap();
     let a = fixture(d.path(), "wave_normal_001.bvh");
     std::fs::write(d.path().join("bad.json"), "{\"width\": 320,").unwrap();
     std::fs::write(d.path().join("nan.bvh"), "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\nEnd Site\n{\nOFFSET 0 10 0\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\nnan\n").unwrap();
     std::fs::write(d.path().join("body.json"), "{\"radii\": {\"torso\": -1}}").unwrap();
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["--camera", "back"], "not a preset"),
+        (&["--azimuth", "inf"], "--azimuth"),
         (&["--camera", "bad.json"], "bad.json"),
         (&["--size", "0x240"], "out of range"),
         (&["--size", "100000x240"], "out of range"),

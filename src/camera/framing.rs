@@ -238,8 +238,8 @@ mod tests {
     fn a_pitch_and_no_figures_are_refused() {
         let fig = [standing(DVec3::ZERO)];
         let pitched = View {
-            elevation_deg: None,
             pitch_deg: Some(10.0),
+            ..View::default()
         };
         assert!(
             Camera::preset_framing(Preset::Front, pitched, &subject(), &fig, 320, 240).is_err()

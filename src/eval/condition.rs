@@ -35,6 +35,9 @@ pub struct Condition {
     pub estimate_camera: bool,
     /// What the camera is placed by.
     pub framing: Framing,
+    /// The camera's direction fixed in the world ([`View::azimuth_deg`]);
+    /// `None`: in front of the first frame's figure.
+    pub azimuth_deg: Option<f64>,
 }
 
 impl Condition {
@@ -64,6 +67,7 @@ impl Condition {
             raised_deg: 0.0,
             estimate_camera: false,
             framing: Framing::FirstFrame,
+            azimuth_deg: None,
         };
         Ok(match name {
             "baseline" => base,
@@ -112,6 +116,9 @@ impl Condition {
         parts.push(format!("camera {}", self.camera));
         if self.framing == Framing::WholeTake {
             parts.push("framing the whole take".to_string());
+        }
+        if let Some(a) = self.azimuth_deg {
+            parts.push(format!("from azimuth {a} degrees"));
         }
         if self.raised_deg != 0.0 {
             let tracker = if self.estimate_camera {
@@ -211,9 +218,13 @@ pub fn render(
         )
         .map_err(|e| Error::format(path, e.to_string()))
     };
-    let tracker_camera = place(View::default())?;
+    let level = View {
+        azimuth_deg: condition.azimuth_deg,
+        ..View::default()
+    };
+    let tracker_camera = place(level)?;
     let camera = if condition.raised_deg != 0.0 {
-        place(View::raised(condition.raised_deg))?
+        place(level.raised_by(condition.raised_deg))?
     } else {
         tracker_camera
     };

@@ -68,6 +68,10 @@ pub struct EvalConfig {
     pub camera: Preset,
     /// What every condition's camera is placed by. Default the first frame.
     pub framing: Framing,
+    /// Every condition's camera direction fixed in the world
+    /// ([`crate::camera::View::azimuth_deg`]). Default none: in front of
+    /// each take's first frame.
+    pub azimuth_deg: Option<f64>,
     /// Rendered image size. Default 320 x 240.
     pub size: (usize, usize),
     /// Most frames used of each take. Default unlimited.
@@ -103,6 +107,7 @@ impl Default for EvalConfig {
                 .unwrap_or_default(),
             camera: Preset::Front,
             framing: Framing::FirstFrame,
+            azimuth_deg: None,
             size: (320, 240),
             max_frames: usize::MAX,
             tracker: TrackerConfig::default(),
@@ -186,6 +191,7 @@ pub fn evaluate(
     );
     for c in &mut conditions {
         c.framing = cfg.framing;
+        c.azimuth_deg = cfg.azimuth_deg;
     }
     // (condition, take index into tests ++ also)
     let mut jobs: Vec<(usize, usize)> = Vec::new();
@@ -429,6 +435,7 @@ pub fn evaluate(
             raised_deg: 0.0,
             estimate_camera: false,
             framing: Framing::FirstFrame,
+            azimuth_deg: None,
         };
         results.push(TestResult::score(
             &c,

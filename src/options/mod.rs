@@ -344,6 +344,13 @@ pub struct ViewArgs {
     /// (degrees; default: looking at the person's centre).
     #[arg(long, value_parser = values::tilt, allow_negative_numbers = true)]
     pub pitch: Option<f64>,
+    /// Place a preset camera from this direction fixed in the world
+    /// instead of in front of the person: degrees about the vertical from
+    /// the world's forward axis (+z when y is up, +y when z is up),
+    /// counter-clockwise seen from above (default: the way the person
+    /// faces on the first frame).
+    #[arg(long, value_parser = values::finite, allow_negative_numbers = true)]
+    pub azimuth: Option<f64>,
 }
 
 impl ViewArgs {
@@ -352,6 +359,7 @@ impl ViewArgs {
         crate::camera::View {
             elevation_deg: self.elevation,
             pitch_deg: self.pitch,
+            azimuth_deg: self.azimuth,
         }
     }
 }

@@ -336,7 +336,7 @@ impl TrackJob {
                 };
                 if view != View::default() {
                     return Err(Error::invalid(
-                        "the camera's elevation is estimated: give no elevation or pitch with it",
+                        "the camera's elevation is estimated: give no elevation, pitch or azimuth with it",
                     ));
                 }
                 ahead.push_back(mask.clone());

@@ -355,6 +355,13 @@ pub struct EvalArgs {
     /// image: for takes that travel). The tracker is given that camera.
     #[arg(long, default_value = "first-frame")]
     pub framing: String,
+    /// Place every take's camera from this direction fixed in the world
+    /// instead of in front of the take's first frame: degrees about the
+    /// vertical from the world's forward axis (+z when y is up),
+    /// counter-clockwise seen from above. A walk to the performer's left
+    /// is then seen side on, as a camera set up in a room sees it.
+    #[arg(long, value_parser = primtrack::options::values::finite, allow_negative_numbers = true)]
+    pub azimuth: Option<f64>,
     /// Output folder: report.json, report.md and the plots (must not exist
     /// or be empty; see --force).
     #[arg(long)]

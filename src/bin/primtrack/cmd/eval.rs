@@ -93,6 +93,7 @@ fn config(a: &EvalArgs, set: Option<&PrimitiveSet>) -> anyhow::Result<EvalConfig
     }
     c.camera = preset.unwrap_or(Preset::Front);
     c.framing = Framing::from_name(&a.framing).map_err(|e| anyhow::anyhow!("--framing: {e}"))?;
+    c.azimuth_deg = a.azimuth;
     c.conditions = if a.conditions.trim() == "all" {
         Condition::NAMES.to_vec()
     } else {
