@@ -223,6 +223,41 @@ fn each_trajectory_keeps_how_far_its_take_turned() {
 }
 
 #[test]
+fn a_walk_to_the_performers_left_faces_a_quarter_turn_from_the_standing_takes() {
+    let Some(d) = common::data_dir() else { return };
+    let mut paths = Vec::new();
+    for activity in ["bye", "bow", "walk-left", "walk-right"] {
+        for style in ["normal", "tired", "happy"] {
+            let path = d.join(format!("bandai/dataset-1/{activity}_{style}_001.bvh"));
+            paths.push((activity, path));
+        }
+    }
+    let set = learn_paths(&paths);
+    let mean_deg = |activity: &str| {
+        let p = set
+            .primitives
+            .iter()
+            .find(|p| p.activity() == activity)
+            .unwrap();
+        let (s, c) = p
+            .provenance()
+            .trajectory_headings
+            .iter()
+            .fold((0.0, 0.0), |(s, c), h| (s + h.sin(), c + h.cos()));
+        f64::atan2(s, c).to_degrees()
+    };
+    let front = mean_deg("bye");
+    let from_front =
+        |a: &str| primtrack::math::wrap_angle((mean_deg(a) - front).to_radians()).to_degrees();
+    // The takes done standing face one way; the walks go off to either side.
+    assert!(from_front("bow").abs() < 30.0, "bow {}", from_front("bow"));
+    let left = from_front("walk-left");
+    let right = from_front("walk-right");
+    assert!((45.0..110.0).contains(&left), "walk-left {left}");
+    assert!((-110.0..-45.0).contains(&right), "walk-right {right}");
+}
+
+#[test]
 fn each_trajectory_keeps_how_far_its_take_travelled_in_its_own_frame() {
     let Some(d) = common::data_dir() else { return };
     let mut paths = Vec::new();

@@ -187,6 +187,11 @@ pub struct PhaseConfig {
     /// velocity between the figure's and a trajectory's, beyond
     /// [`TRAVEL_TOLERANCE`]. 0 leaves travel out. Default 2.
     pub travel_weight: f64,
+    /// Log-likelihood lost per frame per radian^2 between the way the
+    /// figure faces the camera and the way a trajectory's take faced its
+    /// set's front, beyond [`FACING_TOLERANCE`]. 0 leaves facing out.
+    /// Default [`DEFAULT_FACING_WEIGHT`].
+    pub facing_weight: f64,
     /// Log-likelihood the unknown state gains per frame per (share of the
     /// silhouette's area)^2 of change outside every primitive's reach
     /// ([`super::reach`]), beyond [`PhaseConfig::reach_free`]. 0 leaves
@@ -206,6 +211,17 @@ pub struct PhaseConfig {
     /// wavers by on a figure that stands.
     pub bounce_free: f64,
 }
+
+/// Default [`PhaseConfig::facing_weight`].
+pub const DEFAULT_FACING_WEIGHT: f64 = 2.0;
+
+/// Radians between the way the figure faces and the way a trajectory's take
+/// faced that cost nothing: performers stand a little turned (the Bandai
+/// takes done standing face within 15 degrees of their front), a walker's
+/// hips swing either way from step to step, and the tracked heading of a
+/// small figure wavers by tens of degrees; a walk across the image faces 60
+/// to 90 degrees off the front.
+pub const FACING_TOLERANCE: f64 = 0.5;
 
 /// Default [`PhaseConfig::bounce_weight`].
 pub const DEFAULT_BOUNCE_WEIGHT: f64 = 4000.0;
@@ -231,6 +247,7 @@ impl Default for PhaseConfig {
             laterality_min_change: 0.05,
             turn_weight: 2.0,
             travel_weight: 2.0,
+            facing_weight: DEFAULT_FACING_WEIGHT,
             reach_weight: 400.0,
             reach_free: 0.06,
             bounce_weight: DEFAULT_BOUNCE_WEIGHT,
@@ -298,6 +315,10 @@ impl PhaseConfig {
             (
                 self.travel_weight.is_finite() && self.travel_weight >= 0.0,
                 "travel_weight must be finite and >= 0",
+            ),
+            (
+                self.facing_weight.is_finite() && self.facing_weight >= 0.0,
+                "facing_weight must be finite and >= 0",
             ),
             (
                 self.reach_weight.is_finite() && self.reach_weight >= 0.0,
@@ -376,6 +397,9 @@ struct Chains {
     /// Velocity of each trajectory's take over it in its own frame (file
     /// units a second; NaN where the set has no record).
     travel_rates: Vec<[f64; 2]>,
+    /// Which way each trajectory's take faced, from its set's front
+    /// (radians; NaN where the set has no record or no front).
+    facings: Vec<f64>,
 }
 
 /// The skeleton's joints on either side of the body: those at least
@@ -481,6 +505,10 @@ pub struct Cues {
     /// How far the figure's height spread over the last second (file
     /// units), likewise.
     pub bounce: f64,
+    /// Which way the figure faced over the last second, from facing the
+    /// camera (radians, counter-clockwise seen from above; the circular
+    /// mean of [`super::root_motion::Rates::facing`]).
+    pub facing: f64,
 }
 
 impl Cues {
@@ -493,6 +521,7 @@ impl Cues {
         travel: [f64::NAN; 2],
         unexplained: f64::NAN,
         bounce: f64::NAN,
+        facing: f64::NAN,
     };
 }
 
@@ -514,6 +543,16 @@ pub struct PhaseModel {
     heading_joint: usize,
     up: crate::math::Axis,
     sides: Sides,
+}
+
+/// The circular mean of `angles` (radians); NaN for none.
+fn circular_mean(angles: impl Iterator<Item = f64>) -> f64 {
+    let (s, c, n) = angles
+        .filter(|a| a.is_finite())
+        .fold((0.0, 0.0, 0usize), |(s, c, n), a| {
+            (s + a.sin(), c + a.cos(), n + 1)
+        });
+    if n == 0 { f64::NAN } else { s.atan2(c) }
 }
 
 /// Joint positions relative to the heading joint, `3 x joints` values.
@@ -593,6 +632,7 @@ impl PhaseModel {
             let mut roles = Vec::new();
             let mut turn_rates = Vec::new();
             let mut travel_rates = Vec::new();
+            let mut facings = Vec::new();
             let takes = &p.provenance().trajectory_takes;
             let mut start = 0usize;
             for t in 0..p.num_trajectories() {
@@ -632,6 +672,13 @@ impl PhaseModel {
                         .trajectory_travel
                         .get(t)
                         .map_or([f64::NAN; 2], |d| [d[0] / secs, d[1] / secs]),
+                );
+                facings.push(
+                    p.provenance()
+                        .trajectory_headings
+                        .get(t)
+                        .copied()
+                        .unwrap_or(f64::NAN),
                 );
                 let n = ((secs * config.fps * spf).round() as usize + 1).clamp(3, 100_000);
                 for s in 0..n {
@@ -680,7 +727,26 @@ impl PhaseModel {
                 balances: Vec::new(),
                 turn_rates,
                 travel_rates,
+                facings,
             });
+        }
+        // The front is where the performers who stand faced; a set none of
+        // whose primitives stands has none, and facing is left out.
+        let standing = |p: &&Primitive| {
+            p.travel_speed()
+                .is_some_and(|s| s < crate::tracker::TRAVEL_SPEED)
+        };
+        let front = circular_mean(
+            primitives
+                .iter()
+                .zip(&chains)
+                .filter(|(p, _)| standing(p))
+                .flat_map(|(_, c)| c.facings.iter().copied()),
+        );
+        for c in &mut chains {
+            for h in &mut c.facings {
+                *h = crate::math::wrap_angle(*h - front);
+            }
         }
         let dim = 3 * skeleton.joints.len();
         if !(height.is_finite() && height > 0.0) {
@@ -749,7 +815,7 @@ impl PhaseModel {
 
     /// Values in a frame's features: the pose's, then the [`Cues`].
     pub fn feature_dim(&self) -> usize {
-        self.dim + 8
+        self.dim + 9
     }
 
     /// The joints on either side of the body.
@@ -838,6 +904,7 @@ impl PhaseModel {
         out.extend_from_slice(&cues.travel);
         out.push(cues.unexplained);
         out.push(cues.bounce);
+        out.push(cues.facing);
     }
 
     /// Log-likelihood the unknown state gains from the change outside
@@ -925,6 +992,10 @@ impl PhaseModel {
             }
             _ => None,
         };
+        let facing = rest
+            .get(8)
+            .copied()
+            .filter(|f| f.is_finite() && self.config.facing_weight > 0.0);
         let sd = self.config.pose_sd * self.height;
         let joints = (self.dim / 3).max(1) as f64;
         let scale = 1.0 / (2.0 * sd * sd * joints);
@@ -965,13 +1036,19 @@ impl PhaseModel {
         if let Some(best) = sides.iter().copied().reduce(f64::max) {
             unknown += best;
         }
-        if turn.is_some() || travel.is_some() {
+        if turn.is_some() || travel.is_some() || facing.is_some() {
             let (wt, wv) = (self.config.turn_weight, self.config.travel_weight);
+            let wf = self.config.facing_weight;
             let mut best = f64::NEG_INFINITY;
             for c in &self.chains {
                 let rates = c.bounds.windows(2).zip(&c.turn_rates).zip(&c.travel_rates);
-                for ((win, rate), velocity) in rates {
+                for (((win, rate), velocity), faced) in rates.zip(&c.facings) {
                     let mut term = 0.0;
+                    if let Some(f) = facing.filter(|_| faced.is_finite()) {
+                        let off = crate::math::wrap_angle(f - faced).abs();
+                        let miss = (off - FACING_TOLERANCE).max(0.0);
+                        term -= wf * miss * miss;
+                    }
                     if let Some(r) = turn.filter(|_| rate.is_finite()) {
                         let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
                         term -= wt * miss * miss;

@@ -36,6 +36,9 @@ pub struct Rates {
     /// Standard deviation of the heading joint's height over the window
     /// (file units).
     pub bounce: f64,
+    /// Which way the figure faced over the window (radians, the circular
+    /// mean of the frames' facings; NaN when none was given).
+    pub facing: f64,
 }
 
 impl Rates {
@@ -44,6 +47,7 @@ impl Rates {
         turn: f64::NAN,
         travel: [f64::NAN; 2],
         bounce: f64::NAN,
+        facing: f64::NAN,
     };
 }
 
@@ -55,7 +59,7 @@ pub struct RootMotion {
     frames: usize,
     fps: f64,
     up: Axis,
-    places: VecDeque<(f64, DVec3)>,
+    places: VecDeque<(f64, DVec3, f64)>,
 }
 
 impl RootMotion {
@@ -77,17 +81,19 @@ impl RootMotion {
     }
 
     /// Adds a frame's heading (radians about the vertical) and position of
-    /// the heading joint, and returns the rates over the window.
-    pub fn push(&mut self, heading: f64, position: DVec3) -> Rates {
+    /// the heading joint, and which way the figure faces (radians, any
+    /// reference; NaN when not known), and returns the rates over the
+    /// window.
+    pub fn push(&mut self, heading: f64, position: DVec3, facing: f64) -> Rates {
         if !(heading.is_finite() && position.is_finite()) {
             self.reset();
             return Rates::NONE;
         }
         let unwrapped = match self.places.back() {
-            Some(&(last, _)) => last + wrap_angle(heading - last),
+            Some(&(last, _, _)) => last + wrap_angle(heading - last),
             None => heading,
         };
-        self.places.push_back((unwrapped, position));
+        self.places.push_back((unwrapped, position, facing));
         if self.places.len() > self.frames + 1 {
             self.places.pop_front();
         }
@@ -110,10 +116,20 @@ impl RootMotion {
             .map(|p| (p.1[up] - mean).powi(2))
             .sum::<f64>()
             / n as f64;
+        let (s, c) = self
+            .places
+            .iter()
+            .filter(|p| p.2.is_finite())
+            .fold((0.0, 0.0), |(s, c), p| (s + p.2.sin(), c + p.2.cos()));
         Rates {
             turn: (self.places[n - 1].0 - self.places[0].0) * per_s,
             travel,
             bounce: var.sqrt(),
+            facing: if s == 0.0 && c == 0.0 {
+                f64::NAN
+            } else {
+                s.atan2(c)
+            },
         }
     }
 }
@@ -130,7 +146,7 @@ mod tests {
         let mut last = Rates::NONE;
         for i in 0..90 {
             let h = wrap_angle(3.0 + rate * i as f64 / 30.0);
-            last = t.push(h, DVec3::ZERO);
+            last = t.push(h, DVec3::ZERO, f64::NAN);
             if i < 15 {
                 assert!(last.turn.is_nan(), "frame {i}: {last:?}");
             } else {
@@ -141,7 +157,11 @@ mod tests {
         }
         // Turning the other way, seen only over the window.
         for i in 0..30 {
-            last = t.push(wrap_angle(-PI + 0.5 - 0.6 * i as f64 / 30.0), DVec3::ZERO);
+            last = t.push(
+                wrap_angle(-PI + 0.5 - 0.6 * i as f64 / 30.0),
+                DVec3::ZERO,
+                f64::NAN,
+            );
         }
         assert!(last.turn.is_finite());
     }
@@ -159,7 +179,7 @@ mod tests {
             let mut t = RootMotion::new(30.0, Axis::Y);
             let mut last = Rates::NONE;
             for i in 0..40 {
-                last = t.push(heading, velocity * (i as f64 / 30.0));
+                last = t.push(heading, velocity * (i as f64 / 30.0), f64::NAN);
             }
             for (got, want) in last.travel.iter().zip(want) {
                 assert!((got - want).abs() < 1e-9, "{heading} {velocity}: {last:?}");
@@ -174,11 +194,34 @@ mod tests {
         let mut last = Rates::NONE;
         for i in 0..=60 {
             let s = (2.0 * PI * i as f64 / 30.0).sin();
-            last = t.push(0.2 * s, DVec3::ZERO);
+            last = t.push(0.2 * s, DVec3::ZERO, f64::NAN);
         }
         assert!(last.turn.abs() < 1e-9, "{last:?}");
-        assert!(t.push(f64::NAN, DVec3::ZERO).turn.is_nan());
-        assert!(t.push(0.0, DVec3::ZERO).turn.is_nan());
+        assert!(t.push(f64::NAN, DVec3::ZERO, f64::NAN).turn.is_nan());
+        assert!(t.push(0.0, DVec3::ZERO, f64::NAN).turn.is_nan());
+    }
+
+    #[test]
+    fn facing_is_the_circular_mean_over_the_window() {
+        // Facings either side of the half turn average to about the half
+        // turn (the window holds one more of one than of the other), not to
+        // 0; frames without one are left out, and none gives NaN.
+        let mut t = RootMotion::new(30.0, Axis::Y);
+        let mut last = Rates::NONE;
+        for i in 0..40 {
+            let f = match i % 3 {
+                0 => PI - 0.2,
+                1 => -PI + 0.2,
+                _ => f64::NAN,
+            };
+            last = t.push(0.0, DVec3::ZERO, f);
+        }
+        assert!(wrap_angle(last.facing - PI).abs() < 0.02, "{last:?}");
+        let mut t = RootMotion::new(30.0, Axis::Y);
+        for _ in 0..40 {
+            last = t.push(0.0, DVec3::ZERO, f64::NAN);
+        }
+        assert!(last.facing.is_nan() && last.turn == 0.0, "{last:?}");
     }
 
     #[test]
@@ -194,7 +237,7 @@ mod tests {
                 let s = a * (2.0 * PI * 2.0 * i as f64 / 30.0).sin();
                 let mut p = DVec3::new(3.0 * i as f64, 0.0, 0.0);
                 p[up.index()] = 100.0 + s;
-                last = t.push(0.0, p);
+                last = t.push(0.0, p, f64::NAN);
             }
             // 31 samples span two periods and one more point, at a zero crossing.
             assert!(
@@ -205,7 +248,7 @@ mod tests {
         let mut t = RootMotion::new(30.0, Axis::Y);
         let mut last = Rates::NONE;
         for i in 0..40 {
-            last = t.push(0.4, DVec3::new(0.0, 95.0, 4.0 * i as f64));
+            last = t.push(0.4, DVec3::new(0.0, 95.0, 4.0 * i as f64), f64::NAN);
         }
         assert!(last.bounce.abs() < 1e-9, "{last:?}");
     }

@@ -158,6 +158,12 @@ pub struct TrackerArgs {
     /// heights a second. 0 leaves travel out.
     #[arg(long, value_parser = values::non_negative, default_value_t = 2.0)]
     pub travel_weight: f64,
+    /// Motion model: log-likelihood a frame loses per radian^2 between the
+    /// way the figure faced the camera over the last second and the way a
+    /// trajectory's take faced its set's front (where the takes done
+    /// standing faced), beyond 0.5 radians. 0 leaves facing out.
+    #[arg(long, value_parser = values::non_negative, default_value_t = crate::activity::phase::DEFAULT_FACING_WEIGHT)]
+    pub facing_weight: f64,
     /// Motion model: log-likelihood unknown gains per frame per (share of
     /// the silhouette's area)^2 that changed over the last 1.5 seconds where
     /// no primitive's takes change the silhouette, beyond --reach-free. 0
@@ -427,6 +433,7 @@ impl TrackerArgs {
         m.laterality_min_change = self.laterality_min_change;
         m.turn_weight = self.turn_weight;
         m.travel_weight = self.travel_weight;
+        m.facing_weight = self.facing_weight;
         m.reach_weight = self.reach_weight;
         m.reach_free = self.reach_free;
         m.bounce_weight = self.bounce_weight;

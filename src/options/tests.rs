@@ -55,6 +55,7 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
         ("laterality_min_change", text("0.1")),
         ("turn_weight", text("4")),
         ("travel-weight", text("3")),
+        ("facing_weight", text("1.5")),
         ("reach_weight", text("50")),
         ("reach-free", text("0.1")),
         ("step-offset", text("2")),
@@ -68,6 +69,7 @@ fn names_take_underscores_or_dashes_and_switches_take_booleans() {
     let m = t.config().unwrap().activity.motion;
     assert_eq!((m.laterality_weight, m.laterality_min_change), (2.5, 0.1));
     assert_eq!((m.turn_weight, m.travel_weight), (4.0, 3.0));
+    assert_eq!(m.facing_weight, 1.5);
     assert_eq!((m.reach_weight, m.reach_free), (50.0, 0.1));
     assert_eq!(t.step_offset, 2.0);
     assert!(t.no_alternate);

@@ -106,6 +106,8 @@ struct ProvMeta {
     trajectory_turns: Vec<f64>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     trajectory_travel: Vec<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    trajectory_headings: Vec<f64>,
 }
 
 /// Sets written before `min_dims` was recorded used the plain variance rule.
@@ -394,6 +396,7 @@ impl PrimitiveSet {
                     trajectory_takes: pr.trajectory_takes.clone(),
                     trajectory_turns: pr.trajectory_turns.clone(),
                     trajectory_travel: pr.trajectory_travel.clone(),
+                    trajectory_headings: pr.trajectory_headings.clone(),
                 },
                 arrays: ARRAYS.iter().map(|s| (s.to_string(), file(s))).collect(),
                 joint_frames: p
@@ -480,6 +483,7 @@ impl PrimitiveSet {
                 trajectory_takes: pv.trajectory_takes.clone(),
                 trajectory_turns: pv.trajectory_turns.clone(),
                 trajectory_travel: pv.trajectory_travel.clone(),
+                trajectory_headings: pv.trajectory_headings.clone(),
             };
             let joint_frames = m
                 .joint_frames
@@ -551,6 +555,12 @@ impl PrimitiveSet {
                     .iter()
                     .flatten()
                     .all(|t| t.is_finite()),
+            )?;
+            per_trajectory(
+                "trajectory_headings",
+                "finite angle",
+                prov.trajectory_headings.len(),
+                prov.trajectory_headings.iter().all(|t| t.is_finite()),
             )?;
             let takes = &p.provenance().trajectory_takes;
             if !takes.is_empty()

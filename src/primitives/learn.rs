@@ -380,13 +380,16 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
             (e - s) as f64 * m.frame_time * a.slowdown
         })
         .collect();
-    let (trajectory_turns, trajectory_travel): (Vec<f64>, Vec<[f64; 2]>) = order
-        .iter()
-        .map(|&(j, _, _)| {
-            let (m, (s, e)) = &parts[j];
-            ex.root_motion(skeleton, m, *s, *e)
-        })
-        .unzip();
+    let mut trajectory_turns = Vec::with_capacity(order.len());
+    let mut trajectory_travel = Vec::with_capacity(order.len());
+    let mut trajectory_headings = Vec::with_capacity(order.len());
+    for &(j, _, _) in &order {
+        let (m, (s, e)) = &parts[j];
+        let (turn, travel, heading) = ex.root_motion(skeleton, m, *s, *e);
+        trajectory_turns.push(turn);
+        trajectory_travel.push(travel);
+        trajectory_headings.push(heading);
+    }
     let trajectory_takes: Vec<u32> = order
         .iter()
         .map(|&(j, _, shift)| trajectory_takes[j] + shift)
@@ -505,6 +508,7 @@ fn learn_on(skeleton: &Skeleton, takes: &[&Take], config: &LearnConfig) -> Resul
             trajectory_takes,
             trajectory_turns,
             trajectory_travel,
+            trajectory_headings,
         },
     })
 }

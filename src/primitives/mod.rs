@@ -93,6 +93,14 @@ pub struct Provenance {
     /// backward or sideways, a run and a standing motion each have their
     /// own. Empty for sets written before it was recorded.
     pub trajectory_travel: Vec<[f64; 2]>,
+    /// Which way the figure faced over each trajectory: the heading
+    /// joint's heading about `up` in the take's own axes (radians, the
+    /// circular mean over its frames), in trajectory order. A walk to the
+    /// performer's left and one towards the front pass through the same
+    /// poses; where the performers faced tells them apart, against where
+    /// the standing ones faced. Empty for sets written before it was
+    /// recorded.
+    pub trajectory_headings: Vec<f64>,
 }
 
 /// One activity's motion primitive: its [`PrimitiveParts`], checked, with

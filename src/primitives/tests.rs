@@ -165,6 +165,35 @@ fn heading_normalization_removes_a_turn() {
 }
 
 #[test]
+fn each_trajectory_keeps_which_way_its_take_faced() {
+    // The takes are turned by 0, 1 and -2.5 radians about the vertical
+    // (see `takes`); their trajectories' headings are turned by as much,
+    // up to the sway that their different phases give.
+    let set = learned();
+    for p in &set.primitives {
+        let pv = p.provenance();
+        assert_eq!(pv.trajectory_headings.len(), p.num_trajectories());
+        let of_take = |i: u32| {
+            let (s, c) = pv
+                .trajectory_takes
+                .iter()
+                .zip(&pv.trajectory_headings)
+                .filter(|(t, _)| **t == i)
+                .fold((0.0, 0.0), |(s, c), (_, h)| (s + h.sin(), c + h.cos()));
+            s.atan2(c)
+        };
+        for (i, turn) in [(1, 1.0), (2, -2.5)] {
+            let moved = crate::math::wrap_angle(of_take(i) - of_take(0));
+            assert!(
+                (moved - turn).abs() < 0.05,
+                "{}: take {i} {moved}",
+                p.activity()
+            );
+        }
+    }
+}
+
+#[test]
 fn trajectories_are_contiguous_and_progress_runs_0_to_1() {
     let set = learned();
     let p = &set.primitives[0];
@@ -551,6 +580,11 @@ fn per_trajectory_records_of_the_wrong_length_or_value_are_refused() {
             "trajectory_travel",
             serde_json::json!([10.0, 0.0]),
             serde_json::json!([1.0]),
+        ),
+        (
+            "trajectory_headings",
+            serde_json::json!(-0.3),
+            serde_json::json!(null),
         ),
     ] {
         assert_eq!(

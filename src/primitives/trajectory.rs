@@ -277,14 +277,15 @@ impl AngleExtractor {
     /// counts), and how far it travels in its own frame
     /// ([`crate::math::in_heading_frame`] of each frame's step, summed),
     /// so that a walk forward, backward or sideways each have their own
-    /// direction whichever way the take faces.
+    /// direction whichever way the take faces; and which way it faced
+    /// (the circular mean of its heading, radians in (-pi, pi]).
     pub fn root_motion(
         &self,
         skeleton: &Skeleton,
         motion: &Motion,
         start: usize,
         end: usize,
-    ) -> (f64, [f64; 2]) {
+    ) -> (f64, [f64; 2], f64) {
         let place = |f: usize| {
             let (r, p) = self.chain_place(skeleton, motion.frame(f));
             (heading(r, self.up), p)
@@ -292,15 +293,17 @@ impl AngleExtractor {
         let (mut last_h, mut last_p) = place(start);
         let mut turn = 0.0;
         let mut travel = [0.0; 2];
+        let mut facing = (last_h.sin(), last_h.cos());
         for f in start + 1..=end {
             let (h, p) = place(f);
             let step = crate::math::in_heading_frame(p - last_p, last_h, self.up);
             travel[0] += step[0];
             travel[1] += step[1];
             turn += crate::math::wrap_angle(h - last_h);
+            facing = (facing.0 + h.sin(), facing.1 + h.cos());
             (last_h, last_p) = (h, p);
         }
-        (turn, travel)
+        (turn, travel, facing.0.atan2(facing.1))
     }
 
     /// Continuous joint-angle vectors (`frames x dim`) of frames

@@ -336,6 +336,10 @@ pub struct Tracker {
     /// Turns the motion model's balance into one with the person's right
     /// positive ([`sides::right_sign`]).
     right_sign: f64,
+    /// The way the figure faces less its heading joint's heading (radians):
+    /// the rig's own turn between the two, from the first primitive's mean
+    /// pose.
+    facing_offset: f64,
     /// Per primitive, the cells each take reaches from each view; empty
     /// when reach is off.
     reaches: Vec<Vec<Vec<bool>>>,
@@ -452,7 +456,7 @@ impl Tracker {
                 placement::PrePlace::Never => false,
             };
         let arm_joints = refine::arm_joints(&skeleton);
-        Ok(Tracker {
+        let mut tracker = Tracker {
             primitives,
             heading_offsets,
             names,
@@ -478,6 +482,7 @@ impl Tracker {
             laterality,
             root_motion,
             right_sign,
+            facing_offset: 0.0,
             reaches,
             cells: Vec::new(),
             depth_prior_on,
@@ -486,7 +491,35 @@ impl Tracker {
             stood_depth: None,
             stood_frames: 0,
             arm_joints,
+        };
+        tracker.facing_offset = tracker.facing_offset();
+        Ok(tracker)
+    }
+
+    /// The way the first primitive's mean pose faces (from its sided
+    /// joints, [`crate::body::facing`]) less its heading joint's heading.
+    fn facing_offset(&self) -> f64 {
+        let Some(m) = self.recognizer.motion_model() else {
+            return f64::NAN;
+        };
+        let Some(frame) = self.reference_poses().into_iter().next() else {
+            return f64::NAN;
+        };
+        let mut pose = Pose::default();
+        forward_kinematics_into(&self.skeleton, &frame, &mut pose);
+        let up = self.primitives[0].provenance().up.unit();
+        let (heading, _) = m.root(&pose);
+        crate::body::facing(&self.skeleton, &pose, up).map_or(f64::NAN, |f| {
+            crate::math::wrap_angle(crate::camera::azimuth_of(f, up) - heading)
         })
+    }
+
+    /// Which way the figure placed at `at` with heading `heading` faces,
+    /// from facing the camera (radians, counter-clockwise seen from above).
+    fn facing_from_camera(&self, heading: f64, at: glam::DVec3) -> f64 {
+        let up = self.primitives[0].provenance().up.unit();
+        let toward = crate::camera::azimuth_of(self.camera.position() - at, up);
+        crate::math::wrap_angle(heading + self.facing_offset - toward)
     }
 
     /// Activity names, in primitive order.
@@ -741,7 +774,8 @@ impl Tracker {
             forward_kinematics_into(&self.skeleton, &unplaced, &mut unplaced_pose);
             balance = Some(laterality * self.right_sign).filter(|b| b.is_finite());
             let (heading, at) = m.root(&pose);
-            let root = self.root_motion.push(heading, at);
+            let facing = self.facing_from_camera(heading, at);
+            let root = self.root_motion.push(heading, at, facing);
             let cues = Cues {
                 fit,
                 rhythm,
@@ -750,6 +784,7 @@ impl Tracker {
                 travel: root.travel,
                 unexplained: unexplained.unwrap_or(f64::NAN),
                 bounce: root.bounce,
+                facing: root.facing,
             };
             let h = m.height();
             bounce = Some(root.bounce / h).filter(|b| b.is_finite());

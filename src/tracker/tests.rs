@@ -682,3 +682,40 @@ fn a_figure_with_its_arms_down_is_acquired_at_its_own_size() {
         "depth {depth:.3} of the truth's"
     );
 }
+
+#[test]
+fn the_figure_reads_as_facing_the_camera_or_side_on() {
+    // A wave seen from the front faces the camera; seen from its left
+    // (the side preset) it faces a quarter turn clockwise from the camera,
+    // seen from above.
+    let bvh = take(Activity::WaveLeftHand, 300, 2.0, 11).unwrap();
+    let sk = &bvh.skeleton;
+    let body = BodyModel::new(sk);
+    let first = crate::kinematics::forward_kinematics(sk, bvh.motion.frame(0));
+    let subject = crate::camera::subject_of(sk, &body, &first).unwrap();
+    for (preset, want) in [
+        (crate::camera::Preset::Front, 0.0),
+        (crate::camera::Preset::Side, -std::f64::consts::FRAC_PI_2),
+    ] {
+        let camera = Camera::preset(preset, &subject, 160, 120).unwrap();
+        let mut t = Tracker::new(primitives(), body.clone(), camera, config()).unwrap();
+        let mut renderer = Renderer::new();
+        let mut read = Vec::new();
+        for f in 0..45 {
+            let pose = crate::kinematics::forward_kinematics(sk, bvh.motion.frame(f));
+            let mask = renderer.render(&body, &pose, &camera).unwrap();
+            t.process(Some(&mask)).unwrap();
+            let features = t.last_features().unwrap();
+            read.push(features[features.len() - 1]);
+        }
+        // Measured over the last second once half of it is there.
+        assert!(
+            read[..14].iter().all(|f| f.is_nan()),
+            "{preset:?}: {read:?}"
+        );
+        for f in &read[15..] {
+            let off = crate::math::wrap_angle(f - want).abs();
+            assert!(off < 0.35, "{preset:?}: facing {f:.2}, want {want:.2}");
+        }
+    }
+}

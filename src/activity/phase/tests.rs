@@ -478,6 +478,68 @@ fn turning_costs_each_trajectory_its_rate_miss_beyond_the_tolerance() {
 }
 
 #[test]
+fn facing_costs_each_trajectory_its_angle_miss_beyond_the_tolerance() {
+    let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
+    let mut model = model_of(&set, PhaseConfig::default());
+    // Both parametric takes stand, so they are the front: every trajectory
+    // faced it.
+    for c in &model.chains {
+        assert_eq!(c.facings.len(), c.bounds.len() - 1);
+        assert!(c.facings.iter().all(|f| f.abs() < 1e-6), "{:?}", c.facings);
+    }
+    // The wave's trajectories faced 1.4 radians to the left, then 3.0 (a
+    // walk turning away): 3.0 and -3.0 lie 0.28 apart across the half turn.
+    let facings: Vec<f64> = (0..model.chains[0].facings.len())
+        .map(|t| if t % 2 == 0 { 1.4 } else { 3.0 })
+        .collect();
+    model.chains[0].facings = facings.clone();
+    let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
+    let x = features_of(&model, &set, &bvh, 1)[20].clone();
+    let with = |f: f64| observed_with(&model, &x, 8, f);
+    let none = with(f64::NAN);
+    let w = model.config.facing_weight;
+    let cost = |f: f64, faced: f64| {
+        let off = crate::math::wrap_angle(f - faced).abs();
+        let miss = (off - FACING_TOLERANCE).max(0.0);
+        w * miss * miss
+    };
+    let u = model.states;
+    for f in [-3.0, -1.0, 0.0, 0.4, 1.4, 2.0] {
+        let seen = with(f);
+        let moved = |s: usize| (seen[s] / none[s]).ln();
+        let scale = moved(model.chains[1].bounds[0]) + cost(f, 0.0);
+        for (k, c) in model.chains.iter().enumerate() {
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let faced = if k == 0 { facings[t] } else { 0.0 };
+                for s in [win[0], win[1] - 1] {
+                    let m = moved(s) - scale;
+                    assert!((m + cost(f, faced)).abs() < 1e-8, "f {f}, state {s}: {m}");
+                }
+            }
+        }
+        // Unknown explains the facing as well as the best trajectory.
+        let best = [0.0, 1.4, 3.0]
+            .map(|faced| cost(f, faced))
+            .into_iter()
+            .reduce(f64::min)
+            .unwrap();
+        assert!((moved(u) - scale + best).abs() < 1e-8, "f {f}");
+    }
+    // Left out, it moves nothing.
+    let mut off = model.clone();
+    off.config.facing_weight = 0.0;
+    let x1 = {
+        let mut y = x.clone();
+        y[off.dim + 8] = 2.0;
+        y
+    };
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    off.observe(&x1, &mut a);
+    off.observe(&x, &mut b);
+    assert_eq!(a, b);
+}
+
+#[test]
 fn set_unknown_gives_the_model_built_with_it() {
     let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
     let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();

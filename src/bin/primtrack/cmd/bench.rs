@@ -541,6 +541,7 @@ fn motion_model_cost(ts: &TrackScene) -> anyhow::Result<MotionCost> {
                     travel: [60.0, 10.0],
                     unexplained: 0.1,
                     bounce: 12.0,
+                    facing: 0.2,
                 },
                 &mut x,
             );
