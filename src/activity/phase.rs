@@ -732,15 +732,11 @@ impl PhaseModel {
         }
         // The front is where the performers who stand faced; a set none of
         // whose primitives stands has none, and facing is left out.
-        let standing = |p: &&Primitive| {
-            p.travel_speed()
-                .is_some_and(|s| s < crate::tracker::TRAVEL_SPEED)
-        };
         let front = circular_mean(
             primitives
                 .iter()
                 .zip(&chains)
-                .filter(|(p, _)| standing(p))
+                .filter(|(p, _)| !crate::tracker::travels(p))
                 .flat_map(|(_, c)| c.facings.iter().copied()),
         );
         for c in &mut chains {

@@ -138,6 +138,12 @@ pub struct TrackerConfig {
 /// standing (waves, raises, bows, punches) stay under 0.06.
 pub const TRAVEL_SPEED: f64 = 0.25;
 
+/// Whether `p`'s figure travels: its takes move it [`TRAVEL_SPEED`] or
+/// more (a set written before travel was recorded has none that does).
+pub fn travels(p: &Primitive) -> bool {
+    p.travel_speed().is_some_and(|v| v >= TRAVEL_SPEED)
+}
+
 /// Spread of the tracked root's height over the last second, as a share of
 /// the figure's height, beyond which a standing set's figure counts as
 /// moving ([`placement::PrePlace::Moving`]). Weighed where it stood, a
@@ -397,7 +403,6 @@ impl Tracker {
         // walk, a run) would have its travel, turns and changing scale in the
         // image taken for change outside its reach: reach tells a standing
         // vocabulary from what is outside it.
-        let travels = |p: &Primitive| p.travel_speed().is_some_and(|v| v >= TRAVEL_SPEED);
         let with_reach =
             config.activity.motion.reach_weight > 0.0 && !refs.iter().any(|p| travels(p));
         let mut reaches = Vec::new();
@@ -502,9 +507,8 @@ impl Tracker {
         let Some(m) = self.recognizer.motion_model() else {
             return f64::NAN;
         };
-        let Some(frame) = self.reference_poses().into_iter().next() else {
-            return f64::NAN;
-        };
+        let mut frame = vec![0.0; self.skeleton.num_channels()];
+        self.decode(0, &vec![0.0; self.primitives[0].dims()], &mut frame);
         let mut pose = Pose::default();
         forward_kinematics_into(&self.skeleton, &frame, &mut pose);
         let up = self.primitives[0].provenance().up.unit();
