@@ -31,10 +31,17 @@ class Camera:
 
     @staticmethod
     def preset(
-        name: str, width: int, height: int, elevation: float | None = None, pitch: float | None = None
+        name: str,
+        width: int,
+        height: int,
+        elevation: float | None = None,
+        pitch: float | None = None,
+        azimuth: float | None = None,
     ) -> Camera:
         """A preset (front, side, top, diag) with an image of width x height, raised to
-        ``elevation`` and tilted to ``pitch`` (degrees) if given."""
+        ``elevation`` and tilted to ``pitch`` (degrees) if given, and placed from ``azimuth``
+        (degrees about the vertical from +z, counter-clockwise seen from above) instead of in
+        front of the figure if given."""
     @staticmethod
     def from_json(path: _Path) -> Camera:
         """A camera JSON file, as ``primtrack synth`` writes it."""

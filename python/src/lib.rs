@@ -236,21 +236,26 @@ impl PyCamera {
     /// `width` x `height`, placed for the primitives' figure standing at
     /// the origin.
     /// `elevation` raises the camera that far above the person's centre
-    /// and `pitch` tilts its axis that far below the horizontal (degrees).
+    /// and `pitch` tilts its axis that far below the horizontal (degrees);
+    /// `azimuth` places it from that direction fixed in the world (degrees
+    /// about the vertical from +z, counter-clockwise seen from above)
+    /// instead of in front of the figure.
     #[staticmethod]
-    #[pyo3(signature = (name, width, height, elevation = None, pitch = None))]
+    #[pyo3(signature = (name, width, height, elevation = None, pitch = None, azimuth = None))]
     fn preset(
         name: &str,
         width: usize,
         height: usize,
         elevation: Option<f64>,
         pitch: Option<f64>,
+        azimuth: Option<f64>,
     ) -> PyResult<Self> {
         let preset = Preset::from_name(name).map_err(py_err)?;
         primtrack::imgproc::check_size(width, height).map_err(py_err)?;
         let view = primtrack::camera::View {
             elevation_deg: elevation,
             pitch_deg: pitch,
+            azimuth_deg: azimuth,
         };
         view.validate().map_err(py_err)?;
         Ok(PyCamera {

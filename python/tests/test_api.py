@@ -139,6 +139,18 @@ def test_a_raised_preset_looks_down_at_its_pitch(demo):
         assert abs(pitch - want) < 1e-9, (kwargs, pitch)
 
 
+def test_an_azimuth_places_the_preset_from_the_world(demo):
+    prims = primtrack.PrimitiveSet.load(demo / "primitives")
+    # Counter-clockwise about +y from +z: +z, +x, -x.
+    for azimuth, want in ((0.0, (0, 0, 1)), (90.0, (1, 0, 0)), (-90.0, (-1, 0, 0))):
+        cam = json.loads(primtrack.Tracker(
+            prims, primtrack.Camera.preset("front", 80, 60, azimuth=azimuth), particles=5).camera_json())
+        away = np.subtract(cam["position"], cam["look_at"])
+        assert np.allclose(away / np.linalg.norm(away), want, atol=1e-9), (azimuth, away)
+    with pytest.raises(ValueError, match="azimuth"):
+        primtrack.Camera.preset("front", 80, 60, azimuth=float("inf"))
+
+
 def test_an_estimated_camera_equals_the_command(demo, tmp_path):
     seq = demo / "sequence"
     run("track", "--primitives", str(demo / "primitives"), "--silhouettes", str(seq / "silhouettes"),
