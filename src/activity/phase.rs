@@ -79,6 +79,17 @@
 //! [`PhaseConfig::bounce_free`]`)^2` per frame for the spread `b` and the
 //! figure's height `h`; as with reach, the primitives pay nothing.
 //!
+//! A seventh is which way the figure **faces**
+//! ([`super::root_motion::Rates::facing`], from facing the camera) against
+//! which way each trajectory's take faced from its set's front (where the
+//! takes of the primitives that stand faced;
+//! [`crate::primitives::Provenance::trajectory_headings`]): a walk to the
+//! performer's left and one forward share their poses and their travel in
+//! the walker's own frame. An angle `f` costs each state of trajectory `t`
+//! [`PhaseConfig::facing_weight`] `* max(0, |f - f_t| -`
+//! [`FACING_TOLERANCE`]`)^2`, across the half turn; a set with no
+//! standing primitive has no front, and facing is left out.
+//!
 //! One more state stands for **unknown**: a motion none of the primitives
 //! explains. It keeps itself with the same switching probability and sees
 //! every pose at the fixed distance [`PhaseConfig::unknown_distance`]: when
