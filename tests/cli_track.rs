@@ -415,7 +415,12 @@ fn an_estimated_camera_tracks_as_if_its_elevation_were_given() {
         (
             "front",
             &["--estimate-camera", "--elevation", "10"][..],
-            "no elevation or pitch",
+            "no elevation, pitch or azimuth",
+        ),
+        (
+            "front",
+            &["--estimate-camera", "--azimuth", "10"][..],
+            "no elevation, pitch or azimuth",
         ),
         (
             "front",
