@@ -227,8 +227,10 @@ pub struct PhaseConfig {
 pub const DEFAULT_FACING_WEIGHT: f64 = 2.0;
 
 /// Radians between the way the figure faces and the way a trajectory's take
-/// faced that cost nothing: performers stand a little turned (the Bandai
-/// takes done standing face within 15 degrees of their front), a walker's
+/// faced that cost nothing: performers stand a little turned (over the
+/// Bandai takes, each trajectory of the waves and raises faces within 15
+/// degrees of the set's front, of dataset 1's gestures within 20, of a bow
+/// and the punches up to 41), a walker's
 /// hips swing either way from step to step, and the tracked heading of a
 /// small figure wavers by tens of degrees; a walk across the image faces 60
 /// to 90 degrees off the front.
