@@ -188,6 +188,18 @@ pub fn remove_heading(m: DMat3, up: Axis) -> DMat3 {
     up.rotation(-heading(m, up)) * m
 }
 
+/// The circular mean of the finite `angles` (radians, in (-pi, pi]):
+/// the direction of their unit vectors' sum. NaN for none.
+pub fn circular_mean(angles: impl IntoIterator<Item = f64>) -> f64 {
+    let (s, c, n) = angles
+        .into_iter()
+        .filter(|a| a.is_finite())
+        .fold((0.0, 0.0, 0usize), |(s, c, n), a| {
+            (s + a.sin(), c + a.cos(), n + 1)
+        });
+    if n == 0 { f64::NAN } else { s.atan2(c) }
+}
+
 /// `angle` moved by a multiple of 2*pi into (-pi, pi].
 pub fn wrap_angle(angle: f64) -> f64 {
     let w = angle - TAU * (angle / TAU).round();

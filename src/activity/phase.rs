@@ -558,16 +558,6 @@ pub struct PhaseModel {
     sides: Sides,
 }
 
-/// The circular mean of `angles` (radians); NaN for none.
-fn circular_mean(angles: impl Iterator<Item = f64>) -> f64 {
-    let (s, c, n) = angles
-        .filter(|a| a.is_finite())
-        .fold((0.0, 0.0, 0usize), |(s, c, n), a| {
-            (s + a.sin(), c + a.cos(), n + 1)
-        });
-    if n == 0 { f64::NAN } else { s.atan2(c) }
-}
-
 /// Joint positions relative to the heading joint, `3 x joints` values.
 fn features_into(pose: &Pose, heading_joint: usize, out: &mut Vec<f64>) {
     out.clear();
@@ -745,7 +735,7 @@ impl PhaseModel {
         }
         // The front is where the performers who stand faced; a set none of
         // whose primitives stands has none, and facing is left out.
-        let front = circular_mean(
+        let front = crate::math::circular_mean(
             primitives
                 .iter()
                 .zip(&chains)

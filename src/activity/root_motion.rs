@@ -116,20 +116,11 @@ impl RootMotion {
             .map(|p| (p.1[up] - mean).powi(2))
             .sum::<f64>()
             / n as f64;
-        let (s, c) = self
-            .places
-            .iter()
-            .filter(|p| p.2.is_finite())
-            .fold((0.0, 0.0), |(s, c), p| (s + p.2.sin(), c + p.2.cos()));
         Rates {
             turn: (self.places[n - 1].0 - self.places[0].0) * per_s,
             travel,
             bounce: var.sqrt(),
-            facing: if s == 0.0 && c == 0.0 {
-                f64::NAN
-            } else {
-                s.atan2(c)
-            },
+            facing: crate::math::circular_mean(self.places.iter().map(|p| p.2)),
         }
     }
 }

@@ -293,17 +293,18 @@ impl AngleExtractor {
         let (mut last_h, mut last_p) = place(start);
         let mut turn = 0.0;
         let mut travel = [0.0; 2];
-        let mut facing = (last_h.sin(), last_h.cos());
+        let mut headings = Vec::with_capacity(end + 1 - start);
+        headings.push(last_h);
         for f in start + 1..=end {
             let (h, p) = place(f);
             let step = crate::math::in_heading_frame(p - last_p, last_h, self.up);
             travel[0] += step[0];
             travel[1] += step[1];
             turn += crate::math::wrap_angle(h - last_h);
-            facing = (facing.0 + h.sin(), facing.1 + h.cos());
+            headings.push(h);
             (last_h, last_p) = (h, p);
         }
-        (turn, travel, facing.0.atan2(facing.1))
+        (turn, travel, crate::math::circular_mean(headings))
     }
 
     /// Continuous joint-angle vectors (`frames x dim`) of frames
