@@ -426,6 +426,44 @@ fn lane_sums_equal_the_plain_squared_distance() {
     }
 }
 
+/// Checks a cue that costs each trajectory `cost(observed, its own value)`:
+/// the wave's trajectories hold `own` (by trajectory), the raise's 0. For
+/// every value in `seen`, each state's log-likelihood moves by minus its
+/// trajectory's cost (up to the shared scale), and unknown by minus the
+/// smallest, explaining the cue as well as the best trajectory does.
+fn assert_each_trajectory_pays_its_own_cost(
+    model: &PhaseModel,
+    x: &[f64],
+    cue: usize,
+    own: &[f64],
+    seen: &[f64],
+    cost: impl Fn(f64, f64) -> f64,
+) {
+    let none = observed_with(model, x, cue, f64::NAN);
+    for &v in seen {
+        let got = observed_with(model, x, cue, v);
+        let moved = |s: usize| (got[s] / none[s]).ln();
+        // The raise's first state pays cost(v, 0): the shared scale.
+        let scale = moved(model.chains[1].bounds[0]) + cost(v, 0.0);
+        for (k, c) in model.chains.iter().enumerate() {
+            for (t, win) in c.bounds.windows(2).enumerate() {
+                let o = if k == 0 { own[t] } else { 0.0 };
+                for s in [win[0], win[1] - 1] {
+                    let m = moved(s) - scale;
+                    assert!((m + cost(v, o)).abs() < 1e-8, "{v}, state {s}: {m}");
+                }
+            }
+        }
+        let best = own
+            .iter()
+            .chain(&[0.0])
+            .map(|&o| cost(v, o))
+            .reduce(f64::min)
+            .unwrap();
+        assert!((moved(model.states) - scale + best).abs() < 1e-8, "{v}");
+    }
+}
+
 #[test]
 fn turning_costs_each_trajectory_its_rate_miss_beyond_the_tolerance() {
     let set = set_of(&[Activity::WaveLeftHand, Activity::RaiseArms]);
@@ -446,35 +484,13 @@ fn turning_costs_each_trajectory_its_rate_miss_beyond_the_tolerance() {
     model.chains[0].turn_rates = rates.clone();
     let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
     let x = features_of(&model, &set, &bvh, 1)[20].clone();
-    let with = |r: f64| observed_with(&model, &x, 3, r);
-    let none = with(f64::NAN);
     let w = model.config.turn_weight;
     let cost = |r: f64, rate: f64| {
         let miss = ((r - rate).abs() - TURN_TOLERANCE).max(0.0);
         w * miss * miss
     };
-    let u = model.states;
-    for r in [-1.0, 0.0, 0.2, 1.0, 2.0] {
-        let seen = with(r);
-        let moved = |s: usize| (seen[s] / none[s]).ln();
-        // The raise's first state pays cost(r, 0): the shared scale.
-        let scale = moved(model.chains[1].bounds[0]) + cost(r, 0.0);
-        for (k, c) in model.chains.iter().enumerate() {
-            for (t, win) in c.bounds.windows(2).enumerate() {
-                let rate = if k == 0 { rates[t] } else { 0.0 };
-                for s in [win[0], win[1] - 1] {
-                    let m = moved(s) - scale;
-                    assert!((m + cost(r, rate)).abs() < 1e-8, "r {r}, state {s}: {m}");
-                }
-            }
-        }
-        let best = [0.0, 1.5, -0.5]
-            .map(|rate| cost(r, rate))
-            .into_iter()
-            .reduce(f64::min)
-            .unwrap();
-        assert!((moved(u) - scale + best).abs() < 1e-8, "r {r}");
-    }
+    let seen = [-1.0, 0.0, 0.2, 1.0, 2.0];
+    assert_each_trajectory_pays_its_own_cost(&model, &x, 3, &rates, &seen, cost);
 }
 
 #[test]
@@ -495,36 +511,14 @@ fn facing_costs_each_trajectory_its_angle_miss_beyond_the_tolerance() {
     model.chains[0].facings = facings.clone();
     let bvh = take(Activity::RaiseArms, 4, 2.0, 5).unwrap();
     let x = features_of(&model, &set, &bvh, 1)[20].clone();
-    let with = |f: f64| observed_with(&model, &x, 8, f);
-    let none = with(f64::NAN);
     let w = model.config.facing_weight;
     let cost = |f: f64, faced: f64| {
         let off = crate::math::wrap_angle(f - faced).abs();
         let miss = (off - FACING_TOLERANCE).max(0.0);
         w * miss * miss
     };
-    let u = model.states;
-    for f in [-3.0, -1.0, 0.0, 0.4, 1.4, 2.0] {
-        let seen = with(f);
-        let moved = |s: usize| (seen[s] / none[s]).ln();
-        let scale = moved(model.chains[1].bounds[0]) + cost(f, 0.0);
-        for (k, c) in model.chains.iter().enumerate() {
-            for (t, win) in c.bounds.windows(2).enumerate() {
-                let faced = if k == 0 { facings[t] } else { 0.0 };
-                for s in [win[0], win[1] - 1] {
-                    let m = moved(s) - scale;
-                    assert!((m + cost(f, faced)).abs() < 1e-8, "f {f}, state {s}: {m}");
-                }
-            }
-        }
-        // Unknown explains the facing as well as the best trajectory.
-        let best = [0.0, 1.4, 3.0]
-            .map(|faced| cost(f, faced))
-            .into_iter()
-            .reduce(f64::min)
-            .unwrap();
-        assert!((moved(u) - scale + best).abs() < 1e-8, "f {f}");
-    }
+    let seen = [-3.0, -1.0, 0.0, 0.4, 1.4, 2.0];
+    assert_each_trajectory_pays_its_own_cost(&model, &x, 8, &facings, &seen, cost);
     // Left out, it moves nothing.
     let mut off = model.clone();
     off.config.facing_weight = 0.0;
