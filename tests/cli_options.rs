@@ -565,12 +565,7 @@ fn learn_options_shape_the_primitives() {
         [2, 2]
     );
     let low = learn(d, &files, "low", &["--variance", "0.5", "--min-dims", "1"]);
-    let high = learn(
-        d,
-        &files,
-        "high",
-        &["--variance", "0.999", "--min-dims", "1"],
-    );
+    let high = learn(d, &files, "high", &["--variance", "0.999"]);
     // (Raising both arms is one movement: one dimension keeps 99.9% of it;
     // the wave needs more.)
     let (kl, kh) = (field(&low, "dims"), field(&high, "dims"));
@@ -615,6 +610,82 @@ fn learn_options_shape_the_primitives() {
     ] {
         learn_refused(d, &files, extra);
     }
+}
+
+/// The dimensions of every split's primitives in `eval --cv` run with
+/// `extra`, split by split.
+fn cv_dims(dir: &Path, out: &str, extra: &[&str]) -> Vec<Vec<u64>> {
+    let mut args = vec!["eval", "--cv", "styles", "--test"];
+    let takes = [
+        "wave-left-hand_calm_000.bvh",
+        "wave-left-hand_brisk_000.bvh",
+        "raise-arms_calm_000.bvh",
+        "raise-arms_brisk_000.bvh",
+    ];
+    args.extend(takes);
+    args.extend([
+        "--conditions",
+        "baseline",
+        "--no-oracle",
+        "--sweep",
+        "none",
+        "--switches",
+        "0",
+        "--size",
+        "64x48",
+        "--particles",
+        "4",
+        "--out",
+        out,
+    ]);
+    args.extend_from_slice(extra);
+    ok(&primtrack(&args, dir));
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(out).join("report.json")).unwrap())
+            .unwrap();
+    r["splits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|sp| field(sp["report"]["primitives"].as_array().unwrap(), "dims"))
+        .collect()
+}
+
+#[test]
+fn eval_cv_learns_every_split_with_the_variance_asked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    for (s, style) in ["calm", "brisk"].iter().enumerate() {
+        for a in [Activity::WaveLeftHand, Activity::RaiseArms] {
+            let name = format!("{}_{style}_000.bvh", a.name());
+            primtrack::bvh::write(&take(a, s as u64, 2.0, 7 + s as u64).unwrap(), d.join(name))
+                .unwrap();
+        }
+    }
+    let low = cv_dims(d, "low", &["--variance", "0.3"]);
+    let high = cv_dims(d, "high", &["--variance", "0.999"]);
+    assert_eq!(low.len(), high.len());
+    for (l, h) in low.iter().zip(&high) {
+        assert!(l.iter().zip(h).all(|(l, h)| l <= h), "{low:?} {high:?}");
+    }
+    assert!(low.iter().flatten().sum::<u64>() < high.iter().flatten().sum::<u64>());
+    // The variance shapes what --cv learns; without --cv there is nothing to learn.
+    let o = primtrack(
+        &[
+            "eval",
+            "--primitives",
+            "p",
+            "--test",
+            "x.bvh",
+            "--variance",
+            "0.5",
+            "--out",
+            "o",
+        ],
+        d,
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--cv"), "{}", stderr(&o));
 }
 
 // ---------------------------------------------------------------- silhouette

@@ -111,7 +111,7 @@ fn learn_then_describe_plot_and_project() {
     assert_eq!(prims[0]["activity"], "wave-left-hand");
     assert_eq!(prims[1]["trajectories"], 2);
     assert_eq!(prims[1]["segmentation"], "window:6");
-    assert!(prims[0]["variance_kept"].as_f64().unwrap() >= 0.9);
+    assert!(prims[0]["variance_kept"].as_f64().unwrap() >= primtrack::primitives::DEFAULT_VARIANCE);
     assert_eq!(v["projection"]["frames"], 12);
     let shares: f64 = v["projection"]["primitives"]
         .as_array()

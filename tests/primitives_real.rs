@@ -17,15 +17,16 @@ fn learned() -> Option<(&'static PrimitiveSet, PathBuf)> {
 }
 
 #[test]
-fn ninety_percent_variance_in_few_dims() {
+fn default_variance_in_few_dims() {
+    let want = primitives::DEFAULT_VARIANCE;
     let Some((set, _)) = learned() else { return };
     assert_eq!(set.primitives.len(), 10);
     for (p, a) in set.primitives.iter().zip(ACTIVITIES) {
         assert_eq!(p.activity(), a);
         assert_eq!(p.provenance().heading_joint, "Hips");
-        assert!(p.variance_kept() >= 0.9, "{a}: {}", p.variance_kept());
+        assert!(p.variance_kept() >= want, "{a}: {}", p.variance_kept());
         assert!((3..=20).contains(&p.dims()), "{a}: {} dims", p.dims());
-        // One dimension fewer would not keep 90%, unless the floor of
+        // One dimension fewer would not keep that share, unless the floor of
         // `min_dims` (3) chose the count.
         let total: f64 = p.singular_values().iter().map(|s| s * s).sum();
         let fewer: f64 = p.singular_values()[..p.dims() - 1]
@@ -33,7 +34,7 @@ fn ninety_percent_variance_in_few_dims() {
             .map(|s| s * s)
             .sum();
         assert!(
-            p.dims() == p.provenance().min_dims || fewer < 0.9 * total,
+            p.dims() == p.provenance().min_dims || fewer < want * total,
             "{a}"
         );
         assert!(p.num_trajectories() >= 7, "{a}");

@@ -262,7 +262,7 @@ pub struct LearnSettings {
     #[arg(long, default_value = "auto")]
     pub segment: String,
     /// Share of variance the latent dimension must keep, in (0, 1].
-    #[arg(long, value_parser = values::share, default_value_t = 0.9)]
+    #[arg(long, value_parser = values::share, default_value_t = crate::primitives::DEFAULT_VARIANCE)]
     pub variance: f64,
     /// Fixed latent dimension (overrides --variance).
     #[arg(long, value_parser = values::dims)]

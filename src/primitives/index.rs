@@ -3,7 +3,7 @@
 //! The tracker asks for the nearest stored point once per particle per frame,
 //! so this is the hot path: a kiddo k-d tree, one monomorphized tree type per
 //! latent dimension from 1 to [`MAX_TREE_DIMS`]. kiddo needs the dimension at
-//! compile time; above that (never the case with the default 90% variance on
+//! compile time; above that (never the case with the default variance on
 //! our data) the exact brute-force scan is used. Queries do not allocate.
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};

@@ -22,13 +22,20 @@ use crate::math::Axis;
 /// Default of [`LearnConfig::min_dims`].
 pub const DEFAULT_MIN_DIMS: usize = 3;
 
+/// Default of [`LearnConfig::variance`], the original design's share.
+/// Keeping 95% brings the arm primitives' poses closer on styles they never
+/// saw, but the locomotion primitives are then recognized worse and fewer
+/// frames of activities outside the set are answered unknown (measured in
+/// the README's Results).
+pub const DEFAULT_VARIANCE: f64 = 0.9;
+
 /// Settings for learning primitives. Defaults are what the project's
 /// measurements use.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnConfig {
     /// How takes are cut into trajectories. Default: `auto`.
     pub segmentation: Segmentation,
-    /// Share of variance to keep, in (0, 1]. Default: 0.9.
+    /// Share of variance to keep, in (0, 1]. Default: [`DEFAULT_VARIANCE`].
     pub variance: f64,
     /// Fixed latent dimension; overrides `variance` when set. Default: none.
     pub dims: Option<usize>,
@@ -117,7 +124,7 @@ impl Default for LearnConfig {
     fn default() -> Self {
         LearnConfig {
             segmentation: Segmentation::Auto,
-            variance: 0.9,
+            variance: DEFAULT_VARIANCE,
             dims: None,
             min_dims: DEFAULT_MIN_DIMS,
             points_per_trajectory: 100,

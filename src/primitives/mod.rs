@@ -30,8 +30,8 @@ mod trajectory;
 pub use format::{FORMAT_NAME, FORMAT_VERSION, SET_FILE};
 pub use index::{MAX_TREE_DIMS, nearest_brute_force};
 pub use learn::{
-    Augment, DEFAULT_MIN_DIMS, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY, Take,
-    learn_primitive, learn_set, learn_set_on, set_skeleton,
+    Augment, DEFAULT_MIN_DIMS, DEFAULT_VARIANCE, LearnConfig, MAX_DIMS, MAX_POINTS_PER_TRAJECTORY,
+    Take, learn_primitive, learn_set, learn_set_on, set_skeleton,
 };
 #[cfg(feature = "plot")]
 pub use plot::plot_latent;

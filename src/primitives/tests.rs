@@ -108,7 +108,7 @@ fn fixed_dims_and_full_variance() {
     let p = &learn_set(&t, &LearnConfig::default()).unwrap().primitives[0];
     assert!(full.dims() >= p.dims());
     // Keeping all the variance leaves (next to) nothing unexplained; the
-    // default 90% leaves a residual, and more of one.
+    // default share leaves a residual, and more of one.
     let (rest_full, rest) = (own_reconstruction(full), own_reconstruction(p));
     assert!(
         rest_full < 1e-3,

@@ -340,6 +340,10 @@ pub struct EvalArgs {
     /// With --cv: every split's set learned as `learn --joint-frames` does.
     #[arg(long, requires = "cv")]
     pub joint_frames: bool,
+    /// With --cv: share of variance every split's latent dimensions keep,
+    /// as `learn --variance` takes it [default: learn's].
+    #[arg(long, value_parser = primtrack::options::values::share, requires = "cv")]
+    pub variance: Option<f64>,
     /// Held-out BVH takes, rendered and tracked under every condition.
     #[arg(long, num_args = 1..)]
     pub test: Vec<PathBuf>,

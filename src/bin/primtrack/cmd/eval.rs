@@ -17,6 +17,17 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
 }
 
 fn eval(a: &EvalArgs) -> anyhow::Result<()> {
+    if a.cv.is_none() {
+        let cv_only = [
+            (!a.held_out.is_empty(), "--held-out"),
+            (!a.augment.is_empty(), "--augment"),
+            (a.joint_frames, "--joint-frames"),
+            (a.variance.is_some(), "--variance"),
+        ];
+        if let Some((_, name)) = cv_only.iter().find(|(given, _)| *given) {
+            bail!("{name} shapes what --cv learns: give it with --cv, or learn the set yourself");
+        }
+    }
     let mut inputs: Vec<&Path> = a
         .test
         .iter()
@@ -44,6 +55,9 @@ fn eval(a: &EvalArgs) -> anyhow::Result<()> {
                 augment: primtrack::primitives::Augment::parse_list(&a.augment)
                     .map_err(|e| anyhow::anyhow!("--{e}"))?,
                 joint_frames: a.joint_frames,
+                variance: a
+                    .variance
+                    .unwrap_or(primtrack::primitives::DEFAULT_VARIANCE),
                 ..Default::default()
             },
         };
