@@ -24,9 +24,9 @@ pub const DEFAULT_MIN_DIMS: usize = 3;
 
 /// Default of [`LearnConfig::variance`], the original design's share.
 /// Keeping 95% brings the arm primitives' poses closer on styles they never
-/// saw, but the locomotion primitives are then recognized worse and fewer
-/// frames of activities outside the set are answered unknown (measured in
-/// the README's Results).
+/// saw, but fewer frames of activities outside the set are answered
+/// unknown, and locomotion and the 20-primitive vocabulary move with the
+/// seed more than with the share (measured in the README's Results).
 pub const DEFAULT_VARIANCE: f64 = 0.9;
 
 /// Settings for learning primitives. Defaults are what the project's

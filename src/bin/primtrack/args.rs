@@ -331,18 +331,18 @@ pub struct EvalArgs {
     pub cv: Option<String>,
     /// With --cv: takes never learned from, tested in their style's split
     /// and in a last split learned from every style.
-    #[arg(long, num_args = 1.., requires = "cv")]
+    #[arg(long, num_args = 1..)]
     pub held_out: Vec<PathBuf>,
     /// With --cv: variants of every take learned beside it, as `learn
     /// --augment` takes them (e.g. `0.6:1.6`).
-    #[arg(long, default_value = "", requires = "cv")]
+    #[arg(long, default_value = "")]
     pub augment: String,
     /// With --cv: every split's set learned as `learn --joint-frames` does.
-    #[arg(long, requires = "cv")]
+    #[arg(long)]
     pub joint_frames: bool,
     /// With --cv: share of variance every split's latent dimensions keep,
     /// as `learn --variance` takes it [default: learn's].
-    #[arg(long, value_parser = primtrack::options::values::share, requires = "cv")]
+    #[arg(long, value_parser = primtrack::options::values::share)]
     pub variance: Option<f64>,
     /// Held-out BVH takes, rendered and tracked under every condition.
     #[arg(long, num_args = 1..)]

@@ -17,6 +17,8 @@ pub fn run(a: EvalArgs) -> anyhow::Result<()> {
 }
 
 fn eval(a: &EvalArgs) -> anyhow::Result<()> {
+    // The options only --cv reads are refused here: clap's `requires` never
+    // held for them.
     if a.cv.is_none() {
         let cv_only = [
             (!a.held_out.is_empty(), "--held-out"),
